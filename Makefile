@@ -1,0 +1,43 @@
+# mpcgen: generate, build and validate embedded convex-MPC solvers.
+# `make demo` and `make test` install what they need first (see README).
+
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed-stamp
+CC     ?= cc
+CFLAGS_STRICT := -std=c99 -Wall -Wextra -Werror -pedantic -Wconversion
+BUILD  := build
+
+DEFAULT_PROBLEMS := mini_cheetah_n10
+
+.PHONY: setup generate build test test-c demo sim sim-validate bench clean
+
+$(STAMP): pyproject.toml scripts/install-system-deps.sh
+	bash scripts/install-system-deps.sh
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+setup: $(STAMP) ## create .venv and install mpcgen with its test dependencies
+
+generate: setup ## regenerate the committed problems under generated/
+	$(PY) -m mpcgen.cli generate --robot mini_cheetah --horizon 10 --dt 0.026 --out generated/mini_cheetah_n10
+
+build: setup ## compile the committed problems with strict flags
+	@mkdir -p $(BUILD)
+	@for p in $(DEFAULT_PROBLEMS); do \
+	  echo "cc generated/$$p"; \
+	  $(CC) $(CFLAGS_STRICT) -O2 -fPIC -shared -Igenerated/$$p generated/$$p/*.c -o $(BUILD)/lib$$p.so -lm || exit 1; \
+	done
+
+test: setup ## run the whole test suite (Python and C)
+	$(PY) -m pytest -q
+
+demo: setup ## generate + build the default problem and solve a standing case
+	$(PY) -m mpcgen.cli demo
+
+clean:
+	rm -rf $(BUILD) .pytest_cache
+	find . -name __pycache__ -type d -prune -exec rm -rf {} +

@@ -1,0 +1,597 @@
+/**
+ * @file mini_cheetah_n10.h
+ * @brief Public header of the generated MPC problem `mini_cheetah_n10` (mpcgen 0.1.0).
+ *
+ * Horizon N = 10, discretization zoh, feet fixed, scalar double, solver exact.
+ * Layouts: the parameter vector is double[NP] with row-major arrays at the P_*
+ * offsets below; forces U are leg-major, [step][leg][axis], world frame, ground on
+ * robot; CasADi matrices are dense column-major unless a sparsity is given.
+ */
+#ifndef MINI_CHEETAH_N10_H
+#define MINI_CHEETAH_N10_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- Dimensions and parameter layout ---- */
+#define MINI_CHEETAH_N10_N 10 /**< horizon length */
+#define MINI_CHEETAH_N10_NX 13 /**< state size */
+#define MINI_CHEETAH_N10_NU_STEP 12 /**< forces per step (4 legs x 3, leg-major) */
+#define MINI_CHEETAH_N10_NU 120 /**< condensed QP variables (12 N) */
+#define MINI_CHEETAH_N10_NC 200 /**< constraint rows (20 N) */
+#define MINI_CHEETAH_N10_N_LEGS 4 /**< legs: FR, FL, HR, HL */
+#define MINI_CHEETAH_N10_ROWS_PER_FOOT 5 /**< friction rows per foot */
+#define MINI_CHEETAH_N10_NP 212 /**< runtime parameters */
+#define MINI_CHEETAH_N10_NV_MAX 120 /**< most reduced QP variables (all feet in stance) */
+#define MINI_CHEETAH_N10_N_FEET_SETS 1 /**< foot-position sets: 1 (fixed) or N (per step) */
+#define MINI_CHEETAH_N10_ZOH_OFFSET 0.5 /**< c0 in A_d^k B_d = P1 + (k + c0) P2 */
+#define MINI_CHEETAH_N10_P1_NROWS 6 /**< non-zero rows of P1 */
+#define MINI_CHEETAH_N10_P2_NROWS 6 /**< non-zero rows of P2 */
+#define MINI_CHEETAH_N10_P_CROSS 0 /**< 1 if P1 and P2 share rows (cross terms needed) */
+
+/* Offsets of the runtime parameter vector (double[MINI_CHEETAH_N10_NP], row-major arrays). */
+#define MINI_CHEETAH_N10_P_POSITION 0 /**< position: 3 */
+#define MINI_CHEETAH_N10_P_VELOCITY 3 /**< velocity: 3 */
+#define MINI_CHEETAH_N10_P_QUATERNION 6 /**< quaternion: 4 */
+#define MINI_CHEETAH_N10_P_ANGULAR_VELOCITY 10 /**< angular_velocity: 3 */
+#define MINI_CHEETAH_N10_P_FEET 13 /**< feet: 4 x 3 */
+#define MINI_CHEETAH_N10_P_REFERENCE 25 /**< reference: 10 x 12 */
+#define MINI_CHEETAH_N10_P_CONTACTS 145 /**< contacts: 10 x 4 */
+#define MINI_CHEETAH_N10_P_MASS 185 /**< mass: 1 */
+#define MINI_CHEETAH_N10_P_INERTIA 186 /**< inertia: 3 x 3 */
+#define MINI_CHEETAH_N10_P_MU 195 /**< mu: 1 */
+#define MINI_CHEETAH_N10_P_F_MAX 196 /**< f_max: 1 */
+#define MINI_CHEETAH_N10_P_WEIGHTS 197 /**< weights: 12 */
+#define MINI_CHEETAH_N10_P_ALPHA 209 /**< alpha: 1 */
+#define MINI_CHEETAH_N10_P_GRAVITY 210 /**< gravity: 1 */
+#define MINI_CHEETAH_N10_P_DT 211 /**< dt: 1 */
+
+#define MINI_CHEETAH_N10_MODEL_SZ_ARG 1 /**< arg pointers of mini_cheetah_n10_model */
+#define MINI_CHEETAH_N10_MODEL_SZ_RES 7 /**< res pointers of mini_cheetah_n10_model */
+#define MINI_CHEETAH_N10_MODEL_SZ_IW 0 /**< int work of mini_cheetah_n10_model */
+#define MINI_CHEETAH_N10_MODEL_SZ_W 54 /**< real work of mini_cheetah_n10_model */
+#define MINI_CHEETAH_N10_QP_SZ_ARG 11 /**< arg pointers of mini_cheetah_n10_qp */
+#define MINI_CHEETAH_N10_QP_SZ_RES 12 /**< res pointers of mini_cheetah_n10_qp */
+#define MINI_CHEETAH_N10_QP_SZ_IW 0 /**< int work of mini_cheetah_n10_qp */
+#define MINI_CHEETAH_N10_QP_SZ_W 59860 /**< real work of mini_cheetah_n10_qp */
+#define MINI_CHEETAH_N10_SPARSE_QP_SZ_ARG 21 /**< arg pointers of mini_cheetah_n10_sparse_qp */
+#define MINI_CHEETAH_N10_SPARSE_QP_SZ_RES 12 /**< res pointers of mini_cheetah_n10_sparse_qp */
+#define MINI_CHEETAH_N10_SPARSE_QP_SZ_IW 251 /**< int work of mini_cheetah_n10_sparse_qp */
+#define MINI_CHEETAH_N10_SPARSE_QP_SZ_W 13943 /**< real work of mini_cheetah_n10_sparse_qp */
+
+/** Non-zero rows of P1 (structure of the generated model). */
+#define MINI_CHEETAH_N10_P1_ROWS {6, 7, 8, 9, 10, 11}
+/** Non-zero rows of P2. */
+#define MINI_CHEETAH_N10_P2_ROWS {0, 1, 2, 3, 4, 5}
+
+/* ---- CasADi functions: model, condensed QP and sparse QP data ---- */
+#ifndef casadi_real
+#define casadi_real double
+#endif
+
+#ifndef casadi_int
+#define casadi_int int
+#endif
+
+int mini_cheetah_n10_model(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int mini_cheetah_n10_model_checkout(void);
+void mini_cheetah_n10_model_release(int mem);
+void mini_cheetah_n10_model_incref(void);
+void mini_cheetah_n10_model_decref(void);
+casadi_int mini_cheetah_n10_model_n_in(void);
+casadi_int mini_cheetah_n10_model_n_out(void);
+casadi_real mini_cheetah_n10_model_default_in(casadi_int i);
+const char* mini_cheetah_n10_model_name_in(casadi_int i);
+const char* mini_cheetah_n10_model_name_out(casadi_int i);
+const casadi_int* mini_cheetah_n10_model_sparsity_in(casadi_int i);
+const casadi_int* mini_cheetah_n10_model_sparsity_out(casadi_int i);
+int mini_cheetah_n10_model_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int mini_cheetah_n10_model_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define mini_cheetah_n10_model_SZ_ARG 1
+#define mini_cheetah_n10_model_SZ_RES 7
+#define mini_cheetah_n10_model_SZ_IW 0
+#define mini_cheetah_n10_model_SZ_W 0
+int mini_cheetah_n10_qp(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int mini_cheetah_n10_qp_checkout(void);
+void mini_cheetah_n10_qp_release(int mem);
+void mini_cheetah_n10_qp_incref(void);
+void mini_cheetah_n10_qp_decref(void);
+casadi_int mini_cheetah_n10_qp_n_in(void);
+casadi_int mini_cheetah_n10_qp_n_out(void);
+casadi_real mini_cheetah_n10_qp_default_in(casadi_int i);
+const char* mini_cheetah_n10_qp_name_in(casadi_int i);
+const char* mini_cheetah_n10_qp_name_out(casadi_int i);
+const casadi_int* mini_cheetah_n10_qp_sparsity_in(casadi_int i);
+const casadi_int* mini_cheetah_n10_qp_sparsity_out(casadi_int i);
+int mini_cheetah_n10_qp_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int mini_cheetah_n10_qp_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define mini_cheetah_n10_qp_SZ_ARG 11
+#define mini_cheetah_n10_qp_SZ_RES 12
+#define mini_cheetah_n10_qp_SZ_IW 0
+#define mini_cheetah_n10_qp_SZ_W 59646
+int mini_cheetah_n10_sparse_qp(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int mini_cheetah_n10_sparse_qp_checkout(void);
+void mini_cheetah_n10_sparse_qp_release(int mem);
+void mini_cheetah_n10_sparse_qp_incref(void);
+void mini_cheetah_n10_sparse_qp_decref(void);
+casadi_int mini_cheetah_n10_sparse_qp_n_in(void);
+casadi_int mini_cheetah_n10_sparse_qp_n_out(void);
+casadi_real mini_cheetah_n10_sparse_qp_default_in(casadi_int i);
+const char* mini_cheetah_n10_sparse_qp_name_in(casadi_int i);
+const char* mini_cheetah_n10_sparse_qp_name_out(casadi_int i);
+const casadi_int* mini_cheetah_n10_sparse_qp_sparsity_in(casadi_int i);
+const casadi_int* mini_cheetah_n10_sparse_qp_sparsity_out(casadi_int i);
+int mini_cheetah_n10_sparse_qp_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int mini_cheetah_n10_sparse_qp_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define mini_cheetah_n10_sparse_qp_SZ_ARG 21
+#define mini_cheetah_n10_sparse_qp_SZ_RES 12
+#define mini_cheetah_n10_sparse_qp_SZ_IW 251
+#define mini_cheetah_n10_sparse_qp_SZ_W 13729
+void mini_cheetah_n10__casadi_version(int* major, int* minor, int* patch);
+int mini_cheetah_n10__casadi_int_size(void);
+int mini_cheetah_n10__casadi_real_size(void);
+
+/* ---- config ---- */
+/**
+ * @file mini_cheetah_n10_config.h
+ * @brief Scalar type and size limits shared by the mpcgen solver sources.
+ *
+ * In the source tree this header carries defaults (overridable with -D) so the
+ * solver sources can be compiled and unit tested on their own. Each generated
+ * problem folder gets its own copy with the problem's prefix and sizes.
+ */
+
+#ifdef MINI_CHEETAH_N10_USE_FLOAT
+typedef float mini_cheetah_n10_real;          /**< Scalar type of every array (float build). */
+#define MINI_CHEETAH_N10_EPS 1.1920929e-07f   /**< Machine epsilon of mini_cheetah_n10_real. */
+#else
+typedef double mini_cheetah_n10_real;         /**< Scalar type of every array (double build). */
+#define MINI_CHEETAH_N10_EPS 2.220446049250313e-16 /**< Machine epsilon of mini_cheetah_n10_real. */
+#endif
+
+#ifndef MINI_CHEETAH_N10_NV_MAX
+#define MINI_CHEETAH_N10_NV_MAX 120           /**< Most QP variables a workspace holds (12 N). */
+#endif
+
+/* ---- linalg ---- */
+/**
+ * @file mini_cheetah_n10_linalg.h
+ * @brief Small dense linear algebra used by the mpcgen solvers.
+ *
+ * Layout: every matrix is dense, row-major, with leading dimension equal to its
+ * column count n (element (i, j) at a[i * n + j]). Nothing allocates.
+ */
+
+
+/**
+ * @brief In-place Cholesky factorisation A = L L^T of a symmetric positive
+ *        definite n x n matrix.
+ *
+ * Reads the lower triangle of @p a and overwrites it with L; the strict upper
+ * triangle is left untouched.
+ * @return 0 on success, or 1 + k if the k-th pivot is not positive (or not finite).
+ */
+int mini_cheetah_n10_chol(mini_cheetah_n10_real *a, int n);
+
+/** @brief Solves L y = b in place (b becomes y); L lower triangular, n x n. */
+void mini_cheetah_n10_trsv_lower(const mini_cheetah_n10_real *l, int n, mini_cheetah_n10_real *b);
+
+/** @brief Solves L^T x = y in place (y becomes x); L lower triangular, n x n. */
+void mini_cheetah_n10_trsv_lower_t(const mini_cheetah_n10_real *l, int n, mini_cheetah_n10_real *b);
+
+/** @brief Solves (L L^T) x = b in place with the factor from mini_cheetah_n10_chol. */
+void mini_cheetah_n10_chol_solve(const mini_cheetah_n10_real *l, int n, mini_cheetah_n10_real *b);
+
+/* ---- Upper-triangular (U^T U) variants, added for the exact QP solver. ----
+ * These store the factor as U = L^T in the upper triangle of a row-major
+ * matrix, so that every inner loop of the factorisation and of the forward
+ * solve is a contiguous axpy over a row of U (cache-friendly, vectorisable
+ * without reassociation), and the back solve is a set of contiguous row dot
+ * products. Loops are blocked by 4 rows to cut memory traffic. */
+
+/**
+ * @brief In-place Cholesky factorisation A = U^T U of a symmetric positive
+ *        definite n x n matrix, U upper triangular (U = L^T).
+ *
+ * Reads the upper triangle (j >= i) of the row-major @p a and overwrites it
+ * with U; the strict lower triangle is neither read nor written.
+ * Right-looking (outer-product) form with rank-4 trailing updates.
+ * Cost: n^3 / 6 multiply-adds.
+ * A NaN or infinity anywhere in the upper triangle reaches a later pivot
+ * (or is one), so it is reported as a failed pivot: no separate check needed.
+ * @return 0 on success, or 1 + k if the k-th pivot is not positive (or not finite).
+ */
+int mini_cheetah_n10_chol_upper(mini_cheetah_n10_real *a, int n);
+
+/**
+ * @brief Solves U^T y = b in place (b becomes y); U upper triangular, n x n,
+ *        row-major, as produced by mini_cheetah_n10_chol_upper.
+ *
+ * The first @p start entries of @p b must be zero on entry (they stay zero) and
+ * are skipped, so a right-hand side whose non-zeros start at index @p start
+ * costs (n - start)^2 / 2 multiply-adds instead of n^2 / 2. Use start = 0 for a
+ * dense right-hand side.
+ */
+void mini_cheetah_n10_trsv_upper_t(const mini_cheetah_n10_real *u, int n, int start, mini_cheetah_n10_real *b);
+
+/** @brief Solves U x = y in place (y becomes x); U upper triangular, n x n, row-major. */
+void mini_cheetah_n10_trsv_upper(const mini_cheetah_n10_real *u, int n, mini_cheetah_n10_real *b);
+
+/**
+ * @brief y = A x for a symmetric n x n row-major matrix of which only the upper
+ *        triangle (j >= i) is read. @p x and @p y must not overlap.
+ */
+void mini_cheetah_n10_symv_upper(const mini_cheetah_n10_real *a, int n, const mini_cheetah_n10_real *x, mini_cheetah_n10_real *y);
+
+/* ---- condense ---- */
+/**
+ * @file mini_cheetah_n10_condense.h
+ * @brief The reduced condensed QP (swing-foot variables removed, as MIT does), built
+ *        from the stage structure of the generated model instead of dense products.
+ *
+ * With the generated model's factors P1, P2 (A_d^k B_d = P1 + (k + c0) P2) the block of
+ * H for stance foot a at step i and stance foot b at step j >= i is
+ *   2 [ n K11(a,b) + s22 K22(a,b) + s12 P1_a' Q P2_b + s21 P2_a' Q P1_b ] (+ 2 alpha I),
+ * n = N - j, s22 = sum_{s<n} (s + j - i + c0)(s + c0), s12 = sum_{s<n} (s + c0),
+ * s21 = sum_{s<n} (s + j - i + c0), K11 = P1_a' Q P1_b, K22 = P2_a' Q P2_b; the gradient
+ * g_j = 2 [P1' E_j + P2' (F_j + c0 E_j)] with E_j = sum_{t>=j} Q e_t, F_j = sum_{t>=j} (t-j) Q e_t
+ * and e_t = A_d^{t+1} x0 - x_ref_{t+1}. Cost: O(m^2) for H, m the number of stance feet.
+ */
+
+
+#ifndef MINI_CHEETAH_N10_N
+#define MINI_CHEETAH_N10_N 10 /**< horizon (the generated header sets it) */
+#endif
+#ifndef MINI_CHEETAH_N10_N_FEET_SETS
+#define MINI_CHEETAH_N10_N_FEET_SETS 1
+#endif
+#ifndef MINI_CHEETAH_N10_ZOH_OFFSET
+#define MINI_CHEETAH_N10_ZOH_OFFSET 0.5
+#endif
+#ifndef MINI_CHEETAH_N10_P1_NROWS
+#define MINI_CHEETAH_N10_P1_NROWS 6
+#define MINI_CHEETAH_N10_P1_ROWS {6, 7, 8, 9, 10, 11}
+#define MINI_CHEETAH_N10_P2_NROWS 6
+#define MINI_CHEETAH_N10_P2_ROWS {0, 1, 2, 3, 4, 5}
+#define MINI_CHEETAH_N10_P_CROSS 0
+#endif
+
+#define MINI_CHEETAH_N10_NFEET_MAX (4 * MINI_CHEETAH_N10_N) /**< stance feet in a horizon, at most */
+
+/** @brief Inputs of the condensing: the generated model's outputs (double, column-major). */
+typedef struct {
+    const double *x0;    /**< 13: initial state */
+    const double *a_d;   /**< 13 x 13: discrete A */
+    const double *p1;    /**< 13 x 12 N_FEET_SETS: dt B_c */
+    const double *p2;    /**< 13 x 12 N_FEET_SETS: dt^2 A_c B_c */
+    const double *q;     /**< 13: state weights (last 0) */
+    const double *x_ref; /**< 13 x N: targets of steps 1..N */
+    const double *contacts; /**< N x 4 row-major, 0 or 1 */
+    double alpha;        /**< input weight */
+    double f_max;        /**< fz bound of a stance foot */
+} mini_cheetah_n10_condense_input;
+
+/** @brief The reduced QP: min 1/2 z'Hz + g'z over the forces of the m stance feet. */
+typedef struct {
+    int m;                             /**< stance feet; the QP has 3 m variables */
+    int foot[MINI_CHEETAH_N10_NFEET_MAX];          /**< m: 4 i + leg of each stance foot, ascending */
+    mini_cheetah_n10_real h[MINI_CHEETAH_N10_NV_MAX * MINI_CHEETAH_N10_NV_MAX]; /**< 3m x 3m row-major (full symmetric) */
+    mini_cheetah_n10_real g[MINI_CHEETAH_N10_NV_MAX];          /**< 3m */
+    mini_cheetah_n10_real fmax[MINI_CHEETAH_N10_NFEET_MAX];    /**< m: fz upper bound per stance foot */
+    /* scratch */
+    mini_cheetah_n10_real w1[4 * MINI_CHEETAH_N10_N_FEET_SETS][3 * MINI_CHEETAH_N10_P1_NROWS];
+    /**< per foot set: sqrt(Q) P1 on the P1 rows, [row][axis] */
+    mini_cheetah_n10_real w2[4 * MINI_CHEETAH_N10_N_FEET_SETS][3 * MINI_CHEETAH_N10_P2_NROWS];
+    /**< per foot set: sqrt(Q) P2 on the P2 rows */
+    mini_cheetah_n10_real k11[16][9];              /**< fixed feet: K11 per leg pair, row-major 3 x 3 */
+    mini_cheetah_n10_real k22[16][9];              /**< fixed feet: K22 per leg pair */
+    mini_cheetah_n10_real e_sum[MINI_CHEETAH_N10_N + 1][13];   /**< E_j */
+    mini_cheetah_n10_real f_sum[MINI_CHEETAH_N10_N + 1][13];   /**< F_j */
+} mini_cheetah_n10_condensed;
+
+/**
+ * @brief Builds the reduced QP of @p in into @p out (no allocation).
+ * @return 0, or -1 if a weight is negative (sqrt(Q) is used).
+ */
+int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in, mini_cheetah_n10_condensed *out);
+
+/* ---- exact ---- */
+/**
+ * @file mini_cheetah_n10_exact.h
+ * @brief Exact QP solver for the reduced MIT Cheetah MPC QP (Goldfarb-Idnani
+ *        dual active set, range-space form, structure-exploiting).
+ *
+ * Problem (swing-foot variables already removed, m stance feet over the horizon):
+ * @code
+ *   min_z  1/2 z^T H z + g^T z,     z = [f_0; f_1; ...; f_{m-1}],  nv = 3 m
+ *   f_k = (fx, fy, fz) = z[3k], z[3k+1], z[3k+2]
+ *   for every foot k, with c = 1/mu:
+ *     row 0:  fz + c fx >= 0          normal n = ( c, 0, 1), b = 0
+ *     row 1:  fz - c fx >= 0          normal n = (-c, 0, 1), b = 0
+ *     row 2:  fz + c fy >= 0          normal n = (0,  c, 1), b = 0
+ *     row 3:  fz - c fy >= 0          normal n = (0, -c, 1), b = 0
+ *     row 4:  fz >= 0                 normal n = (0, 0,  1), b = 0
+ *     row 5:  fz <= fmax_k            normal n = (0, 0, -1), b = -fmax_k
+ * @endcode
+ * Every row is written n^T f_k >= b. A constraint id is 6 k + row
+ * (0 <= id < 6 m). Multipliers lambda_id >= 0 satisfy the KKT conditions
+ * H z + g = sum_id lambda_id n_id, lambda_id (n_id^T f_k - b_id) = 0.
+ *
+ * Array layouts (all row-major, no padding):
+ *  - H: nv x nv, element (i, j) at H[i * nv + j]. Only the upper triangle
+ *    (j >= i) is read; the full symmetric matrix may be passed.
+ *  - g, z: nv, leg/foot-major as above ([k][axis], axis = x, y, z).
+ *  - fmax: m, one bound per foot.
+ *  - active-set ids: int, 6 k + row; multipliers: 6 m, indexed by id.
+ *
+ * Memory: the caller owns one ::mini_cheetah_n10_exact_work (e.g. `static mini_cheetah_n10_exact_work w;`),
+ * sized at compile time by MINI_CHEETAH_N10_NV_MAX (see mini_cheetah_n10_config.h). A zero-initialised
+ * work struct is valid (cold, no stored active set); mini_cheetah_n10_exact_init() makes it so.
+ * Nothing allocates, prints or exits; only libm is used.
+ *
+ * Warm start: after every solve the work keeps the final active set. With
+ * settings.warm_start = 1 the next solve starts from it (ids >= 6 m, duplicates
+ * and rows linearly dependent on earlier ones are skipped). The caller may also
+ * replace it with mini_cheetah_n10_exact_set_active() (e.g. shifted by one MPC step) and read
+ * it with mini_cheetah_n10_exact_get_active(). The minimiser z is unique (H > 0), so a warm
+ * start changes the work done, never the answer.
+ */
+
+
+/** Constraint rows per foot (4 pyramid faces, fz >= 0, fz <= fmax). */
+#define MINI_CHEETAH_N10_EXACT_ROWS_PER_FOOT 6
+/** Most feet a workspace holds (nv = 3 m <= MINI_CHEETAH_N10_NV_MAX). */
+#define MINI_CHEETAH_N10_EXACT_M_MAX (MINI_CHEETAH_N10_NV_MAX / 3)
+/** Most active constraints: the active set is kept linearly independent (at
+ *  most 3 rows per foot), so it never exceeds nv. */
+#define MINI_CHEETAH_N10_EXACT_NACT_MAX (3 * MINI_CHEETAH_N10_EXACT_M_MAX)
+
+/**
+ * @brief Solver status, also the return value of mini_cheetah_n10_exact_solve()
+ *        (0 = no error).
+ */
+typedef enum mini_cheetah_n10_exact_status {
+    MINI_CHEETAH_N10_EXACT_SOLVED = 0,          /**< z is the minimiser (KKT within tolerance). */
+    MINI_CHEETAH_N10_EXACT_MAX_ITER = 1,        /**< Iteration budget used up; z is the last
+                                         iterate: optimal for the current active set,
+                                         lambda >= 0, but some row still violated. */
+    MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR = 2, /**< Cholesky of H failed (H not numerically
+                                         positive definite) or a step broke down;
+                                         z = 0 if H could not be factored, else the
+                                         last (finite) iterate. */
+    MINI_CHEETAH_N10_EXACT_INVALID_INPUT = 3    /**< Bad argument (NULL pointer, m out of
+                                         1..MINI_CHEETAH_N10_EXACT_M_MAX, non-finite H or g,
+                                         mu <= 0, fmax <= 0 or non-finite); z = 0
+                                         (z is not written when m is out of range,
+                                         as its length is then unknown). */
+} mini_cheetah_n10_exact_status;
+
+/** @brief Solver settings; fill with mini_cheetah_n10_exact_default_settings(). */
+typedef struct mini_cheetah_n10_exact_settings {
+    int max_iter;          /**< Most iterations (active-set changes). Default 200. */
+    int warm_start;        /**< 1: start from the active set stored in the work
+                                (previous solve or mini_cheetah_n10_exact_set_active()). 0: cold.
+                                Default 1. */
+    int reuse_factor;      /**< 1: H is unchanged since the last call that factored
+                                it with the same m, so the stored Cholesky factor is
+                                reused (H is then read only for the residuals).
+                                Ignored if no valid factor is stored. Default 0. */
+    int compute_residuals; /**< 1: compute info.dual_residual and info.objective from
+                                one product H z (nv^2 multiply-adds). 0: skip it;
+                                dual_residual = -1 and the objective comes from the
+                                multipliers. Default 1. */
+    mini_cheetah_n10_real tol_primal;  /**< A row counts as violated when its violation, as a
+                                Euclidean distance n^T f - b < -tol_primal |n|, in
+                                force units (N). Default 1e-9 (double), 1e-3 (float). */
+} mini_cheetah_n10_exact_settings;
+
+/** @brief What a solve did. */
+typedef struct mini_cheetah_n10_exact_info {
+    int status;               /**< ::mini_cheetah_n10_exact_status. */
+    int iterations;           /**< Iterations used: one per constraint added or dropped
+                                   in the dual active-set loop; a warm start counts one
+                                   for building the start plus one per row it drops. */
+    int n_active;             /**< Rows in the final active set. */
+    mini_cheetah_n10_real primal_residual;/**< max over rows of max(0, b - n^T f) (N). */
+    mini_cheetah_n10_real dual_residual;  /**< max_i |(H z + g - sum lambda_id n_id)_i|, or -1 if
+                                   settings.compute_residuals = 0. */
+    mini_cheetah_n10_real objective;      /**< 1/2 z^T H z + g^T z. */
+} mini_cheetah_n10_exact_info;
+
+/**
+ * @brief Workspace. Declare one per problem (static is fine); no other memory
+ *        is used. q = number of active rows (<= nv), nv = 3 m.
+ *
+ * Size: (2 NV^2 + NV (NV + 1) / 2 + 9 NV) sizeof(mini_cheetah_n10_real)
+ *       + (2 NV + NV / 3 + 4) sizeof(int)   with NV = MINI_CHEETAH_N10_NV_MAX
+ * (plus alignment padding); use sizeof(mini_cheetah_n10_exact_work).
+ */
+typedef struct mini_cheetah_n10_exact_work {
+    mini_cheetah_n10_real u[MINI_CHEETAH_N10_NV_MAX * MINI_CHEETAH_N10_NV_MAX];  /**< nv x nv, row-major, leading dim nv:
+                                                  Cholesky factor, H = U^T U (upper). */
+    mini_cheetah_n10_real wa[MINI_CHEETAH_N10_EXACT_NACT_MAX * MINI_CHEETAH_N10_NV_MAX]; /**< q x nv, row-major, leading dim
+                                                  nv: row i = H^-1 n_{active[i]}. */
+    mini_cheetah_n10_real r[MINI_CHEETAH_N10_EXACT_NACT_MAX * (MINI_CHEETAH_N10_EXACT_NACT_MAX + 1) / 2];
+                                             /**< q x q upper triangular, packed by
+                                                  columns (R(i,j) at j(j+1)/2 + i):
+                                                  N_A^T H^-1 N_A = R^T R. */
+    mini_cheetah_n10_real z0[MINI_CHEETAH_N10_NV_MAX];               /**< nv: unconstrained minimiser -H^-1 g. */
+    mini_cheetah_n10_real wp[MINI_CHEETAH_N10_NV_MAX];               /**< nv: H^-1 n_p of the row being added. */
+    mini_cheetah_n10_real step[MINI_CHEETAH_N10_NV_MAX];             /**< nv: primal step direction; scratch. */
+    mini_cheetah_n10_real lam[MINI_CHEETAH_N10_EXACT_NACT_MAX];      /**< q: multipliers of the active rows. */
+    mini_cheetah_n10_real y[MINI_CHEETAH_N10_EXACT_NACT_MAX];        /**< q: R^-T N_A^T H^-1 n_p; scratch. */
+    mini_cheetah_n10_real rdir[MINI_CHEETAH_N10_EXACT_NACT_MAX];     /**< q: dual step direction; scratch. */
+    mini_cheetah_n10_real gc[MINI_CHEETAH_N10_EXACT_NACT_MAX];       /**< q: Givens cosines; scratch. */
+    mini_cheetah_n10_real gs[MINI_CHEETAH_N10_EXACT_NACT_MAX];       /**< q: Givens sines; scratch. */
+    mini_cheetah_n10_real col[MINI_CHEETAH_N10_EXACT_NACT_MAX + 1];  /**< q + 1: one column of R; scratch. */
+    int active[MINI_CHEETAH_N10_EXACT_NACT_MAX];         /**< q: ids (6 k + row) of the active rows,
+                                                  in the order of R's columns. */
+    int guess[MINI_CHEETAH_N10_EXACT_NACT_MAX];          /**< n_guess: warm-start ids. */
+    int amask[MINI_CHEETAH_N10_EXACT_M_MAX];             /**< m: bit `row` set when id 6 k + row is
+                                                  active. */
+    int n_active;                            /**< q. */
+    int n_guess;                             /**< Number of ids in guess. */
+    int factor_nv;                           /**< nv of the stored factor, 0 if none. */
+    int reserved;                            /**< Padding, unused. */
+} mini_cheetah_n10_exact_work;
+
+/** @brief Fills @p s with the defaults documented in ::mini_cheetah_n10_exact_settings. */
+void mini_cheetah_n10_exact_default_settings(mini_cheetah_n10_exact_settings *s);
+
+/** @brief Resets @p w to the zero state: no stored factor, empty warm-start set.
+ *         Cost O(1) (only the counters are touched). */
+void mini_cheetah_n10_exact_init(mini_cheetah_n10_exact_work *w);
+
+/**
+ * @brief Solves the QP described in this file's header.
+ *
+ * Cost when no row is violated at the unconstrained minimiser: one Cholesky of H
+ * (nv^3 / 6), two triangular solves, one O(nv) constraint sweep (plus one H z
+ * product if settings.compute_residuals). Each row added costs two triangular
+ * solves (the forward one starts at the row's foot) plus O(q nv); each row
+ * dropped O(q nv).
+ *
+ * @param w     Workspace (keeps the factor and the final active set).
+ * @param m     Number of feet, 1 <= m <= MINI_CHEETAH_N10_EXACT_M_MAX; nv = 3 m.
+ * @param H     nv x nv row-major, symmetric positive definite (upper triangle read).
+ * @param g     nv.
+ * @param mu    Friction coefficient, > 0.
+ * @param fmax  m, per-foot bound on fz, each > 0.
+ * @param s     Settings, or NULL for the defaults.
+ * @param z     Output, nv: the minimiser (never NaN; 0 on invalid input, not
+ *              written if m is out of range).
+ * @param info  Output, may be NULL.
+ * @return The status (::mini_cheetah_n10_exact_status), 0 = solved.
+ */
+int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m, const mini_cheetah_n10_real *H,
+                     const mini_cheetah_n10_real *g, mini_cheetah_n10_real mu, const mini_cheetah_n10_real *fmax,
+                     const mini_cheetah_n10_exact_settings *s, mini_cheetah_n10_real *z,
+                     mini_cheetah_n10_exact_info *info);
+
+/**
+ * @brief Sets the warm-start active set used by the next solve with
+ *        settings.warm_start = 1.
+ *
+ * @param ids  n ids (6 k + row). Negative ids, ids >= 6 MINI_CHEETAH_N10_EXACT_M_MAX and
+ *             repeats are dropped; at most MINI_CHEETAH_N10_EXACT_NACT_MAX are kept.
+ * @return Number of ids stored.
+ */
+int mini_cheetah_n10_exact_set_active(mini_cheetah_n10_exact_work *w, const int *ids, int n);
+
+/**
+ * @brief Copies the active set of the last solve (the stored warm-start set)
+ *        into @p ids (room for MINI_CHEETAH_N10_EXACT_NACT_MAX ints).
+ * @return Number of ids written.
+ */
+int mini_cheetah_n10_exact_get_active(const mini_cheetah_n10_exact_work *w, int *ids);
+
+/**
+ * @brief Writes the multipliers of the last solve into @p lam (6 m, indexed by
+ *        id; zero for inactive rows). Valid after a solve that returned
+ *        SOLVED or MAX_ITER with the same m.
+ */
+void mini_cheetah_n10_exact_get_dual(const mini_cheetah_n10_exact_work *w, int m, mini_cheetah_n10_real *lam);
+
+/** @brief Short English description of a status value (never NULL). */
+const char *mini_cheetah_n10_exact_status_message(int status);
+
+/* ---- mpc ---- */
+/**
+ * @file mini_cheetah_n10_mpc.h
+ * @brief One MPC update of the generated problem: parameters in, first-step and
+ *        whole-horizon forces out (build the reduced QP, solve it, scatter).
+ *
+ * Parameters: double p[MINI_CHEETAH_N10_NP], laid out at the MINI_CHEETAH_N10_P_* offsets (row-major arrays).
+ * Forces: double u[MINI_CHEETAH_N10_NU], u[12 i + 3 leg + axis], world frame, ground on robot;
+ * swing feet get exactly 0. Nothing allocates, prints or exits.
+ */
+
+
+/** @brief Outcome of an update (also the return value of mini_cheetah_n10_solve, 0 = solved). */
+typedef enum mini_cheetah_n10_status {
+    MINI_CHEETAH_N10_SOLVED = 0,          /**< u is the minimiser (exact) or within tolerance (admm). */
+    MINI_CHEETAH_N10_MAX_ITER = 1,        /**< iteration budget used up; u is the last iterate. */
+    MINI_CHEETAH_N10_NUMERICAL_ERROR = 2, /**< factorisation failed or non-finite result; u = 0. */
+    MINI_CHEETAH_N10_INVALID_INPUT = 3    /**< a parameter is non-finite or out of range; u = 0. */
+} mini_cheetah_n10_status;
+
+/** @brief Settings of one update; fill with mini_cheetah_n10_default_settings(). */
+typedef struct mini_cheetah_n10_settings {
+    int max_iter;   /**< iteration budget of the QP solver, 0 = its default. */
+    int warm_start; /**< 1: seed the solver from the previous update (default 1). */
+    int warm_shift; /**< MPC steps the horizon advanced since that update: the active
+                         set of foot (step i, leg) seeds (i - warm_shift, leg). Default 1
+                         (consecutive MPC ticks); 0 for the same problem again. */
+} mini_cheetah_n10_settings;
+
+/** @brief What an update did. */
+typedef struct mini_cheetah_n10_info {
+    int status;                /**< ::mini_cheetah_n10_status */
+    int iterations;            /**< QP solver iterations */
+    int n_stance;              /**< stance feet over the horizon (3 x this QP variables) */
+    int n_active;              /**< active constraints at the solution (exact solver) */
+    int bad_param;             /**< offset of the first rejected parameter, -1 if none */
+    double primal_residual;    /**< max constraint violation [N] */
+    double dual_residual;      /**< stationarity residual of the reduced QP */
+    double objective;          /**< 1/2 z'Hz + g'z of the reduced QP */
+} mini_cheetah_n10_info;
+
+#define MINI_CHEETAH_N10_MODEL_NOUT 7 /**< outputs of the generated model function */
+
+/** @brief Everything an update needs; declare one (static is fine). */
+typedef struct mini_cheetah_n10_workspace {
+    double x0[13];                              /**< 13 */
+    double a_d[13 * 13];                        /**< 13 x 13, column-major */
+    double b_d[13 * 12 * MINI_CHEETAH_N10_N_FEET_SETS];     /**< 13 x 12 S, column-major */
+    double p1[13 * 12 * MINI_CHEETAH_N10_N_FEET_SETS];      /**< 13 x 12 S */
+    double p2[13 * 12 * MINI_CHEETAH_N10_N_FEET_SETS];      /**< 13 x 12 S */
+    double q[13];                               /**< 13 */
+    double x_ref[13 * MINI_CHEETAH_N10_N];                  /**< 13 x N */
+    double model_w[MINI_CHEETAH_N10_MODEL_SZ_W + 1];        /**< CasADi work */
+    int model_iw[MINI_CHEETAH_N10_MODEL_SZ_IW + 1];         /**< CasADi int work */
+    mini_cheetah_n10_condensed qp;                          /**< reduced QP of the last update */
+    mini_cheetah_n10_real z[MINI_CHEETAH_N10_NV_MAX];                   /**< reduced solution */
+#ifdef MINI_CHEETAH_N10_SOLVER_ADMM
+    mini_cheetah_n10_admm_work solver;                      /**< ADMM workspace */
+#else
+    mini_cheetah_n10_exact_work solver;                     /**< active-set workspace */
+    int act[MINI_CHEETAH_N10_NV_MAX];                       /**< scratch: active ids */
+#endif
+    int prev_m;                                 /**< stance feet of the previous update, 0 none */
+    int prev_foot[MINI_CHEETAH_N10_NFEET_MAX];              /**< their 4 i + leg */
+} mini_cheetah_n10_workspace;
+
+/** @brief Fills @p s with the defaults documented in ::mini_cheetah_n10_settings. */
+void mini_cheetah_n10_default_settings(mini_cheetah_n10_settings *s);
+
+/** @brief Resets @p ws to the cold state (no warm start). Always returns 0. */
+int mini_cheetah_n10_init(mini_cheetah_n10_workspace *ws);
+
+/**
+ * @brief Checks a parameter vector: every entry finite; mass, mu, f_max, dt, alpha,
+ *        gravity > 0; weights >= 0; inertia symmetric positive definite; quaternion
+ *        norm within 1e-2 of 1; contacts 0 or 1.
+ * @return -1 if valid, else the offset of the first bad entry.
+ */
+int mini_cheetah_n10_check_params(const double *p);
+
+/**
+ * @brief One MPC update: checks @p p, builds the reduced QP from the generated model,
+ *        solves it and writes all forces to @p u (MINI_CHEETAH_N10_NU doubles).
+ * @param s settings, or NULL for the defaults. @param info may be NULL.
+ * @return ::mini_cheetah_n10_status (0 = solved). On invalid input or numerical error u is all 0.
+ */
+int mini_cheetah_n10_solve(mini_cheetah_n10_workspace *ws, const double *p, const mini_cheetah_n10_settings *s, double *u, mini_cheetah_n10_info *info);
+
+/** @brief Short English description of a status (never NULL). */
+const char *mini_cheetah_n10_status_message(int status);
+
+/** @brief sizeof(mini_cheetah_n10_workspace), for bindings that allocate it themselves. */
+unsigned long mini_cheetah_n10_workspace_size(void);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* MINI_CHEETAH_N10_H */

@@ -1,0 +1,1043 @@
+/**
+ * @file mpcg_admm.c
+ * @brief OSQP-style ADMM for the reduced MIT Cheetah MPC QP (see mpcg_admm.h
+ *        and DESIGN_admm.md).
+ *
+ * Notation: nv = 3 m variables, nc = 5 m rows. The solver works on the scaled
+ * problem  Hbar = c D H D,  gbar = c D g,  Abar = E A D,  bounds E l, E u,
+ * with x = D xbar, (A x) = E^-1 (Abar xbar), y = E ybar / c. H itself is never
+ * copied: products with Hbar are products with the caller's H between diagonal
+ * scalings. Residuals and tolerances are always evaluated unscaled, on the point
+ * that is returned.
+ *
+ * Polish: every foot gets an active-set code (CODE_* below) from the signs of its
+ * duals. Each code fixes the foot's force to an affine set f_k = T_k phi_k + t_k
+ * (T_k: 3 x r_k, r_k <= 3): a zero foot is f_k = 0, an active pyramid face ties fx
+ * (or fy) to +-mu fz, an active upper bound fixes fz = fmax_k. The equality
+ * constrained QP is then the unconstrained QP in phi with reduced Hessian
+ * T^T H T, factored by a row-oriented Cholesky that keeps the rows of every foot
+ * before the first one whose code changed since the previous attempt. The duals
+ * follow per foot from the gradient H z + g, so no KKT matrix is ever formed,
+ * and the degenerate apex f = 0 (five active rows on three variables) is handled
+ * exactly: its rows' duals are any non-negative combination with A_k^T lam =
+ * gradient, which exists iff the gradient lies in the dual cone
+ * gz >= mu (|gx| + |gy|).
+ */
+#include "mpcg_admm.h"
+
+#include <math.h>
+
+#define ADMM_RHO_MIN ((mpcg_real)1e-6)   /* OSQP's RHO_MIN / RHO_MAX */
+#define ADMM_RHO_MAX ((mpcg_real)1e6)
+#define ADMM_SCALE_MIN ((mpcg_real)1e-4) /* OSQP's MIN_SCALING / MAX_SCALING */
+#define ADMM_SCALE_MAX ((mpcg_real)1e4)
+#define ADMM_DIV_TOL ((mpcg_real)1e-10)  /* OSQP's DIVISION_TOL */
+
+#ifdef MPCG_USE_FLOAT
+#define ADMM_POLISH_TOL_DEFAULT 1e-5f
+#else
+#define ADMM_POLISH_TOL_DEFAULT 1e-9
+#endif
+
+/* Active-set code of one foot (bit set). */
+#define CODE_XLO 1   /* row 0 active: fz + fx / mu = 0, fx = -mu fz */
+#define CODE_XHI 2   /* row 1 active: fz - fx / mu = 0, fx = +mu fz */
+#define CODE_YLO 4   /* row 2 active: fy = -mu fz */
+#define CODE_YHI 8   /* row 3 active: fy = +mu fz */
+#define CODE_UP 16   /* row 4 at its upper bound: fz = fmax */
+#define CODE_ZERO 32 /* fz = 0 (row 4 at its lower bound, or two opposite faces): f = 0 */
+
+/* ------------------------------------------------------------------------- */
+/* Small helpers                                                              */
+/* ------------------------------------------------------------------------- */
+
+static mpcg_real r_abs(mpcg_real v) { return v < (mpcg_real)0 ? -v : v; }
+static mpcg_real r_max(mpcg_real a, mpcg_real b) { return a > b ? a : b; }
+static mpcg_real r_min(mpcg_real a, mpcg_real b) { return a < b ? a : b; }
+static int r_finite(mpcg_real v) { return isfinite(v) ? 1 : 0; }
+static mpcg_real r_sqrt(mpcg_real v) { return (mpcg_real)sqrt((double)v); }
+
+static mpcg_real norm_inf(const mpcg_real *v, int n)
+{
+    mpcg_real s = 0;
+    int i;
+    for (i = 0; i < n; ++i) {
+        s = r_max(s, r_abs(v[i]));
+    }
+    return s;
+}
+
+/** OSQP's limit_scaling: tiny norms leave the scale alone, huge ones are capped. */
+static mpcg_real limit_scaling(mpcg_real v)
+{
+    if (v < ADMM_SCALE_MIN) {
+        return (mpcg_real)1;
+    }
+    return v > ADMM_SCALE_MAX ? ADMM_SCALE_MAX : v;
+}
+
+/** hz = H z for the full symmetric row-major H (axpy over rows = columns). */
+static void sym_matvec(const mpcg_real *H, int n, const mpcg_real *z, mpcg_real *hz)
+{
+    int i, j;
+    for (i = 0; i < n; ++i) {
+        hz[i] = 0;
+    }
+    for (j = 0; j < n; ++j) {
+        const mpcg_real zj = z[j];
+        const mpcg_real *hj = H + j * n;
+        if (zj == (mpcg_real)0) {
+            continue;
+        }
+        for (i = 0; i < n; ++i) {
+            hz[i] += zj * hj[i];
+        }
+    }
+}
+
+/**
+ * Row-oriented Cholesky of the leading n x n block of @p a (leading dimension
+ * ld), lower triangle: rows start..n-1 are (re)computed from the matrix entries
+ * stored in them, rows 0..start-1 must already hold the factor.
+ * Returns 0, or 1 + i if pivot i is not positive (or not finite).
+ */
+static int chol_rows(mpcg_real *a, int n, int ld, int start)
+{
+    int i, j, k;
+    for (i = start; i < n; ++i) {
+        mpcg_real *ri = a + i * ld;
+        mpcg_real d;
+        for (j = 0; j < i; ++j) {
+            const mpcg_real *rj = a + j * ld;
+            mpcg_real s = ri[j];
+            for (k = 0; k < j; ++k) {
+                s -= ri[k] * rj[k];
+            }
+            ri[j] = s / rj[j];
+        }
+        d = ri[i];
+        for (k = 0; k < i; ++k) {
+            d -= ri[k] * ri[k];
+        }
+        if (!(d > (mpcg_real)0) || !r_finite(d)) {
+            return 1 + i;
+        }
+        ri[i] = r_sqrt(d);
+    }
+    return 0;
+}
+
+/** Solves (L L^T) x = b in place, L lower in @p a (leading dimension ld). */
+static void chol_solve_ld(const mpcg_real *a, int n, int ld, mpcg_real *b)
+{
+    int i, k;
+    for (i = 0; i < n; ++i) {
+        const mpcg_real *ri = a + i * ld;
+        mpcg_real s = b[i];
+        for (k = 0; k < i; ++k) {
+            s -= ri[k] * b[k];
+        }
+        b[i] = s / ri[i];
+    }
+    for (i = n - 1; i >= 0; --i) {
+        const mpcg_real *ri = a + i * ld;
+        const mpcg_real bi = b[i] / ri[i];
+        b[i] = bi;
+        for (k = 0; k < i; ++k) {
+            b[k] -= ri[k] * bi;
+        }
+    }
+}
+
+/**
+ * Solves (L L^T) x = b in place with the mirrored factor (L in the lower
+ * triangle, L^T in the upper one, n x n, leading dimension n). Both sweeps are
+ * contiguous axpys over one row, which compilers vectorise without reassociating.
+ */
+static void chol_solve_mirrored(const mpcg_real *a, int n, mpcg_real *b)
+{
+    int i, k;
+    for (i = 0; i < n; ++i) {           /* L y = b, column i of L = row i of L^T */
+        const mpcg_real *ri = a + i * n;
+        const mpcg_real bi = b[i] / ri[i];
+        b[i] = bi;
+        for (k = i + 1; k < n; ++k) {
+            b[k] -= ri[k] * bi;
+        }
+    }
+    for (i = n - 1; i >= 0; --i) {      /* L^T x = y, column i of L^T = row i of L */
+        const mpcg_real *ri = a + i * n;
+        const mpcg_real bi = b[i] / ri[i];
+        b[i] = bi;
+        for (k = 0; k < i; ++k) {
+            b[k] -= ri[k] * bi;
+        }
+    }
+}
+
+/* ------------------------------------------------------------------------- */
+/* Constraint rows (unscaled)                                                 */
+/* ------------------------------------------------------------------------- */
+
+/** v (5) = A_k f (3), rows as in mpcg_admm.h; c = 1 / mu. */
+static void foot_rows(mpcg_real c, const mpcg_real *f, mpcg_real *v)
+{
+    v[0] = f[2] + c * f[0];
+    v[1] = f[2] - c * f[0];
+    v[2] = f[2] + c * f[1];
+    v[3] = f[2] - c * f[1];
+    v[4] = f[2];
+}
+
+/** out (3) = A_k^T y (5). */
+static void foot_rows_t(mpcg_real c, const mpcg_real *y, mpcg_real *out)
+{
+    out[0] = c * (y[0] - y[1]);
+    out[1] = c * (y[2] - y[3]);
+    out[2] = y[0] + y[1] + y[2] + y[3] + y[4];
+}
+
+/** Residuals of a point (see the file comment of mpcg_admm.h). */
+typedef struct admm_res {
+    mpcg_real rp, rd;               /* primal (incl. complementarity) and dual residuals */
+    mpcg_real az_n, hz_n, aty_n, g_n; /* inf-norms for the relative tolerances */
+    mpcg_real obj;
+} admm_res;
+
+/**
+ * Evaluates the residuals of (z, y) given hz = H z: fills w->az (A z) and
+ * w->aty (A^T y). Unscaled.
+ */
+static void residuals(mpcg_admm_work *w, int m, const mpcg_real *g, mpcg_real mu,
+                      const mpcg_real *fmax, const mpcg_real *z, const mpcg_real *hz,
+                      const mpcg_real *y, admm_res *r)
+{
+    const mpcg_real c = (mpcg_real)1 / mu;
+    const int n = 3 * m;
+    int k, i;
+    mpcg_real rp = 0, rd = 0, obj = 0;
+    for (k = 0; k < m; ++k) {
+        mpcg_real *v = w->az + 5 * k;
+        const mpcg_real *yk = y + 5 * k;
+        foot_rows(c, z + 3 * k, v);
+        foot_rows_t(c, yk, w->aty + 3 * k);
+        for (i = 0; i < 5; ++i) {
+            const mpcg_real up = i == 4 ? fmax[k] : (mpcg_real)HUGE_VAL;
+            mpcg_real p;
+            if (yk[i] < (mpcg_real)0) {
+                p = r_abs(v[i]);
+            } else if (yk[i] > (mpcg_real)0) {
+                p = i == 4 ? r_abs(v[i] - up) : (mpcg_real)HUGE_VAL;
+            } else {
+                p = r_max(r_max(-v[i], v[i] - up), (mpcg_real)0);
+            }
+            rp = r_max(rp, p);
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        rd = r_max(rd, r_abs(hz[i] + g[i] + w->aty[i]));
+        obj += z[i] * ((mpcg_real)0.5 * hz[i] + g[i]);
+    }
+    r->rp = rp;
+    r->rd = rd;
+    r->az_n = norm_inf(w->az, 5 * m);
+    r->hz_n = norm_inf(hz, n);
+    r->aty_n = norm_inf(w->aty, n);
+    r->g_n = norm_inf(g, n);
+    r->obj = obj;
+}
+
+static mpcg_real eps_primal(const admm_res *r, mpcg_real ea, mpcg_real er)
+{
+    return ea + er * r->az_n;
+}
+
+static mpcg_real eps_dual(const admm_res *r, mpcg_real ea, mpcg_real er)
+{
+    return ea + er * r_max(r_max(r->hz_n, r->aty_n), r->g_n);
+}
+
+/** Finite point and gradient (rp may be +inf only for an impossible sign pattern). */
+static int res_finite(const admm_res *r)
+{
+    return r_finite(r->rd) && r_finite(r->obj) && r_finite(r->hz_n) &&
+           r_finite(r->az_n) && r_finite(r->aty_n);
+}
+
+/* ------------------------------------------------------------------------- */
+/* Scaling and the ADMM matrix                                                */
+/* ------------------------------------------------------------------------- */
+
+/** Ruiz equilibration of [[H, A^T], [A, 0]] plus cost scaling (OSQP scale_data). */
+static void scale_problem(mpcg_admm_work *w, int m, const mpcg_real *H,
+                          const mpcg_real *g, mpcg_real mu, const mpcg_real *fmax,
+                          int passes)
+{
+    const int n = 3 * m;
+    const mpcg_real c_mu = (mpcg_real)1 / mu;
+    mpcg_real *hn = w->zu;   /* nv: inf-norms of the rows of Hbar */
+    mpcg_real *dt = w->xt;   /* nv: this pass's D update */
+    mpcg_real *et = w->yu;   /* nc: this pass's E update */
+    int it, i, j, k;
+
+    w->c = 1;
+    for (i = 0; i < n; ++i) {
+        w->d[i] = 1;
+    }
+    for (k = 0; k < m; ++k) {
+        mpcg_real *a = w->abar + 15 * k;
+        for (i = 0; i < 15; ++i) {
+            a[i] = 0;
+        }
+        a[0] = c_mu;  a[2] = 1;         /* row 0 */
+        a[3] = -c_mu; a[5] = 1;         /* row 1 */
+        a[7] = c_mu;  a[8] = 1;         /* row 2 */
+        a[10] = -c_mu; a[11] = 1;       /* row 3 */
+        a[14] = 1;                      /* row 4 */
+        for (i = 0; i < 5; ++i) {
+            w->e[5 * k + i] = 1;
+        }
+    }
+    if (passes > 0) {
+        for (i = 0; i < n; ++i) {
+            hn[i] = norm_inf(H + i * n, n);
+        }
+    }
+    for (it = 0; it < passes; ++it) {
+        mpcg_real mean = 0, gn = 0, ct;
+        /* D and E updates from the current KKT column / row norms. */
+        for (k = 0; k < m; ++k) {
+            const mpcg_real *a = w->abar + 15 * k;
+            for (j = 0; j < 3; ++j) {
+                mpcg_real cn = hn[3 * k + j];
+                for (i = 0; i < 5; ++i) {
+                    cn = r_max(cn, r_abs(a[3 * i + j]));
+                }
+                dt[3 * k + j] = (mpcg_real)1 / r_sqrt(limit_scaling(cn));
+            }
+            for (i = 0; i < 5; ++i) {
+                mpcg_real rn = r_max(r_max(r_abs(a[3 * i]), r_abs(a[3 * i + 1])),
+                                     r_abs(a[3 * i + 2]));
+                et[5 * k + i] = (mpcg_real)1 / r_sqrt(limit_scaling(rn));
+            }
+        }
+        for (k = 0; k < m; ++k) {
+            mpcg_real *a = w->abar + 15 * k;
+            for (i = 0; i < 5; ++i) {
+                for (j = 0; j < 3; ++j) {
+                    a[3 * i + j] *= et[5 * k + i] * dt[3 * k + j];
+                }
+                w->e[5 * k + i] *= et[5 * k + i];
+            }
+        }
+        for (i = 0; i < n; ++i) {
+            w->d[i] *= dt[i];
+        }
+        /* Row norms of Hbar = c D H D with the new D. */
+        for (i = 0; i < n; ++i) {
+            const mpcg_real *hi = H + i * n;
+            mpcg_real s = 0;
+            for (j = 0; j < n; ++j) {
+                s = r_max(s, r_abs(hi[j] * w->d[j]));
+            }
+            hn[i] = w->c * w->d[i] * s;
+            mean += hn[i];
+            gn = r_max(gn, r_abs(w->c * w->d[i] * g[i]));
+        }
+        mean /= (mpcg_real)n;
+        ct = (mpcg_real)1 / limit_scaling(r_max(mean, gn));
+        w->c *= ct;
+        for (i = 0; i < n; ++i) {
+            hn[i] *= ct;
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        w->gbar[i] = w->c * w->d[i] * g[i];
+    }
+    for (k = 0; k < m; ++k) {
+        w->ubar[k] = w->e[5 * k + 4] * fmax[k];
+    }
+}
+
+/** Forms and factors Hbar + sigma I + rho Abar^T Abar into w->kkt (mirrored). */
+static int factor_kkt(mpcg_admm_work *w, int m, const mpcg_real *H, mpcg_real sigma)
+{
+    const int n = 3 * m;
+    mpcg_real *p = w->kkt;
+    int i, j, k, r;
+    for (i = 0; i < n; ++i) {
+        const mpcg_real *hi = H + i * n;
+        mpcg_real *pi = p + i * n;
+        const mpcg_real s = w->c * w->d[i];
+        for (j = 0; j <= i; ++j) {
+            pi[j] = s * hi[j] * w->d[j];
+        }
+        pi[i] += sigma;
+    }
+    for (k = 0; k < m; ++k) {
+        const mpcg_real *a = w->abar + 15 * k;
+        for (i = 0; i < 3; ++i) {
+            for (j = 0; j <= i; ++j) {
+                mpcg_real s = 0;
+                for (r = 0; r < 5; ++r) {
+                    s += a[3 * r + i] * a[3 * r + j];
+                }
+                p[(3 * k + i) * n + 3 * k + j] += w->rho * s;
+            }
+        }
+    }
+    if (chol_rows(p, n, n, 0) != 0) {
+        return 1;
+    }
+    for (i = 0; i < n; ++i) {
+        for (j = 0; j < i; ++j) {
+            p[j * n + i] = p[i * n + j];
+        }
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------------------------- */
+/* Polishing                                                                  */
+/* ------------------------------------------------------------------------- */
+
+/** Active-set code of one foot from the signs of its five duals. */
+static int foot_code(const mpcg_real *y)
+{
+    const int lo0 = y[0] < (mpcg_real)0, lo1 = y[1] < (mpcg_real)0;
+    const int lo2 = y[2] < (mpcg_real)0, lo3 = y[3] < (mpcg_real)0;
+    const int lo4 = y[4] < (mpcg_real)0, up4 = y[4] > (mpcg_real)0;
+    int code = 0;
+    if (lo4 || (lo0 && lo1) || (lo2 && lo3)) {
+        return CODE_ZERO;
+    }
+    code |= lo0 ? CODE_XLO : (lo1 ? CODE_XHI : 0);
+    code |= lo2 ? CODE_YLO : (lo3 ? CODE_YHI : 0);
+    code |= up4 ? CODE_UP : 0;
+    return code;
+}
+
+/**
+ * Affine set f = T phi + t of a foot with this code: writes the r <= 3 columns
+ * of T into cols (3 each) and t (3); returns r.
+ */
+static int foot_basis(int code, mpcg_real mu, mpcg_real fmax, mpcg_real *cols,
+                      mpcg_real *t)
+{
+    const mpcg_real sx = (code & CODE_XLO) ? -mu : ((code & CODE_XHI) ? mu : (mpcg_real)0);
+    const mpcg_real sy = (code & CODE_YLO) ? -mu : ((code & CODE_YHI) ? mu : (mpcg_real)0);
+    const int x_tied = (code & (CODE_XLO | CODE_XHI)) != 0;
+    const int y_tied = (code & (CODE_YLO | CODE_YHI)) != 0;
+    int r = 0, i;
+    t[0] = 0;
+    t[1] = 0;
+    t[2] = 0;
+    for (i = 0; i < 9; ++i) {
+        cols[i] = 0;
+    }
+    if (code & CODE_ZERO) {
+        return 0;
+    }
+    if (!x_tied) {
+        cols[3 * r] = 1;
+        ++r;
+    }
+    if (!y_tied) {
+        cols[3 * r + 1] = 1;
+        ++r;
+    }
+    if (code & CODE_UP) {
+        t[0] = sx * fmax;
+        t[1] = sy * fmax;
+        t[2] = fmax;
+    } else {
+        cols[3 * r] = sx;
+        cols[3 * r + 1] = sy;
+        cols[3 * r + 2] = 1;
+        ++r;
+    }
+    return r;
+}
+
+/**
+ * Duals (5, OSQP sign) of a foot with this code from its gradient gr = (H z + g)_k,
+ * clamped to the right sign (any clamping shows up in the dual residual).
+ */
+static void foot_duals(int code, mpcg_real mu, const mpcg_real *gr, mpcg_real *y)
+{
+    int i;
+    for (i = 0; i < 5; ++i) {
+        y[i] = 0;
+    }
+    if (code & CODE_ZERO) {
+        /* gr = A_k^T lam, lam >= 0 (y = -lam): lam0 - lam1 = mu gx,
+           lam2 - lam3 = mu gy, lam0 + .. + lam3 = gz. */
+        const mpcg_real lx = mu * gr[0], ly = mu * gr[1];
+        mpcg_real s = (gr[2] - r_abs(lx) - r_abs(ly)) * (mpcg_real)0.25;
+        s = r_max(s, (mpcg_real)0);
+        y[0] = -(r_max(lx, (mpcg_real)0) + s);
+        y[1] = -(r_max(-lx, (mpcg_real)0) + s);
+        y[2] = -(r_max(ly, (mpcg_real)0) + s);
+        y[3] = -(r_max(-ly, (mpcg_real)0) + s);
+        return;
+    }
+    /* A_k^T y = -gr. Row 0 normal (1/mu, 0, 1): y0 = -mu gx; row 1: y1 = mu gx. */
+    if (code & CODE_XLO) {
+        y[0] = r_min(-mu * gr[0], (mpcg_real)0);
+    } else if (code & CODE_XHI) {
+        y[1] = r_min(mu * gr[0], (mpcg_real)0);
+    }
+    if (code & CODE_YLO) {
+        y[2] = r_min(-mu * gr[1], (mpcg_real)0);
+    } else if (code & CODE_YHI) {
+        y[3] = r_min(mu * gr[1], (mpcg_real)0);
+    }
+    if (code & CODE_UP) {
+        y[4] = r_max(-gr[2] - (y[0] + y[1] + y[2] + y[3]), (mpcg_real)0);
+    }
+}
+
+/**
+ * One polish attempt for the per-foot codes @p codes. On return w->zp, w->yp hold
+ * the polished point and r its residuals (unless the reduced Hessian could not
+ * be factored: returns -1). Returns 1 if accepted, 0 if not.
+ */
+static int polish(mpcg_admm_work *w, int m, const mpcg_real *H, const mpcg_real *g,
+                  mpcg_real mu, const mpcg_real *fmax, const int *codes,
+                  const mpcg_admm_settings *s, admm_res *r)
+{
+    const int n = 3 * m;
+    mpcg_real *row = w->xt;   /* nv scratch: one combination of H rows */
+    mpcg_real cols[9], t[3];
+    int k0 = 0, k, l, a, b, i, j, q, p0, nr;
+
+    /* Keep the factor rows of every foot before the first changed code. */
+    if (w->red_valid) {
+        while (k0 < m && w->code[k0] == codes[k0]) {
+            ++k0;
+        }
+    }
+    nr = 0;
+    for (k = 0; k < k0; ++k) {
+        nr += foot_basis(codes[k], mu, fmax[k], cols, t);
+    }
+    p0 = nr;
+    /* Rows of T^T H T for feet k0..m-1, each factored as soon as it is built. */
+    for (k = k0; k < m; ++k) {
+        const int rk = foot_basis(codes[k], mu, fmax[k], cols, t);
+        for (a = 0; a < rk; ++a) {
+            const mpcg_real *u = cols + 3 * a;
+            mpcg_real *ri = w->red + nr * n;
+            int jr = 0;
+            for (j = 0; j < 3 * k + 3; ++j) {
+                row[j] = u[0] * H[(3 * k) * n + j] + u[1] * H[(3 * k + 1) * n + j] +
+                         u[2] * H[(3 * k + 2) * n + j];
+            }
+            for (l = 0; l <= k; ++l) {
+                mpcg_real cl[9], tl[3];
+                const int rl = foot_basis(codes[l], mu, fmax[l], cl, tl);
+                const int bmax = l == k ? a + 1 : rl;
+                for (b = 0; b < bmax; ++b) {
+                    const mpcg_real *v = cl + 3 * b;
+                    ri[jr++] = row[3 * l] * v[0] + row[3 * l + 1] * v[1] +
+                               row[3 * l + 2] * v[2];
+                }
+            }
+            ++nr;
+        }
+    }
+    w->red_valid = 0;
+    if (chol_rows(w->red, nr, n, p0) != 0) {
+        return -1;
+    }
+    for (k = 0; k < m; ++k) {
+        w->code[k] = codes[k];
+    }
+    w->red_valid = 1;
+    w->red_rows = nr;
+
+    /* Reduced gradient T^T (g + H t), into gr; (g + H t) in zp. */
+    for (i = 0; i < n; ++i) {
+        w->zp[i] = g[i];
+    }
+    for (k = 0; k < m; ++k) {
+        (void)foot_basis(codes[k], mu, fmax[k], cols, t);
+        for (q = 0; q < 3; ++q) {
+            if (t[q] != (mpcg_real)0) {
+                const mpcg_real *hq = H + (3 * k + q) * n;
+                for (i = 0; i < n; ++i) {
+                    w->zp[i] += t[q] * hq[i];
+                }
+            }
+        }
+    }
+    nr = 0;
+    for (k = 0; k < m; ++k) {
+        const int rk = foot_basis(codes[k], mu, fmax[k], cols, t);
+        for (a = 0; a < rk; ++a) {
+            w->gr[nr++] = -(cols[3 * a] * w->zp[3 * k] + cols[3 * a + 1] * w->zp[3 * k + 1] +
+                            cols[3 * a + 2] * w->zp[3 * k + 2]);
+        }
+    }
+    chol_solve_ld(w->red, nr, n, w->gr);
+    /* z = T phi + t. */
+    nr = 0;
+    for (k = 0; k < m; ++k) {
+        const int rk = foot_basis(codes[k], mu, fmax[k], cols, t);
+        mpcg_real *f = w->zp + 3 * k;
+        f[0] = t[0];
+        f[1] = t[1];
+        f[2] = t[2];
+        for (a = 0; a < rk; ++a) {
+            const mpcg_real ph = w->gr[nr++];
+            f[0] += cols[3 * a] * ph;
+            f[1] += cols[3 * a + 1] * ph;
+            f[2] += cols[3 * a + 2] * ph;
+        }
+    }
+    /* Gradient, duals, residuals. */
+    sym_matvec(H, n, w->zp, w->hz);
+    for (k = 0; k < m; ++k) {
+        mpcg_real gk[3];
+        for (q = 0; q < 3; ++q) {
+            gk[q] = w->hz[3 * k + q] + g[3 * k + q];
+        }
+        foot_duals(codes[k], mu, gk, w->yp + 5 * k);
+    }
+    residuals(w, m, g, mu, fmax, w->zp, w->hz, w->yp, r);
+    if (!res_finite(r)) {
+        return 0;
+    }
+    return r->rp <= s->polish_tol * r_max((mpcg_real)1, r->az_n) &&
+           r->rd <= s->polish_tol * r_max(r_max(r->hz_n, r->aty_n), r->g_n) &&
+           r->rp <= eps_primal(r, s->eps_abs, s->eps_rel) &&
+           r->rd <= eps_dual(r, s->eps_abs, s->eps_rel);
+}
+
+/* ------------------------------------------------------------------------- */
+/* Public API                                                                 */
+/* ------------------------------------------------------------------------- */
+
+void mpcg_admm_default_settings(mpcg_admm_settings *s)
+{
+    if (s == 0) {
+        return;
+    }
+    s->rho = (mpcg_real)1e-3;
+    s->sigma = (mpcg_real)1e-6;
+    s->alpha = (mpcg_real)1.6;
+    s->eps_abs = (mpcg_real)1e-4;
+    s->eps_rel = (mpcg_real)1e-4;
+    s->max_iter = 4000;
+    s->check_termination = 5;
+    s->scaling = 1;
+    s->adaptive_rho = 1;
+    s->adaptive_rho_interval = 10;
+    s->adaptive_rho_tolerance = (mpcg_real)5;
+    s->warm_start = 1;
+    s->polish = 1;
+    s->polish_early = 1;
+    s->polish_retries = 3;
+    s->polish_tol = (mpcg_real)ADMM_POLISH_TOL_DEFAULT;
+}
+
+void mpcg_admm_init(mpcg_admm_work *w)
+{
+    if (w == 0) {
+        return;
+    }
+    w->n_stored = 0;
+    w->red_valid = 0;
+    w->red_rows = 0;
+    w->last_try_valid = 0;
+    w->rho_stored = 0;
+}
+
+static int settings_valid(const mpcg_admm_settings *s)
+{
+    return r_finite(s->rho) && s->rho > (mpcg_real)0 &&
+           r_finite(s->sigma) && s->sigma > (mpcg_real)0 &&
+           s->alpha > (mpcg_real)0 && s->alpha < (mpcg_real)2 &&
+           r_finite(s->eps_abs) && s->eps_abs >= (mpcg_real)0 &&
+           r_finite(s->eps_rel) && s->eps_rel >= (mpcg_real)0 &&
+           s->max_iter >= 1 && s->check_termination >= 1 &&
+           s->scaling >= 0 && s->scaling <= 50 &&
+           s->adaptive_rho_interval >= 1 &&
+           r_finite(s->adaptive_rho_tolerance) &&
+           s->adaptive_rho_tolerance >= (mpcg_real)1 &&
+           s->polish_retries >= 0 &&
+           s->polish_tol > (mpcg_real)0 && s->polish_tol < (mpcg_real)1;
+}
+
+static int input_valid(int m, const mpcg_real *H, const mpcg_real *g, mpcg_real mu,
+                       const mpcg_real *fmax)
+{
+    int i, n;
+    if (m < 1 || m > MPCG_ADMM_M_MAX || H == 0 || g == 0 || fmax == 0) {
+        return 0;
+    }
+    if (!r_finite(mu) || !(mu > (mpcg_real)0)) {
+        return 0;
+    }
+    n = 3 * m;
+    for (i = 0; i < m; ++i) {
+        if (!r_finite(fmax[i]) || !(fmax[i] > (mpcg_real)0)) {
+            return 0;
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        if (!r_finite(g[i])) {
+            return 0;
+        }
+    }
+    for (i = 0; i < n * n; ++i) {
+        if (!r_finite(H[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static void fill_info(mpcg_admm_info *info, int status, int polish_status, int iters,
+                      int rho_updates, int attempts, int warm, mpcg_real rho,
+                      const admm_res *r, mpcg_real ep, mpcg_real ed)
+{
+    if (info == 0) {
+        return;
+    }
+    info->status = status;
+    info->polish_status = polish_status;
+    info->iterations = iters;
+    info->rho_updates = rho_updates;
+    info->polish_attempts = attempts;
+    info->warm_started = warm;
+    info->rho = rho;
+    info->primal_residual = r ? r->rp : (mpcg_real)0;
+    info->dual_residual = r ? r->rd : (mpcg_real)0;
+    info->eps_primal = ep;
+    info->eps_dual = ed;
+    info->objective = r ? r->obj : (mpcg_real)0;
+}
+
+/** Stores the accepted polished point as the solution (z, warm start, duals). */
+static void store_polished(mpcg_admm_work *w, int m, const mpcg_real *fmax, mpcg_real *z)
+{
+    int i, k;
+    for (i = 0; i < 3 * m; ++i) {
+        z[i] = w->zp[i];
+        w->xs[i] = w->zp[i];
+    }
+    for (k = 0; k < m; ++k) {
+        for (i = 0; i < 5; ++i) {
+            const mpcg_real up = i == 4 ? fmax[k] : (mpcg_real)HUGE_VAL;
+            w->zs[5 * k + i] = r_min(r_max(w->az[5 * k + i], (mpcg_real)0), up);
+            w->ys[5 * k + i] = w->yp[5 * k + i];
+        }
+    }
+}
+
+int mpcg_admm_solve(mpcg_admm_work *w, int m, const mpcg_real *H,
+                    const mpcg_real *g, mpcg_real mu, const mpcg_real *fmax,
+                    const mpcg_admm_settings *s, mpcg_real *z,
+                    mpcg_admm_info *info)
+{
+    mpcg_admm_settings def;
+    admm_res res, pres;
+    int codes[MPCG_ADMM_M_MAX];
+    int n, nc, i, k, r, iter, warm, attempts = 0, rho_updates = 0, retries = 0;
+    int polished = 0, tried = 0, have_res = 0;
+    mpcg_real ea, er, rho_inv, alpha, sigma;
+
+    if (s == 0) {
+        mpcg_admm_default_settings(&def);
+        s = &def;
+    }
+    if (w == 0 || z == 0 || !settings_valid(s) || !input_valid(m, H, g, mu, fmax)) {
+        if (z != 0 && m >= 1) {     /* z holds 3 m entries by contract */
+            for (i = 0; i < 3 * m; ++i) {
+                z[i] = 0;
+            }
+        }
+        fill_info(info, MPCG_ADMM_INVALID_INPUT, MPCG_ADMM_POLISH_NOT_RUN, 0, 0, 0, 0,
+                  (mpcg_real)0, 0, (mpcg_real)0, (mpcg_real)0);
+        return MPCG_ADMM_INVALID_INPUT;
+    }
+    n = 3 * m;
+    nc = 5 * m;
+    warm = s->warm_start && w->n_stored == m;
+    w->red_valid = 0;
+    w->last_try_valid = 0;
+
+    /* Polish before any iteration: stored active set (warm) or the empty one. */
+    if (s->polish && s->polish_early) {
+        for (k = 0; k < m; ++k) {
+            codes[k] = warm ? foot_code(w->ys + 5 * k) : 0;
+        }
+        ++attempts;
+        tried = 1;
+        polished = polish(w, m, H, g, mu, fmax, codes, s, &pres) == 1;
+        for (k = 0; k < m; ++k) {
+            w->try_code[k] = codes[k];
+        }
+        w->last_try_valid = 1;
+        if (polished) {
+            store_polished(w, m, fmax, z);
+            w->n_stored = m;
+            w->rho_stored = warm ? w->rho_stored : s->rho;
+            fill_info(info, MPCG_ADMM_SOLVED, MPCG_ADMM_POLISH_SUCCESS, 0, 0, attempts,
+                      warm, w->rho_stored, &pres, eps_primal(&pres, s->eps_abs, s->eps_rel),
+                      eps_dual(&pres, s->eps_abs, s->eps_rel));
+            return MPCG_ADMM_SOLVED;
+        }
+    }
+
+    /* Scaling, start point, factorisation. */
+    scale_problem(w, m, H, g, mu, fmax, s->scaling);
+    if (warm) {
+        w->rho = r_min(r_max(w->rho_stored, ADMM_RHO_MIN), ADMM_RHO_MAX);
+        for (i = 0; i < n; ++i) {
+            w->xbar[i] = w->xs[i] / w->d[i];
+        }
+        for (k = 0; k < m; ++k) {
+            for (r = 0; r < 5; ++r) {
+                const int ir = 5 * k + r;
+                mpcg_real zb = r_max(w->e[ir] * w->zs[ir], (mpcg_real)0);
+                if (r == 4) {
+                    zb = r_min(zb, w->ubar[k]);
+                }
+                w->zbar[ir] = zb;
+                w->ybar[ir] = w->c * w->ys[ir] / w->e[ir];
+            }
+        }
+    } else {
+        w->rho = s->rho;
+        for (i = 0; i < n; ++i) {
+            w->xbar[i] = 0;
+        }
+        for (i = 0; i < nc; ++i) {
+            w->zbar[i] = 0;
+            w->ybar[i] = 0;
+        }
+    }
+    sigma = s->sigma;
+    alpha = s->alpha;
+    if (factor_kkt(w, m, H, sigma) != 0) {
+        goto numerical_error;
+    }
+    rho_inv = (mpcg_real)1 / w->rho;
+    ea = s->eps_abs;
+    er = s->eps_rel;
+
+    for (iter = 1; iter <= s->max_iter; ++iter) {
+        int check, adapt, conv;
+        mpcg_real rho_new = w->rho;
+        /* 1. Right-hand side sigma xbar - gbar + Abar^T (rho zbar - ybar). */
+        for (k = 0; k < m; ++k) {
+            const mpcg_real *a = w->abar + 15 * k;
+            mpcg_real wv[5];
+            for (r = 0; r < 5; ++r) {
+                wv[r] = w->rho * w->zbar[5 * k + r] - w->ybar[5 * k + r];
+            }
+            for (i = 0; i < 3; ++i) {
+                const int iv = 3 * k + i;
+                w->xt[iv] = sigma * w->xbar[iv] - w->gbar[iv] + a[i] * wv[0] +
+                            a[3 + i] * wv[1] + a[6 + i] * wv[2] + a[9 + i] * wv[3] +
+                            a[12 + i] * wv[4];
+            }
+        }
+        /* 2. x tilde: two triangular solves. */
+        chol_solve_mirrored(w->kkt, n, w->xt);
+        /* 3. Relaxed x and z updates, projection, dual update (per foot). */
+        for (k = 0; k < m; ++k) {
+            const mpcg_real *a = w->abar + 15 * k;
+            const mpcg_real *xk = w->xt + 3 * k;
+            for (r = 0; r < 5; ++r) {
+                const int ir = 5 * k + r;
+                const mpcg_real zt = a[3 * r] * xk[0] + a[3 * r + 1] * xk[1] +
+                                     a[3 * r + 2] * xk[2];
+                const mpcg_real zr = alpha * zt + ((mpcg_real)1 - alpha) * w->zbar[ir];
+                /* y + rho (zr - zn) = rho (v - zn): exactly 0 when v is not clipped. */
+                const mpcg_real v = zr + w->ybar[ir] * rho_inv;
+                mpcg_real zn = r_max(v, (mpcg_real)0);
+                if (r == 4) {
+                    zn = r_min(zn, w->ubar[k]);
+                }
+                w->ybar[ir] = w->rho * (v - zn);
+                w->zbar[ir] = zn;
+            }
+            for (i = 0; i < 3; ++i) {
+                w->xbar[3 * k + i] = alpha * xk[i] + ((mpcg_real)1 - alpha) * w->xbar[3 * k + i];
+            }
+        }
+        /* 4. Residuals, termination, polish, rho estimate. */
+        adapt = s->adaptive_rho && iter % s->adaptive_rho_interval == 0;
+        check = iter % s->check_termination == 0 || iter == s->max_iter || adapt;
+        if (!check) {
+            continue;
+        }
+        for (i = 0; i < n; ++i) {
+            w->zu[i] = w->d[i] * w->xbar[i];
+        }
+        for (i = 0; i < nc; ++i) {
+            w->yu[i] = w->e[i] * w->ybar[i] / w->c;
+        }
+        sym_matvec(H, n, w->zu, w->hz);
+        residuals(w, m, g, mu, fmax, w->zu, w->hz, w->yu, &res);
+        have_res = 1;
+        if (!res_finite(&res)) {
+            goto numerical_error;
+        }
+        conv = res.rp <= eps_primal(&res, ea, er) && res.rd <= eps_dual(&res, ea, er);
+        if (adapt) {
+            /* OSQP compute_rho_estimate on the scaled residuals. */
+            mpcg_real pr = 0, pn = 0, dr = 0, dn = 0;
+            for (i = 0; i < nc; ++i) {
+                const mpcg_real ax = w->e[i] * w->az[i];
+                pr = r_max(pr, r_abs(ax - w->zbar[i]));
+                pn = r_max(pn, r_max(r_abs(ax), r_abs(w->zbar[i])));
+            }
+            for (i = 0; i < n; ++i) {
+                const mpcg_real sc = w->c * w->d[i];
+                dr = r_max(dr, r_abs(sc * (w->hz[i] + g[i] + w->aty[i])));
+                dn = r_max(dn, r_max(r_max(r_abs(sc * w->hz[i]), r_abs(sc * w->aty[i])),
+                                     r_abs(w->gbar[i])));
+            }
+            pr /= pn + ADMM_DIV_TOL;
+            dr /= dn + ADMM_DIV_TOL;
+            rho_new = w->rho * r_sqrt(pr / (dr + ADMM_DIV_TOL));
+            rho_new = r_min(r_max(rho_new, ADMM_RHO_MIN), ADMM_RHO_MAX);
+        }
+        if (s->polish && (conv || s->polish_early)) {
+            int same = w->last_try_valid;
+            for (k = 0; k < m; ++k) {
+                codes[k] = foot_code(w->yu + 5 * k);
+                same = same && codes[k] == w->try_code[k];
+            }
+            if (!same) {
+                ++attempts;
+                tried = 1;
+                for (k = 0; k < m; ++k) {
+                    w->try_code[k] = codes[k];
+                }
+                w->last_try_valid = 1;
+                if (polish(w, m, H, g, mu, fmax, codes, s, &pres) == 1) {
+                    polished = 1;
+                    break;
+                }
+            }
+        }
+        if (conv) {
+            if (!s->polish || retries >= s->polish_retries) {
+                break;
+            }
+            ++retries;
+            ea *= (mpcg_real)0.1;
+            er *= (mpcg_real)0.1;
+        }
+        if (adapt && (rho_new > w->rho * s->adaptive_rho_tolerance ||
+                      rho_new * s->adaptive_rho_tolerance < w->rho)) {
+            w->rho = rho_new;
+            rho_inv = (mpcg_real)1 / w->rho;
+            ++rho_updates;
+            if (factor_kkt(w, m, H, sigma) != 0) {
+                goto numerical_error;
+            }
+        }
+    }
+    if (iter > s->max_iter) {
+        iter = s->max_iter;
+    }
+
+    if (polished) {
+        store_polished(w, m, fmax, z);
+        w->n_stored = m;
+        w->rho_stored = w->rho;
+        fill_info(info, MPCG_ADMM_SOLVED, MPCG_ADMM_POLISH_SUCCESS, iter, rho_updates,
+                  attempts, warm, w->rho, &pres, eps_primal(&pres, s->eps_abs, s->eps_rel),
+                  eps_dual(&pres, s->eps_abs, s->eps_rel));
+        return MPCG_ADMM_SOLVED;
+    }
+    if (!have_res) {
+        goto numerical_error; /* unreachable: the last iteration always checks */
+    }
+    /* The ADMM iterate of the last check (iterates are not touched after it). */
+    for (i = 0; i < n; ++i) {
+        z[i] = w->d[i] * w->xbar[i];
+        w->xs[i] = z[i];
+    }
+    for (i = 0; i < nc; ++i) {
+        w->zs[i] = w->zbar[i] / w->e[i];
+        w->ys[i] = w->e[i] * w->ybar[i] / w->c;
+    }
+    w->n_stored = m;
+    w->rho_stored = w->rho;
+    {
+        const mpcg_real ep = eps_primal(&res, s->eps_abs, s->eps_rel);
+        const mpcg_real ed = eps_dual(&res, s->eps_abs, s->eps_rel);
+        const int st = (res.rp <= ep && res.rd <= ed) ? MPCG_ADMM_SOLVED : MPCG_ADMM_MAX_ITER;
+        fill_info(info, st, tried ? MPCG_ADMM_POLISH_FAILED : MPCG_ADMM_POLISH_NOT_RUN,
+                  iter, rho_updates, attempts, warm, w->rho, &res, ep, ed);
+        return st;
+    }
+
+numerical_error:
+    for (i = 0; i < n; ++i) {
+        z[i] = 0;
+    }
+    w->n_stored = 0;
+    w->red_valid = 0;
+    fill_info(info, MPCG_ADMM_NUMERICAL_ERROR, tried ? MPCG_ADMM_POLISH_FAILED :
+              MPCG_ADMM_POLISH_NOT_RUN, 0, rho_updates, attempts, warm, w->rho, 0,
+              (mpcg_real)0, (mpcg_real)0);
+    return MPCG_ADMM_NUMERICAL_ERROR;
+}
+
+void mpcg_admm_get_y(const mpcg_admm_work *w, int m, mpcg_real *y)
+{
+    int i;
+    if (w == 0 || y == 0 || m < 1 || m > MPCG_ADMM_M_MAX) {
+        return;
+    }
+    for (i = 0; i < 5 * m; ++i) {
+        y[i] = w->n_stored == m ? w->ys[i] : (mpcg_real)0;
+    }
+}
+
+void mpcg_admm_get_dual(const mpcg_admm_work *w, int m, mpcg_real *lam)
+{
+    int k, r;
+    if (w == 0 || lam == 0 || m < 1 || m > MPCG_ADMM_M_MAX) {
+        return;
+    }
+    for (k = 0; k < m; ++k) {
+        const mpcg_real *y = w->ys + 5 * k;
+        mpcg_real *l = lam + 6 * k;
+        for (r = 0; r < 6; ++r) {
+            l[r] = 0;
+        }
+        if (w->n_stored != m) {
+            continue;
+        }
+        for (r = 0; r < 4; ++r) {
+            l[r] = -y[r];
+        }
+        l[4] = r_max(-y[4], (mpcg_real)0);
+        l[5] = r_max(y[4], (mpcg_real)0);
+    }
+}
+
+const char *mpcg_admm_status_message(int status)
+{
+    switch (status) {
+    case MPCG_ADMM_SOLVED:
+        return "solved";
+    case MPCG_ADMM_MAX_ITER:
+        return "maximum iterations reached";
+    case MPCG_ADMM_NUMERICAL_ERROR:
+        return "numerical error (H not positive definite or non-finite iterate)";
+    case MPCG_ADMM_INVALID_INPUT:
+        return "invalid input";
+    default:
+        return "unknown status";
+    }
+}

@@ -1,0 +1,268 @@
+/**
+ * @file mpcg_admm.h
+ * @brief OSQP-style ADMM QP solver for the reduced MIT Cheetah MPC QP, with
+ *        Ruiz scaling, adaptive rho, warm start and an exact polishing step.
+ *
+ * Problem (swing-foot variables already removed, m stance feet over the horizon):
+ * @code
+ *   min_z  1/2 z^T H z + g^T z,     z = [f_0; f_1; ...; f_{m-1}],  nv = 3 m
+ *   f_k = (fx, fy, fz) = z[3k], z[3k+1], z[3k+2]
+ *   for every foot k, with c = 1/mu, five rows a_r^T f_k in [l_r, u_r]:
+ *     row 0:  fz + c fx  in [0, +inf)
+ *     row 1:  fz - c fx  in [0, +inf)
+ *     row 2:  fz + c fy  in [0, +inf)
+ *     row 3:  fz - c fy  in [0, +inf)
+ *     row 4:  fz         in [0, fmax_k]
+ * @endcode
+ * Constraint row i = 5 k + r (0 <= i < 5 m). Rows are in force units (N), as
+ * written above (not normalised).
+ *
+ * Algorithm: ADMM of Stellato et al. (OSQP) on this condensed form. A is block
+ * diagonal (5 x 3 per foot), so the ADMM matrix H + sigma I + rho A^T A is H plus
+ * a 3 x 3 block per foot; it is factored once by a dense Cholesky (again only when
+ * rho is re-estimated) and every iteration costs two triangular solves plus O(nv).
+ * Polishing guesses the active set from the duals, solves the equality-
+ * constrained QP on it exactly (null-space form: a Cholesky of the reduced
+ * Hessian) and accepts the result only if its KKT residuals are below
+ * settings.polish_tol. See DESIGN_admm.md.
+ *
+ * Duals (OSQP convention): y (5 m) with H z + g + A^T y = 0 at the optimum,
+ * y_i <= 0 when row i is at its lower bound, y_i >= 0 at its upper bound, 0 when
+ * inactive. mpcg_admm_get_dual() converts them to the convention of mpcg_exact.h
+ * (6 rows per foot, lambda >= 0).
+ *
+ * Residuals of a returned pair (z, y), recomputable from z and mpcg_admm_get_dual():
+ * @code
+ *   primal_residual = max_i  p_i   (N), with v_i = a_i^T z:
+ *       p_i = |v_i - l_i|                        if y_i < 0 (row held at lower bound)
+ *       p_i = |v_i - u_i|                        if y_i > 0 (row held at upper bound)
+ *       p_i = max(0, l_i - v_i, v_i - u_i)       if y_i = 0 (plain violation)
+ *   dual_residual   = || H z + g + A^T y ||_inf
+ *   eps_primal      = eps_abs + eps_rel ||A z||_inf
+ *   eps_dual        = eps_abs + eps_rel max(||H z||_inf, ||A^T y||_inf, ||g||_inf)
+ * @endcode
+ * p_i measures feasibility and complementarity together; with the dual residual
+ * it is a full KKT residual (the sign conditions on y always hold exactly).
+ *
+ * What ::MPCG_ADMM_SOLVED guarantees: primal_residual <= eps_primal and
+ * dual_residual <= eps_dual for the returned z and the stored y (recomputed in
+ * the final precision from the returned data, never estimated). It does not by
+ * itself bound the force error: H's eigenvalues go down to ~1e-4 on this problem
+ * class, so a dual residual of eps gives a force error up to ~eps / lambda_min(H)
+ * (eps = 1e-3 -> ~10 N). When info.polish_status == ::MPCG_ADMM_POLISH_SUCCESS,
+ * in addition both residuals are below polish_tol times their scale (see
+ * ::mpcg_admm_settings), i.e. z is the exact minimiser up to round-off (measured
+ * <= 1e-9 relative in double, ~1e-5 in float). With the default settings
+ * polishing succeeded on every case of the test suite.
+ *
+ * Array layouts (all row-major, no padding):
+ *  - H: nv x nv, element (i, j) at H[i * nv + j], the full symmetric matrix.
+ *  - g, z: nv, foot-major [k][axis], axis = x, y, z (world frame).
+ *  - fmax: m, one bound per foot.
+ *  - duals: 5 m, [k][row] (rows as above); get_dual: 6 m, [k][row] as in mpcg_exact.h.
+ *
+ * Memory: the caller owns one ::mpcg_admm_work (e.g. `static mpcg_admm_work w;`),
+ * sized at compile time by MPCG_NV_MAX (see mpcg_config.h). A zero-initialised
+ * work struct is valid (cold, nothing stored); mpcg_admm_init() makes it so.
+ * Nothing allocates, prints or exits; only libm is used.
+ */
+#ifndef MPCG_ADMM_H
+#define MPCG_ADMM_H
+
+#include "mpcg_config.h"
+
+/** Constraint rows per foot (4 pyramid faces, 0 <= fz <= fmax). */
+#define MPCG_ADMM_ROWS_PER_FOOT 5
+/** Most feet a workspace holds (nv = 3 m <= MPCG_NV_MAX). */
+#define MPCG_ADMM_M_MAX (MPCG_NV_MAX / 3)
+/** Most constraint rows (5 per foot). */
+#define MPCG_ADMM_NC_MAX (MPCG_ADMM_ROWS_PER_FOOT * MPCG_ADMM_M_MAX)
+
+/**
+ * @brief Solver status, also the return value of mpcg_admm_solve()
+ *        (0 = solved, no error). Same values as ::mpcg_exact_status.
+ */
+typedef enum mpcg_admm_status {
+    MPCG_ADMM_SOLVED = 0,          /**< Residuals of (z, y) within eps_primal and
+                                        eps_dual (see the file comment). */
+    MPCG_ADMM_MAX_ITER = 1,        /**< max_iter ADMM iterations used and the
+                                        residuals still above tolerance; z is the
+                                        last iterate (finite). */
+    MPCG_ADMM_NUMERICAL_ERROR = 2, /**< Cholesky of the ADMM matrix failed (H not
+                                        numerically positive definite) or an
+                                        iterate became non-finite; z = 0. */
+    MPCG_ADMM_INVALID_INPUT = 3    /**< Bad argument: NULL pointer, m out of
+                                        1..MPCG_ADMM_M_MAX, non-finite H or g, mu <= 0
+                                        or non-finite, fmax <= 0 or non-finite, or a
+                                        setting out of its range; z = 0. */
+} mpcg_admm_status;
+
+/** @brief Outcome of polishing (info.polish_status). */
+typedef enum mpcg_admm_polish_status {
+    MPCG_ADMM_POLISH_FAILED = -1,  /**< Attempted, never accepted; z is the ADMM
+                                        iterate. */
+    MPCG_ADMM_POLISH_NOT_RUN = 0,  /**< Disabled, or the solve stopped before an
+                                        attempt (error). */
+    MPCG_ADMM_POLISH_SUCCESS = 1   /**< z is the polished, KKT-verified minimiser. */
+} mpcg_admm_polish_status;
+
+/**
+ * @brief Solver settings; fill with mpcg_admm_default_settings(), then change
+ *        fields. rho and sigma act on the scaled problem, as in OSQP.
+ */
+typedef struct mpcg_admm_settings {
+    mpcg_real rho;        /**< Initial ADMM penalty (scaled problem), > 0. Default
+                               1e-3 (OSQP: 0.1; this problem's scaled Hessian is
+                               small). A warm start reuses the last rho instead. */
+    mpcg_real sigma;      /**< Proximal term on z, > 0. Default 1e-6. */
+    mpcg_real alpha;      /**< Over-relaxation, in (0, 2). Default 1.6. */
+    mpcg_real eps_abs;    /**< Absolute tolerance, >= 0. Default 1e-4. */
+    mpcg_real eps_rel;    /**< Relative tolerance, >= 0. Default 1e-4. */
+    int max_iter;         /**< Most ADMM iterations, >= 1. Default 4000. */
+    int check_termination;/**< Residuals (and polish attempts) every this many
+                               iterations, >= 1. Default 5. */
+    int scaling;          /**< Ruiz equilibration passes, 0..50 (0 = off).
+                               Default 1 (more passes change nothing here). */
+    int adaptive_rho;     /**< 1: re-estimate rho from the residual ratio (OSQP rule)
+                               and refactor when it moves by more than
+                               adaptive_rho_tolerance. Default 1. */
+    int adaptive_rho_interval; /**< Iterations between rho estimates, >= 1.
+                               Default 10. */
+    mpcg_real adaptive_rho_tolerance; /**< Refactor only if the estimate differs by
+                               more than this factor, >= 1. Default 5. */
+    int warm_start;       /**< 1: start from the x, z, y (and rho) stored by the last
+                               solve with the same m; 0: cold start. Default 1. */
+    int polish;           /**< 1: polish (guess the active set from y, solve the
+                               equality-constrained QP exactly, accept if its KKT
+                               residuals pass polish_tol). Default 1. */
+    int polish_early;     /**< 1 (needs polish): also try a polish before the first
+                               iteration (warm: on the stored duals' active set;
+                               cold: on the empty set) and at every termination check
+                               whose guessed active set differs from the last one
+                               tried; stop as soon as one is accepted. 0: polish only
+                               when ADMM has converged (OSQP behaviour). Default 1. */
+    int polish_retries;   /**< When ADMM converged but polishing failed: tighten
+                               eps_abs and eps_rel internally by 10 and go on
+                               iterating, at most this many times, >= 0. Default 3. */
+    mpcg_real polish_tol; /**< A polished point is accepted iff
+                               primal_residual <= polish_tol max(1, ||A z||_inf) and
+                               dual_residual <= polish_tol max(||H z||, ||A^T y||,
+                               ||g||)_inf (and both are within eps_primal, eps_dual).
+                               In (0, 1). Default 1e-9 (double), 1e-5 (float). */
+} mpcg_admm_settings;
+
+/** @brief What a solve did. */
+typedef struct mpcg_admm_info {
+    int status;                /**< ::mpcg_admm_status. */
+    int polish_status;         /**< ::mpcg_admm_polish_status. */
+    int iterations;            /**< ADMM iterations run (0 if the first polish was
+                                    accepted). */
+    int rho_updates;           /**< Times rho was changed (each one refactors). */
+    int polish_attempts;       /**< Polished points computed (accepted or not). */
+    int warm_started;          /**< 1 if the stored iterates were used. */
+    mpcg_real rho;             /**< Final rho (scaled problem). */
+    mpcg_real primal_residual; /**< See the file comment (N). */
+    mpcg_real dual_residual;   /**< || H z + g + A^T y ||_inf. */
+    mpcg_real eps_primal;      /**< eps_abs + eps_rel ||A z||_inf of the returned z. */
+    mpcg_real eps_dual;        /**< eps_abs + eps_rel max(||H z||, ||A^T y||, ||g||). */
+    mpcg_real objective;       /**< 1/2 z^T H z + g^T z. */
+} mpcg_admm_info;
+
+/**
+ * @brief Workspace. Declare one per problem (static is fine); no other memory is
+ *        used. nv = 3 m, nc = 5 m; vectors with a bar live in the scaled problem.
+ *
+ * Size: (2 NV^2 + 10 NV + 10 NC) sizeof(mpcg_real) + (NV / 3 + 8) sizeof(int)
+ * with NV = MPCG_NV_MAX, NC = MPCG_ADMM_NC_MAX (plus padding); use sizeof.
+ */
+typedef struct mpcg_admm_work {
+    mpcg_real kkt[MPCG_NV_MAX * MPCG_NV_MAX]; /**< nv x nv, ld nv: Cholesky factor L
+                                               of Hbar + sigma I + rho Abar^T Abar,
+                                               L in the lower triangle, L^T mirrored
+                                               into the upper one. */
+    mpcg_real red[MPCG_NV_MAX * MPCG_NV_MAX]; /**< nr x nr, ld nv: lower Cholesky factor
+                                               of the polish reduced Hessian T^T H T. */
+    mpcg_real d[MPCG_NV_MAX];      /**< nv: variable scaling D (z = D xbar). */
+    mpcg_real gbar[MPCG_NV_MAX];   /**< nv: scaled linear cost c D g. */
+    mpcg_real xbar[MPCG_NV_MAX];   /**< nv: ADMM x iterate (scaled). */
+    mpcg_real xt[MPCG_NV_MAX];     /**< nv: scratch (KKT right-hand side / x tilde). */
+    mpcg_real zu[MPCG_NV_MAX];     /**< nv: scratch, unscaled primal point. */
+    mpcg_real hz[MPCG_NV_MAX];     /**< nv: H zu of the last residual evaluation. */
+    mpcg_real aty[MPCG_NV_MAX];    /**< nv: A^T y of the last residual evaluation. */
+    mpcg_real xs[MPCG_NV_MAX];     /**< nv: stored primal solution (warm start). */
+    mpcg_real zp[MPCG_NV_MAX];     /**< nv: polished point. */
+    mpcg_real gr[MPCG_NV_MAX];     /**< nv: polish reduced gradient / solution. */
+    mpcg_real e[MPCG_ADMM_NC_MAX]; /**< nc: constraint scaling E. */
+    mpcg_real abar[MPCG_ADMM_NC_MAX * 3]; /**< nc x 3: scaled rows E A D, [k][row][axis]. */
+    mpcg_real zbar[MPCG_ADMM_NC_MAX]; /**< nc: ADMM z iterate (scaled, in bounds). */
+    mpcg_real ybar[MPCG_ADMM_NC_MAX]; /**< nc: ADMM dual iterate (scaled). */
+    mpcg_real az[MPCG_ADMM_NC_MAX];   /**< nc: A zu of the last residual evaluation. */
+    mpcg_real yu[MPCG_ADMM_NC_MAX];   /**< nc: scratch, unscaled duals. */
+    mpcg_real zs[MPCG_ADMM_NC_MAX];   /**< nc: stored slack A x, in bounds (warm start). */
+    mpcg_real ys[MPCG_ADMM_NC_MAX];   /**< nc: stored duals y (warm start, get_dual). */
+    mpcg_real yp[MPCG_ADMM_NC_MAX];   /**< nc: polished duals. */
+    mpcg_real ubar[MPCG_ADMM_M_MAX];  /**< m: scaled upper bound of row 4. */
+    mpcg_real c;                   /**< Cost scaling. */
+    mpcg_real rho;                 /**< Current rho. */
+    mpcg_real rho_stored;          /**< rho of the last solve (warm start). */
+    int code[MPCG_ADMM_M_MAX];     /**< m: active-set code per foot of the factor in
+                                        red (see mpcg_admm.c). */
+    int n_stored;                  /**< m of the stored solution, 0 if none. */
+    int red_valid;                 /**< 1 if red holds a factor for code[] and this H. */
+    int red_rows;                  /**< nr of that factor. */
+    int last_try_valid;            /**< 1 if try_code holds the last tried guess. */
+    int try_code[MPCG_ADMM_M_MAX]; /**< m: active-set codes of the last polish try. */
+} mpcg_admm_work;
+
+/** @brief Fills @p s with the defaults documented in ::mpcg_admm_settings. */
+void mpcg_admm_default_settings(mpcg_admm_settings *s);
+
+/** @brief Resets @p w to the cold state (no stored solution). Cost O(1). */
+void mpcg_admm_init(mpcg_admm_work *w);
+
+/**
+ * @brief Solves the QP described in this file's header.
+ *
+ * Cost: O(nv^2) for scaling, one Cholesky (nv^3 / 6) of the ADMM matrix plus one
+ * per rho update, nv^2 per iteration (two triangular solves) plus nv^2 per
+ * termination check (H z); each polish attempt costs one H-row pass O(nr nv) and a
+ * Cholesky of the reduced Hessian that restarts after the first foot whose
+ * active-set guess changed (at most nr^3 / 6). With polish_early, a problem whose
+ * unconstrained minimiser is feasible (the common case) costs one Cholesky of H
+ * and no ADMM iteration.
+ *
+ * @param w     Workspace; keeps the last solution for warm starts.
+ * @param m     Number of stance feet, 1 <= m <= MPCG_ADMM_M_MAX; nv = 3 m.
+ * @param H     nv x nv row-major, symmetric positive definite (full matrix read).
+ * @param g     nv.
+ * @param mu    Friction coefficient, > 0, finite.
+ * @param fmax  m, per-foot bound on fz, each > 0, finite.
+ * @param s     Settings, or NULL for the defaults.
+ * @param z     Output, nv: the solution (never NaN; 0 on invalid input or
+ *              numerical error).
+ * @param info  Output, may be NULL.
+ * @return The status (::mpcg_admm_status), 0 = solved.
+ */
+int mpcg_admm_solve(mpcg_admm_work *w, int m, const mpcg_real *H,
+                    const mpcg_real *g, mpcg_real mu, const mpcg_real *fmax,
+                    const mpcg_admm_settings *s, mpcg_real *z,
+                    mpcg_admm_info *info);
+
+/**
+ * @brief Writes the duals of the last solve in the convention of mpcg_exact.h:
+ *        @p lam (6 m), lam[6 k + r] >= 0 for rows r = 0..3 (pyramid), 4 (fz >= 0)
+ *        and 5 (fz <= fmax), with H z + g = sum lam_id n_id. Writes zeros if no
+ *        solution with this m is stored.
+ */
+void mpcg_admm_get_dual(const mpcg_admm_work *w, int m, mpcg_real *lam);
+
+/**
+ * @brief Copies the raw duals of the last solve, y (5 m, OSQP convention, see the
+ *        file comment). Writes zeros if no solution with this m is stored.
+ */
+void mpcg_admm_get_y(const mpcg_admm_work *w, int m, mpcg_real *y);
+
+/** @brief Short English description of a status value (never NULL). */
+const char *mpcg_admm_status_message(int status);
+
+#endif /* MPCG_ADMM_H */

@@ -1,0 +1,212 @@
+/**
+ * @file mpcg_condense.c
+ * @brief Structured construction of the reduced condensed MPC QP (see mpcg_condense.h).
+ */
+#include "mpcg_condense.h"
+
+#include <math.h>
+
+#define NXS 13
+
+static const int p1_rows[MPCG_P1_NROWS] = MPCG_P1_ROWS;
+static const int p2_rows[MPCG_P2_NROWS] = MPCG_P2_ROWS;
+
+/* Column of P (13 x 12 S, column-major) for foot set s and axis c. */
+static const double *pcol(const double *p, int set, int leg, int axis)
+{
+    return p + (12 * set + 3 * leg + axis) * NXS;
+}
+
+/* 3 x 3 block a' b of two [row][axis] weighted factors with nrows rows. */
+static void kblock(const mpcg_real *a, const mpcg_real *b, int nrows, mpcg_real *out)
+{
+    int r, c, k;
+    for (r = 0; r < 3; ++r) {
+        for (c = 0; c < 3; ++c) {
+            mpcg_real s = 0;
+            for (k = 0; k < nrows; ++k) {
+                s += a[3 * k + r] * b[3 * k + c];
+            }
+            out[3 * r + c] = s;
+        }
+    }
+}
+
+#if MPCG_P_CROSS
+/* 3 x 3 block P1_a' Q P2_b from raw columns. */
+static void cross_block(const double *p1, int set_a, int leg_a, const double *p2, int set_b, int leg_b,
+                        const double *q, mpcg_real *out)
+{
+    int r, c, k;
+    for (r = 0; r < 3; ++r) {
+        for (c = 0; c < 3; ++c) {
+            const double *ca = pcol(p1, set_a, leg_a, r);
+            const double *cb = pcol(p2, set_b, leg_b, c);
+            double s = 0;
+            for (k = 0; k < NXS; ++k) {
+                s += ca[k] * q[k] * cb[k];
+            }
+            out[3 * r + c] = (mpcg_real)s;
+        }
+    }
+}
+#endif
+
+int mpcg_condense(const mpcg_condense_input *in, mpcg_condensed *out)
+{
+    const int n = MPCG_N;
+    const double c0 = MPCG_ZOH_OFFSET;
+    mpcg_real sq[NXS];
+    int i, j, k, r, leg, set, fa, fb, m = 0;
+    const int nsets = 4 * MPCG_N_FEET_SETS;
+    const int nv_guard = MPCG_NV_MAX;
+
+    for (k = 0; k < NXS; ++k) {
+        if (!(in->q[k] >= 0.0)) {
+            return -1;
+        }
+        sq[k] = (mpcg_real)sqrt(in->q[k]);
+    }
+    /* Stance feet, in (step, leg) order. */
+    for (i = 0; i < n; ++i) {
+        for (leg = 0; leg < 4; ++leg) {
+            if (in->contacts[4 * i + leg] > 0.5 && 3 * (m + 1) <= nv_guard) {
+                out->foot[m] = 4 * i + leg;
+                out->fmax[m] = (mpcg_real)in->f_max;
+                ++m;
+            }
+        }
+    }
+    out->m = m;
+    /* Weighted factors per foot set (leg, or step and leg with per-step feet). */
+    for (set = 0; set < nsets; ++set) {
+        for (k = 0; k < 3; ++k) {
+            const double *c1 = pcol(in->p1, set / 4, set % 4, k);
+            const double *c2 = pcol(in->p2, set / 4, set % 4, k);
+            for (r = 0; r < MPCG_P1_NROWS; ++r) {
+                out->w1[set][3 * r + k] = sq[p1_rows[r]] * (mpcg_real)c1[p1_rows[r]];
+            }
+            for (r = 0; r < MPCG_P2_NROWS; ++r) {
+                out->w2[set][3 * r + k] = sq[p2_rows[r]] * (mpcg_real)c2[p2_rows[r]];
+            }
+        }
+    }
+#if MPCG_N_FEET_SETS == 1
+    for (fa = 0; fa < 4; ++fa) {
+        for (fb = 0; fb < 4; ++fb) {
+            kblock(out->w1[fa], out->w1[fb], MPCG_P1_NROWS, out->k11[4 * fa + fb]);
+            kblock(out->w2[fa], out->w2[fb], MPCG_P2_NROWS, out->k22[4 * fa + fb]);
+        }
+    }
+#endif
+    /* H, upper block triangle then mirrored. */
+    {
+        const int nv = 3 * m;
+        const mpcg_real two_alpha = (mpcg_real)(2.0 * in->alpha);
+        for (fa = 0; fa < m; ++fa) {
+            const int ia = out->foot[fa] / 4, la = out->foot[fa] % 4;
+            const int sa = MPCG_N_FEET_SETS == 1 ? la : out->foot[fa];
+            for (fb = fa; fb < m; ++fb) {
+                const int jb = out->foot[fb] / 4, lb = out->foot[fb] % 4;
+                const int sb = MPCG_N_FEET_SETS == 1 ? lb : out->foot[fb];
+                const int cnt = n - jb;
+                const double e = (double)(jb - ia) + c0;
+                const double nn = (double)cnt;
+                const double s_sq = (nn - 1.0) * nn * (2.0 * nn - 1.0) / 6.0;
+                const double s_lin = (nn - 1.0) * nn / 2.0;
+                const mpcg_real s11 = (mpcg_real)(2.0 * nn);
+                const mpcg_real s22 = (mpcg_real)(2.0 * (s_sq + (e + c0) * s_lin + nn * e * c0));
+                mpcg_real b11[9], b22[9];
+                const mpcg_real *k11, *k22;
+#if MPCG_P_CROSS
+                mpcg_real b12[9], b21[9];
+                const mpcg_real s12 = (mpcg_real)(2.0 * (s_lin + nn * c0));
+                const mpcg_real s21 = (mpcg_real)(2.0 * (s_lin + nn * e));
+                cross_block(in->p1, sa / 4, sa % 4, in->p2, sb / 4, sb % 4, in->q, b12);
+                cross_block(in->p2, sa / 4, sa % 4, in->p1, sb / 4, sb % 4, in->q, b21);
+#endif
+                if (MPCG_N_FEET_SETS == 1) {
+                    k11 = out->k11[4 * sa + sb];
+                    k22 = out->k22[4 * sa + sb];
+                } else {
+                    kblock(out->w1[sa], out->w1[sb], MPCG_P1_NROWS, b11);
+                    kblock(out->w2[sa], out->w2[sb], MPCG_P2_NROWS, b22);
+                    k11 = b11;
+                    k22 = b22;
+                }
+                for (r = 0; r < 3; ++r) {
+                    mpcg_real *row = out->h + (3 * fa + r) * nv + 3 * fb;
+                    int c;
+                    for (c = 0; c < 3; ++c) {
+                        mpcg_real v = s11 * k11[3 * r + c] + s22 * k22[3 * r + c];
+#if MPCG_P_CROSS
+                        v += s12 * b12[3 * r + c] + s21 * b21[3 * r + c];
+#endif
+                        row[c] = v;
+                    }
+                }
+                if (fa == fb) {
+                    for (r = 0; r < 3; ++r) {
+                        out->h[(3 * fa + r) * nv + 3 * fa + r] += two_alpha;
+                    }
+                }
+            }
+        }
+        for (i = 0; i < nv; ++i) {
+            for (j = 0; j < i; ++j) {
+                out->h[i * nv + j] = out->h[j * nv + i];
+            }
+        }
+    }
+    /* Gradient: free response, then backward sums E_j, F_j. */
+    {
+        double x[NXS], xn[NXS];
+        for (k = 0; k < NXS; ++k) {
+            x[k] = in->x0[k];
+            out->e_sum[n][k] = 0;
+            out->f_sum[n][k] = 0;
+        }
+        for (i = 0; i < n; ++i) { /* e_sum[i] temporarily holds Q e_i */
+            for (r = 0; r < NXS; ++r) {
+                xn[r] = 0.0;
+            }
+            for (k = 0; k < NXS; ++k) {
+                const double *col = in->a_d + NXS * k;
+                const double xk = x[k];
+                if (xk != 0.0) {
+                    for (r = 0; r < NXS; ++r) {
+                        xn[r] += col[r] * xk;
+                    }
+                }
+            }
+            for (r = 0; r < NXS; ++r) {
+                x[r] = xn[r];
+                out->e_sum[i][r] = (mpcg_real)(in->q[r] * (xn[r] - in->x_ref[NXS * i + r]));
+            }
+        }
+        for (i = n - 1; i >= 0; --i) {
+            for (r = 0; r < NXS; ++r) {
+                out->f_sum[i][r] = out->f_sum[i + 1][r] + out->e_sum[i + 1][r];
+                out->e_sum[i][r] += out->e_sum[i + 1][r];
+            }
+        }
+        for (fa = 0; fa < m; ++fa) {
+            const int ia = out->foot[fa] / 4, la = out->foot[fa] % 4;
+            const int sa = MPCG_N_FEET_SETS == 1 ? la : out->foot[fa];
+            for (k = 0; k < 3; ++k) {
+                const double *c1 = pcol(in->p1, sa / 4, sa % 4, k);
+                const double *c2 = pcol(in->p2, sa / 4, sa % 4, k);
+                double s = 0.0;
+                for (r = 0; r < MPCG_P1_NROWS; ++r) {
+                    s += c1[p1_rows[r]] * (double)out->e_sum[ia][p1_rows[r]];
+                }
+                for (r = 0; r < MPCG_P2_NROWS; ++r) {
+                    const int rr = p2_rows[r];
+                    s += c2[rr] * ((double)out->f_sum[ia][rr] + c0 * (double)out->e_sum[ia][rr]);
+                }
+                out->g[3 * fa + k] = (mpcg_real)(2.0 * s);
+            }
+        }
+    }
+    return 0;
+}

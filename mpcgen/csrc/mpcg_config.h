@@ -1,0 +1,24 @@
+/**
+ * @file mpcg_config.h
+ * @brief Scalar type and size limits shared by the mpcgen solver sources.
+ *
+ * In the source tree this header carries defaults (overridable with -D) so the
+ * solver sources can be compiled and unit tested on their own. Each generated
+ * problem folder gets its own copy with the problem's prefix and sizes.
+ */
+#ifndef MPCG_CONFIG_H
+#define MPCG_CONFIG_H
+
+#ifdef MPCG_USE_FLOAT
+typedef float mpcg_real;          /**< Scalar type of every array (float build). */
+#define MPCG_EPS 1.1920929e-07f   /**< Machine epsilon of mpcg_real. */
+#else
+typedef double mpcg_real;         /**< Scalar type of every array (double build). */
+#define MPCG_EPS 2.220446049250313e-16 /**< Machine epsilon of mpcg_real. */
+#endif
+
+#ifndef MPCG_NV_MAX
+#define MPCG_NV_MAX 120           /**< Most QP variables a workspace holds (12 N). */
+#endif
+
+#endif /* MPCG_CONFIG_H */

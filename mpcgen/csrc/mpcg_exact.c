@@ -1,0 +1,900 @@
+/**
+ * @file mpcg_exact.c
+ * @brief Goldfarb-Idnani dual active-set solver for the reduced MIT Cheetah
+ *        MPC QP (see mpcg_exact.h for the problem and DESIGN_exact.md for the
+ *        reasoning).
+ *
+ * Range-space form: with H = U^T U, the solver keeps, for the active rows A
+ * (ordered), W = H^-1 N_A (one row of `wa` per active row) and the Cholesky
+ * factor R of the q x q matrix S = N_A^T H^-1 N_A = R^T R. Because every
+ * constraint normal touches only the 3 forces of one foot, an entry of S costs
+ * O(1) (S_ij = n_i^T w_j reads 2 entries of w_j), so S itself is never stored.
+ *
+ * Invariants between iterations:
+ *   z = z0 + W^T lambda,  lambda >= 0,  n_i^T z = b_i for i in A   (dual feasible).
+ * Each iteration adds the most violated row p (primal + dual step) or, when a
+ * multiplier would turn negative first, drops that row (partial step).
+ *
+ * Linear dependence: the active set is kept linearly independent. Rows of
+ * different feet are always independent; inside a foot, dependence is decided
+ * structurally: the normals for friction c = 1/mu are diag(c, c, 1) times the
+ * normals for c = 1, so rank and the expansion coefficients do not depend on mu
+ * and are computed exactly from the c = 1 normals (the smallest non-zero
+ * distance to a span is 0.577, so the test has a wide margin). A dependent row
+ * takes a pure dual step (z unchanged) that frees one of the rows it depends on.
+ */
+#include "mpcg_exact.h"
+
+#include "mpcg_linalg.h"
+
+#include <math.h>
+
+#define MPCG_EXACT_SQRT(x) ((mpcg_real)sqrt((double)(x)))
+#define MPCG_EXACT_ROWS MPCG_EXACT_ROWS_PER_FOOT
+
+#ifdef MPCG_USE_FLOAT
+#define MPCG_EXACT_TOL_PRIMAL_DEFAULT ((mpcg_real)1e-3)
+#else
+#define MPCG_EXACT_TOL_PRIMAL_DEFAULT ((mpcg_real)1e-9)
+#endif
+/** A structurally independent row whose new pivot d^2 of S falls below this
+ *  fraction of S_pp is treated as numerically dependent. */
+#define MPCG_EXACT_TOL_PIVOT ((mpcg_real)1000 * MPCG_EPS)
+/** Warm start: multipliers above -MPCG_EXACT_TOL_LAM max(lambda) count as zero. */
+#define MPCG_EXACT_TOL_LAM ((mpcg_real)100 * MPCG_EPS)
+#define MPCG_EXACT_BIG ((mpcg_real)1e30)
+
+/* Constraint normals for c = 1 (row-major [row][axis]); see mpcg_exact.h. */
+static const mpcg_real exact_normal1[MPCG_EXACT_ROWS][3] = {
+    { 1, 0, 1 }, { -1, 0, 1 }, { 0, 1, 1 }, { 0, -1, 1 }, { 0, 0, 1 }, { 0, 0, -1 }
+};
+
+/** Problem data shared by the helpers during one solve. */
+typedef struct exact_prob {
+    int m;                 /* feet */
+    int nv;                /* 3 m */
+    mpcg_real c;           /* 1 / mu */
+    mpcg_real pscale;      /* 1 / |pyramid normal| = 1 / sqrt(1 + c^2) */
+    const mpcg_real *fmax; /* m */
+} exact_prob;
+
+static int exact_is_finite(mpcg_real x)
+{
+    return (x - x) == (mpcg_real)0;
+}
+
+/** n_row^T f for the 3 forces f of one foot. */
+static mpcg_real exact_row_dot(int row, mpcg_real c, const mpcg_real *f)
+{
+    switch (row) {
+    case 0:
+        return f[2] + c * f[0];
+    case 1:
+        return f[2] - c * f[0];
+    case 2:
+        return f[2] + c * f[1];
+    case 3:
+        return f[2] - c * f[1];
+    case 4:
+        return f[2];
+    default:
+        return -f[2];
+    }
+}
+
+/** f += a n_row for the 3 forces f of one foot. */
+static void exact_row_axpy(int row, mpcg_real c, mpcg_real a, mpcg_real *f)
+{
+    switch (row) {
+    case 0:
+        f[0] += a * c;
+        f[2] += a;
+        break;
+    case 1:
+        f[0] -= a * c;
+        f[2] += a;
+        break;
+    case 2:
+        f[1] += a * c;
+        f[2] += a;
+        break;
+    case 3:
+        f[1] -= a * c;
+        f[2] += a;
+        break;
+    case 4:
+        f[2] += a;
+        break;
+    default:
+        f[2] -= a;
+        break;
+    }
+}
+
+/** n_id^T x for a full nv vector x. */
+static mpcg_real exact_cdot(const exact_prob *p, int id, const mpcg_real *x)
+{
+    return exact_row_dot(id % MPCG_EXACT_ROWS, p->c, x + 3 * (id / MPCG_EXACT_ROWS));
+}
+
+/** b_id. */
+static mpcg_real exact_rhs(const exact_prob *p, int id)
+{
+    return (id % MPCG_EXACT_ROWS == 5) ? -p->fmax[id / MPCG_EXACT_ROWS] : (mpcg_real)0;
+}
+
+/** out = H^-1 n_id: forward solve from the foot's first index, then back solve. */
+static void exact_hinv_normal(const mpcg_exact_work *w, const exact_prob *p, int id,
+                              mpcg_real *out)
+{
+    const int base = 3 * (id / MPCG_EXACT_ROWS);
+    int i;
+    for (i = 0; i < p->nv; ++i) {
+        out[i] = 0;
+    }
+    exact_row_axpy(id % MPCG_EXACT_ROWS, p->c, (mpcg_real)1, out + base);
+    mpcg_trsv_upper_t(w->u, p->nv, base, out);
+    mpcg_trsv_upper(w->u, p->nv, out);
+}
+
+/* ---- R (packed by columns): R^T R = S ---------------------------------- */
+
+#define MPCG_EXACT_COL(j) ((j) * ((j) + 1) / 2)
+
+/** Solves R^T x = b in place (first q entries). */
+static void exact_r_solve_t(const mpcg_exact_work *w, int q, mpcg_real *b)
+{
+    int i, j;
+    for (j = 0; j < q; ++j) {
+        const mpcg_real *col = w->r + MPCG_EXACT_COL(j);
+        mpcg_real acc = b[j];
+        for (i = 0; i < j; ++i) {
+            acc -= col[i] * b[i];
+        }
+        b[j] = acc / col[j];
+    }
+}
+
+/** Solves R x = b in place (first q entries). */
+static void exact_r_solve(const mpcg_exact_work *w, int q, mpcg_real *b)
+{
+    int i, j;
+    for (j = q - 1; j >= 0; --j) {
+        const mpcg_real *col = w->r + MPCG_EXACT_COL(j);
+        const mpcg_real xj = b[j] / col[j];
+        b[j] = xj;
+        for (i = 0; i < j; ++i) {
+            b[i] -= col[i] * xj;
+        }
+    }
+}
+
+/**
+ * Appends row @p id at position q = w->n_active: R gets the column [y; d],
+ * `wa` row q must already hold H^-1 n_id.
+ */
+static void exact_push(mpcg_exact_work *w, int id, mpcg_real lam, const mpcg_real *y,
+                       mpcg_real d)
+{
+    const int q = w->n_active;
+    mpcg_real *col = w->r + MPCG_EXACT_COL(q);
+    int i;
+    for (i = 0; i < q; ++i) {
+        col[i] = y[i];
+    }
+    col[q] = d;
+    w->active[q] = id;
+    w->lam[q] = lam;
+    w->amask[id / MPCG_EXACT_ROWS] |= 1 << (id % MPCG_EXACT_ROWS);
+    w->n_active = q + 1;
+}
+
+/**
+ * Removes the active row at position @p kd: shifts ids, multipliers and the
+ * rows of `wa`, and re-triangularises R with Givens rotations (O(q^2)).
+ */
+static void exact_drop(mpcg_exact_work *w, const exact_prob *p, int kd)
+{
+    const int q = w->n_active;
+    const int nv = p->nv;
+    const int id = w->active[kd];
+    int j, l, i;
+    mpcg_real *col = w->col;
+
+    w->amask[id / MPCG_EXACT_ROWS] &= ~(1 << (id % MPCG_EXACT_ROWS));
+    for (j = kd + 1; j < q; ++j) {
+        /* Old column j becomes column c = j - 1 (j + 1 entries, one below the
+         * diagonal); apply the rotations found so far, then zero entry c + 1. */
+        const int c = j - 1;
+        const mpcg_real *src = w->r + MPCG_EXACT_COL(j);
+        mpcg_real *dst = w->r + MPCG_EXACT_COL(c);
+        mpcg_real a, b, rr;
+        for (i = 0; i <= j; ++i) {
+            col[i] = src[i];
+        }
+        for (l = kd; l < c; ++l) {
+            const mpcg_real x0 = col[l];
+            const mpcg_real x1 = col[l + 1];
+            col[l] = w->gc[l] * x0 + w->gs[l] * x1;
+            col[l + 1] = w->gc[l] * x1 - w->gs[l] * x0;
+        }
+        a = col[c];
+        b = col[c + 1];
+        rr = MPCG_EXACT_SQRT(a * a + b * b);
+        if (rr > (mpcg_real)0) {
+            w->gc[c] = a / rr;
+            w->gs[c] = b / rr;
+        } else {
+            w->gc[c] = 1;
+            w->gs[c] = 0;
+        }
+        col[c] = rr;
+        for (i = 0; i <= c; ++i) {
+            dst[i] = col[i];
+        }
+        /* Shift the matching id, multiplier and row of W. */
+        w->active[c] = w->active[j];
+        w->lam[c] = w->lam[j];
+        {
+            const mpcg_real *ws = w->wa + j * nv;
+            mpcg_real *wd = w->wa + c * nv;
+            for (i = 0; i < nv; ++i) {
+                wd[i] = ws[i];
+            }
+        }
+    }
+    w->n_active = q - 1;
+}
+
+/**
+ * lambda <- max(0, lambda - t rdir) (rounding must not make a multiplier
+ * negative); the blocking row kd (if >= 0) gets exactly 0.
+ */
+static void exact_dual_update(mpcg_exact_work *w, int q, mpcg_real t, int kd)
+{
+    int i;
+    for (i = 0; i < q; ++i) {
+        const mpcg_real l = w->lam[i] - t * w->rdir[i];
+        w->lam[i] = (l > (mpcg_real)0) ? l : (mpcg_real)0;
+    }
+    if (kd >= 0) {
+        w->lam[kd] = 0;
+    }
+}
+
+/* ---- structural linear dependence inside one foot ----------------------- */
+
+/**
+ * Decides whether row @p id is a linear combination of the active rows of its
+ * foot. If so, writes the coefficients into rdir[0..q) (zero for rows of other
+ * feet), so that n_id = sum_i rdir[i] n_active[i], and returns 1; else 0.
+ */
+static int exact_dependent(const mpcg_exact_work *w, int id, mpcg_real *rdir)
+{
+    const int q = w->n_active;
+    const int foot = id / MPCG_EXACT_ROWS;
+    const mpcg_real *np = exact_normal1[id % MPCG_EXACT_ROWS];
+    int pos[3];
+    mpcg_real gm[3][3];
+    mpcg_real x[3];
+    mpcg_real res[3];
+    int nf = 0;
+    int i, j, k;
+
+    if (w->amask[foot] == 0) {
+        return 0;
+    }
+    for (i = 0; i < q && nf < 3; ++i) {
+        if (w->active[i] / MPCG_EXACT_ROWS == foot) {
+            pos[nf++] = i;
+        }
+    }
+    /* Normal equations G x = F^T n_p with the c = 1 normals (F: 3 x nf). */
+    for (i = 0; i < nf; ++i) {
+        const mpcg_real *ni = exact_normal1[w->active[pos[i]] % MPCG_EXACT_ROWS];
+        for (j = 0; j <= i; ++j) {
+            const mpcg_real *nj = exact_normal1[w->active[pos[j]] % MPCG_EXACT_ROWS];
+            gm[i][j] = ni[0] * nj[0] + ni[1] * nj[1] + ni[2] * nj[2];
+        }
+        x[i] = ni[0] * np[0] + ni[1] * np[1] + ni[2] * np[2];
+    }
+    /* Cholesky of the (positive definite, at most 3 x 3) Gram matrix in place. */
+    for (j = 0; j < nf; ++j) {
+        mpcg_real d = gm[j][j];
+        for (k = 0; k < j; ++k) {
+            d -= gm[j][k] * gm[j][k];
+        }
+        d = MPCG_EXACT_SQRT(d);
+        gm[j][j] = d;
+        for (i = j + 1; i < nf; ++i) {
+            mpcg_real s = gm[i][j];
+            for (k = 0; k < j; ++k) {
+                s -= gm[i][k] * gm[j][k];
+            }
+            gm[i][j] = s / d;
+        }
+    }
+    for (i = 0; i < nf; ++i) {
+        for (k = 0; k < i; ++k) {
+            x[i] -= gm[i][k] * x[k];
+        }
+        x[i] /= gm[i][i];
+    }
+    for (i = nf - 1; i >= 0; --i) {
+        for (k = i + 1; k < nf; ++k) {
+            x[i] -= gm[k][i] * x[k];
+        }
+        x[i] /= gm[i][i];
+    }
+    res[0] = np[0];
+    res[1] = np[1];
+    res[2] = np[2];
+    for (i = 0; i < nf; ++i) {
+        const mpcg_real *ni = exact_normal1[w->active[pos[i]] % MPCG_EXACT_ROWS];
+        res[0] -= x[i] * ni[0];
+        res[1] -= x[i] * ni[1];
+        res[2] -= x[i] * ni[2];
+    }
+    if (res[0] * res[0] + res[1] * res[1] + res[2] * res[2] > (mpcg_real)0.01) {
+        return 0;
+    }
+    for (i = 0; i < q; ++i) {
+        rdir[i] = 0;
+    }
+    for (i = 0; i < nf; ++i) {
+        rdir[pos[i]] = x[i];
+    }
+    return 1;
+}
+
+/* ---- public API ---------------------------------------------------------- */
+
+void mpcg_exact_default_settings(mpcg_exact_settings *s)
+{
+    if (s == 0) {
+        return;
+    }
+    s->max_iter = 1000;
+    s->warm_start = 1;
+    s->reuse_factor = 0;
+    s->compute_residuals = 1;
+    s->tol_primal = MPCG_EXACT_TOL_PRIMAL_DEFAULT;
+}
+
+void mpcg_exact_init(mpcg_exact_work *w)
+{
+    if (w == 0) {
+        return;
+    }
+    w->n_active = 0;
+    w->n_guess = 0;
+    w->factor_nv = 0;
+    w->reserved = 0;
+}
+
+int mpcg_exact_set_active(mpcg_exact_work *w, const int *ids, int n)
+{
+    int i, j, cnt = 0;
+    if (w == 0) {
+        return 0;
+    }
+    if (ids == 0 || n < 0) {
+        n = 0;
+    }
+    for (i = 0; i < n && cnt < MPCG_EXACT_NACT_MAX; ++i) {
+        const int id = ids[i];
+        int dup = 0;
+        if (id < 0 || id >= MPCG_EXACT_ROWS * MPCG_EXACT_M_MAX) {
+            continue;
+        }
+        for (j = 0; j < cnt; ++j) {
+            if (w->guess[j] == id) {
+                dup = 1;
+                break;
+            }
+        }
+        if (!dup) {
+            w->guess[cnt++] = id;
+        }
+    }
+    w->n_guess = cnt;
+    return cnt;
+}
+
+int mpcg_exact_get_active(const mpcg_exact_work *w, int *ids)
+{
+    int i;
+    if (w == 0 || ids == 0) {
+        return 0;
+    }
+    for (i = 0; i < w->n_guess; ++i) {
+        ids[i] = w->guess[i];
+    }
+    return w->n_guess;
+}
+
+void mpcg_exact_get_dual(const mpcg_exact_work *w, int m, mpcg_real *lam)
+{
+    int i;
+    if (w == 0 || lam == 0 || m < 0 || m > MPCG_EXACT_M_MAX) {
+        return;
+    }
+    for (i = 0; i < MPCG_EXACT_ROWS * m; ++i) {
+        lam[i] = 0;
+    }
+    for (i = 0; i < w->n_active; ++i) {
+        if (w->active[i] < MPCG_EXACT_ROWS * m) {
+            lam[w->active[i]] = w->lam[i];
+        }
+    }
+}
+
+const char *mpcg_exact_status_message(int status)
+{
+    switch (status) {
+    case MPCG_EXACT_SOLVED:
+        return "solved";
+    case MPCG_EXACT_MAX_ITER:
+        return "iteration budget reached";
+    case MPCG_EXACT_NUMERICAL_ERROR:
+        return "numerical error (H not positive definite or step breakdown)";
+    case MPCG_EXACT_INVALID_INPUT:
+        return "invalid input";
+    default:
+        return "unknown status";
+    }
+}
+
+/** Fills info for an early exit; z = 0. */
+static int exact_fail(int status, int nv, mpcg_real *z, mpcg_exact_info *info)
+{
+    int i;
+    if (z != 0) {
+        for (i = 0; i < nv; ++i) {
+            z[i] = 0;
+        }
+    }
+    if (info != 0) {
+        info->status = status;
+        info->iterations = 0;
+        info->n_active = 0;
+        info->primal_residual = 0;
+        info->dual_residual = -1;
+        info->objective = 0;
+    }
+    return status;
+}
+
+/**
+ * Warm start: adds the stored guess (filtered), solves for the multipliers of
+ * the equality-constrained problem, drops rows with negative multipliers until
+ * lambda >= 0, and sets z = z0 + W^T lambda. Returns the iterations used.
+ */
+static int exact_warm_start(mpcg_exact_work *w, const exact_prob *p, mpcg_real *z)
+{
+    const int nv = p->nv;
+    int gi, i, iters;
+    for (gi = 0; gi < w->n_guess; ++gi) {
+        const int id = w->guess[gi];
+        const int q = w->n_active;
+        mpcg_real *wrow = w->wa + q * nv;
+        mpcg_real spp, d2;
+        if (id >= MPCG_EXACT_ROWS * p->m) {
+            continue;
+        }
+        if ((w->amask[id / MPCG_EXACT_ROWS] >> (id % MPCG_EXACT_ROWS)) & 1) {
+            continue;
+        }
+        if (exact_dependent(w, id, w->rdir)) {
+            continue;
+        }
+        exact_hinv_normal(w, p, id, wrow);
+        for (i = 0; i < q; ++i) {
+            w->y[i] = exact_cdot(p, w->active[i], wrow);
+        }
+        spp = exact_cdot(p, id, wrow);
+        exact_r_solve_t(w, q, w->y);
+        d2 = spp;
+        for (i = 0; i < q; ++i) {
+            d2 -= w->y[i] * w->y[i];
+        }
+        if (!(d2 > MPCG_EXACT_TOL_PIVOT * spp)) {
+            continue; /* numerically dependent: leave it out */
+        }
+        exact_push(w, id, (mpcg_real)0, w->y, MPCG_EXACT_SQRT(d2));
+    }
+    if (w->n_active == 0) {
+        return 0;
+    }
+    iters = 1;
+    for (;;) {
+        const int q = w->n_active;
+        int kmin = -1;
+        mpcg_real lmin, lmax = 0;
+        for (i = 0; i < q; ++i) {
+            const int id = w->active[i];
+            w->lam[i] = exact_rhs(p, id) - exact_cdot(p, id, w->z0);
+        }
+        exact_r_solve_t(w, q, w->lam);
+        exact_r_solve(w, q, w->lam);
+        for (i = 0; i < q; ++i) {
+            if (w->lam[i] > lmax) {
+                lmax = w->lam[i];
+            }
+        }
+        /* Multipliers that are negative only by rounding are set to 0, not dropped
+         * (else a re-solve of the same problem would drop and re-add them). */
+        lmin = -MPCG_EXACT_TOL_LAM * lmax;
+        for (i = 0; i < q; ++i) {
+            if (w->lam[i] < lmin) {
+                lmin = w->lam[i];
+                kmin = i;
+            }
+        }
+        if (kmin < 0) {
+            for (i = 0; i < q; ++i) {
+                if (w->lam[i] < (mpcg_real)0) {
+                    w->lam[i] = 0;
+                }
+            }
+            break;
+        }
+        exact_drop(w, p, kmin);
+        ++iters;
+        if (w->n_active == 0) {
+            break;
+        }
+    }
+    for (i = 0; i < nv; ++i) {
+        z[i] = w->z0[i];
+    }
+    for (gi = 0; gi < w->n_active; ++gi) {
+        const mpcg_real l = w->lam[gi];
+        const mpcg_real *wr = w->wa + gi * nv;
+        for (i = 0; i < nv; ++i) {
+            z[i] += l * wr[i];
+        }
+    }
+    return iters;
+}
+
+/**
+ * Most violated inactive row at z (violation measured as a distance,
+ * (n^T f - b) / |n|), or -1 if none is violated by more than tol.
+ */
+static int exact_most_violated(const mpcg_exact_work *w, const exact_prob *p,
+                               const mpcg_real *z, mpcg_real tol)
+{
+    const mpcg_real c = p->c;
+    const mpcg_real ps = p->pscale;
+    mpcg_real best = -tol;
+    int best_id = -1;
+    int k;
+    for (k = 0; k < p->m; ++k) {
+        const mpcg_real *f = z + 3 * k;
+        const mpcg_real cx = c * f[0];
+        const mpcg_real cy = c * f[1];
+        const mpcg_real v[MPCG_EXACT_ROWS] = {
+            (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
+            f[2], p->fmax[k] - f[2]
+        };
+        const int mask = w->amask[k];
+        int r;
+        for (r = 0; r < MPCG_EXACT_ROWS; ++r) {
+            if (v[r] < best && !((mask >> r) & 1)) {
+                best = v[r];
+                best_id = MPCG_EXACT_ROWS * k + r;
+            }
+        }
+    }
+    return best_id;
+}
+
+int mpcg_exact_solve(mpcg_exact_work *w, int m, const mpcg_real *H,
+                     const mpcg_real *g, mpcg_real mu, const mpcg_real *fmax,
+                     const mpcg_exact_settings *s, mpcg_real *z,
+                     mpcg_exact_info *info)
+{
+    mpcg_exact_settings set;
+    exact_prob prob;
+    int nv, i, j, k, iter = 0, status = MPCG_EXACT_SOLVED;
+    int pend_id = -1;          /* row being added when the budget ran out */
+    mpcg_real pend_lam = 0;
+
+    if (s != 0) {
+        set = *s;
+    } else {
+        mpcg_exact_default_settings(&set);
+    }
+    /* ---- validate ---- */
+    if (m < 1 || m > MPCG_EXACT_M_MAX) {
+        return exact_fail(MPCG_EXACT_INVALID_INPUT, 0, z, info);
+    }
+    nv = 3 * m;
+    if (w == 0 || H == 0 || g == 0 || fmax == 0 || z == 0) {
+        return exact_fail(MPCG_EXACT_INVALID_INPUT, nv, z, info);
+    }
+    if (!(mu > (mpcg_real)0) || !exact_is_finite(mu)) {
+        return exact_fail(MPCG_EXACT_INVALID_INPUT, nv, z, info);
+    }
+    {
+        int bad = 0;
+        for (k = 0; k < m; ++k) {
+            bad |= !(fmax[k] > (mpcg_real)0) || !exact_is_finite(fmax[k]);
+        }
+        for (i = 0; i < nv; ++i) {
+            bad |= !exact_is_finite(g[i]);
+        }
+        /* H is checked by its Cholesky factorisation (a non-finite entry of the
+         * upper triangle always makes a pivot fail), and scanned only then. */
+        if (bad) {
+            return exact_fail(MPCG_EXACT_INVALID_INPUT, nv, z, info);
+        }
+    }
+    prob.m = m;
+    prob.nv = nv;
+    prob.c = (mpcg_real)1 / mu;
+    prob.pscale = (mpcg_real)1 / MPCG_EXACT_SQRT((mpcg_real)1 + prob.c * prob.c);
+    prob.fmax = fmax;
+    if (set.max_iter < 0) {
+        set.max_iter = 0;
+    }
+
+    /* ---- factor H = U^T U and z0 = -H^-1 g ---- */
+    if (!(set.reuse_factor && w->factor_nv == nv)) {
+        w->factor_nv = 0;
+        for (i = 0; i < nv; ++i) {
+            const mpcg_real *hi = H + i * nv;
+            mpcg_real *ui = w->u + i * nv;
+            for (j = i; j < nv; ++j) {
+                ui[j] = hi[j];
+            }
+        }
+        if (mpcg_chol_upper(w->u, nv) != 0) {
+            int bad = 0;
+            for (i = 0; i < nv; ++i) {
+                const mpcg_real *hi = H + i * nv;
+                for (j = i; j < nv; ++j) {
+                    bad |= !exact_is_finite(hi[j]);
+                }
+            }
+            w->n_active = 0;
+            w->n_guess = 0;
+            return exact_fail(bad ? MPCG_EXACT_INVALID_INPUT : MPCG_EXACT_NUMERICAL_ERROR, nv,
+                              z, info);
+        }
+        w->factor_nv = nv;
+    }
+    for (i = 0; i < nv; ++i) {
+        w->z0[i] = -g[i];
+    }
+    mpcg_trsv_upper_t(w->u, nv, 0, w->z0);
+    mpcg_trsv_upper(w->u, nv, w->z0);
+
+    /* ---- start: warm (stored active set) or cold (z = z0) ---- */
+    w->n_active = 0;
+    for (k = 0; k < m; ++k) {
+        w->amask[k] = 0;
+    }
+    if (set.warm_start && w->n_guess > 0) {
+        iter = exact_warm_start(w, &prob, z);
+    } else {
+        for (i = 0; i < nv; ++i) {
+            z[i] = w->z0[i];
+        }
+    }
+
+    /* ---- dual active-set loop ---- */
+    for (;;) {
+        const int p = exact_most_violated(w, &prob, z, set.tol_primal);
+        mpcg_real lam_p = 0;
+        if (p < 0) {
+            break;
+        }
+        if (iter >= set.max_iter) {
+            status = MPCG_EXACT_MAX_ITER;
+            break;
+        }
+        exact_hinv_normal(w, &prob, p, w->wp);
+        for (;;) {
+            const int q = w->n_active;
+            int dep, kd = -1;
+            mpcg_real t1 = MPCG_EXACT_BIG, d2 = 0, t2, ns, viol;
+            if (iter >= set.max_iter) {
+                status = MPCG_EXACT_MAX_ITER;
+                pend_id = p;
+                pend_lam = lam_p;
+                break;
+            }
+            ++iter;
+            dep = exact_dependent(w, p, w->rdir);
+            if (!dep) {
+                /* y = R^-T N_A^T H^-1 n_p,  rdir = S^-1 N_A^T H^-1 n_p = R^-1 y. */
+                mpcg_real spp = exact_cdot(&prob, p, w->wp);
+                for (i = 0; i < q; ++i) {
+                    w->y[i] = exact_cdot(&prob, w->active[i], w->wp);
+                }
+                exact_r_solve_t(w, q, w->y);
+                d2 = spp;
+                for (i = 0; i < q; ++i) {
+                    d2 -= w->y[i] * w->y[i];
+                    w->rdir[i] = w->y[i];
+                }
+                exact_r_solve(w, q, w->rdir);
+                if (!(d2 > MPCG_EXACT_TOL_PIVOT * spp)) {
+                    dep = 1; /* numerically dependent */
+                }
+            }
+            /* Largest dual step keeping lambda >= 0. */
+            for (i = 0; i < q; ++i) {
+                if (w->rdir[i] > (mpcg_real)0) {
+                    const mpcg_real t = w->lam[i] / w->rdir[i];
+                    if (t < t1) {
+                        t1 = t;
+                        kd = i;
+                    }
+                }
+            }
+            if (dep) {
+                /* Pure dual step: z does not move, a row of the foot leaves. */
+                if (kd < 0) {
+                    status = MPCG_EXACT_NUMERICAL_ERROR; /* would be infeasible */
+                    break;
+                }
+                exact_dual_update(w, q, t1, kd);
+                lam_p += t1;
+                exact_drop(w, &prob, kd);
+                continue;
+            }
+            /* Primal step direction: step = H^-1 (n_p - N_A rdir). */
+            {
+                mpcg_real *st = w->step;
+                for (i = 0; i < nv; ++i) {
+                    st[i] = w->wp[i];
+                }
+                for (j = 0; j < q; ++j) {
+                    const mpcg_real a = w->rdir[j];
+                    const mpcg_real *wr = w->wa + j * nv;
+                    for (i = 0; i < nv; ++i) {
+                        st[i] -= a * wr[i];
+                    }
+                }
+            }
+            ns = exact_cdot(&prob, p, w->step);
+            if (!(ns > (mpcg_real)0)) {
+                status = MPCG_EXACT_NUMERICAL_ERROR;
+                break;
+            }
+            viol = exact_cdot(&prob, p, z) - exact_rhs(&prob, p);
+            t2 = -viol / ns;
+            if (t2 < (mpcg_real)0) {
+                t2 = 0;
+            }
+            if (t2 <= t1) {
+                /* Full step: p becomes active. */
+                for (i = 0; i < nv; ++i) {
+                    z[i] += t2 * w->step[i];
+                }
+                exact_dual_update(w, q, t2, -1);
+                lam_p += t2;
+                {
+                    mpcg_real *wr = w->wa + q * nv;
+                    for (i = 0; i < nv; ++i) {
+                        wr[i] = w->wp[i];
+                    }
+                }
+                exact_push(w, p, lam_p, w->y, MPCG_EXACT_SQRT(d2));
+                break;
+            }
+            /* Partial step: row kd leaves the active set. */
+            for (i = 0; i < nv; ++i) {
+                z[i] += t1 * w->step[i];
+            }
+            exact_dual_update(w, q, t1, kd);
+            lam_p += t1;
+            exact_drop(w, &prob, kd);
+        }
+        if (status != MPCG_EXACT_SOLVED) {
+            break;
+        }
+    }
+
+    /* ---- finish: recompute z from the multipliers (removes drift) ---- */
+    if (status == MPCG_EXACT_SOLVED) {
+        for (i = 0; i < nv; ++i) {
+            z[i] = w->z0[i];
+        }
+        for (j = 0; j < w->n_active; ++j) {
+            const mpcg_real l = w->lam[j];
+            const mpcg_real *wr = w->wa + j * nv;
+            for (i = 0; i < nv; ++i) {
+                z[i] += l * wr[i];
+            }
+        }
+    }
+    {
+        int bad = 0;
+        for (i = 0; i < nv; ++i) {
+            bad |= !exact_is_finite(z[i]);
+        }
+        if (bad) {
+            w->n_active = 0;
+            w->n_guess = 0;
+            status = MPCG_EXACT_NUMERICAL_ERROR;
+            for (i = 0; i < nv; ++i) {
+                z[i] = 0;
+            }
+        }
+    }
+    /* Keep the active set for the next warm start. */
+    if (status == MPCG_EXACT_NUMERICAL_ERROR) {
+        w->n_guess = 0;
+    } else {
+        for (i = 0; i < w->n_active; ++i) {
+            w->guess[i] = w->active[i];
+        }
+        w->n_guess = w->n_active;
+    }
+
+    if (info != 0) {
+        mpcg_real pres = 0;
+        for (k = 0; k < m; ++k) {
+            const mpcg_real *f = z + 3 * k;
+            int r;
+            for (r = 0; r < MPCG_EXACT_ROWS; ++r) {
+                const mpcg_real v = exact_rhs(&prob, MPCG_EXACT_ROWS * k + r)
+                                    - exact_row_dot(r, prob.c, f);
+                if (v > pres) {
+                    pres = v;
+                }
+            }
+        }
+        info->status = status;
+        info->iterations = iter;
+        info->n_active = w->n_active;
+        info->primal_residual = pres;
+        if (set.compute_residuals) {
+            /* step <- H z; wp <- H z + g - N^T lambda. */
+            mpcg_real dres = 0, obj = 0;
+            mpcg_symv_upper(H, nv, z, w->step);
+            for (i = 0; i < nv; ++i) {
+                obj += z[i] * ((mpcg_real)0.5 * w->step[i] + g[i]);
+                w->wp[i] = w->step[i] + g[i];
+            }
+            for (j = 0; j < w->n_active; ++j) {
+                const int id = w->active[j];
+                exact_row_axpy(id % MPCG_EXACT_ROWS, prob.c, -w->lam[j],
+                               w->wp + 3 * (id / MPCG_EXACT_ROWS));
+            }
+            if (pend_id >= 0) {
+                exact_row_axpy(pend_id % MPCG_EXACT_ROWS, prob.c, -pend_lam,
+                               w->wp + 3 * (pend_id / MPCG_EXACT_ROWS));
+            }
+            for (i = 0; i < nv; ++i) {
+                const mpcg_real a = (mpcg_real)fabs((double)w->wp[i]);
+                if (a > dres) {
+                    dres = a;
+                }
+            }
+            info->dual_residual = dres;
+            info->objective = obj;
+        } else {
+            /* f(z) = f(z0) + 1/2 (z - z0)^T H (z - z0), H (z - z0) = N^T lambda. */
+            mpcg_real obj = 0;
+            for (i = 0; i < nv; ++i) {
+                obj += g[i] * w->z0[i];
+            }
+            for (j = 0; j < w->n_active; ++j) {
+                const int id = w->active[j];
+                obj += w->lam[j] * (exact_cdot(&prob, id, z) - exact_cdot(&prob, id, w->z0));
+            }
+            if (pend_id >= 0) {
+                obj += pend_lam
+                       * (exact_cdot(&prob, pend_id, z) - exact_cdot(&prob, pend_id, w->z0));
+            }
+            info->dual_residual = -1;
+            info->objective = (mpcg_real)0.5 * obj;
+        }
+    }
+    return status;
+}

@@ -1,0 +1,203 @@
+/**
+ * @file mpcg_exact.h
+ * @brief Exact QP solver for the reduced MIT Cheetah MPC QP (Goldfarb-Idnani
+ *        dual active set, range-space form, structure-exploiting).
+ *
+ * Problem (swing-foot variables already removed, m stance feet over the horizon):
+ * @code
+ *   min_z  1/2 z^T H z + g^T z,     z = [f_0; f_1; ...; f_{m-1}],  nv = 3 m
+ *   f_k = (fx, fy, fz) = z[3k], z[3k+1], z[3k+2]
+ *   for every foot k, with c = 1/mu:
+ *     row 0:  fz + c fx >= 0          normal n = ( c, 0, 1), b = 0
+ *     row 1:  fz - c fx >= 0          normal n = (-c, 0, 1), b = 0
+ *     row 2:  fz + c fy >= 0          normal n = (0,  c, 1), b = 0
+ *     row 3:  fz - c fy >= 0          normal n = (0, -c, 1), b = 0
+ *     row 4:  fz >= 0                 normal n = (0, 0,  1), b = 0
+ *     row 5:  fz <= fmax_k            normal n = (0, 0, -1), b = -fmax_k
+ * @endcode
+ * Every row is written n^T f_k >= b. A constraint id is 6 k + row
+ * (0 <= id < 6 m). Multipliers lambda_id >= 0 satisfy the KKT conditions
+ * H z + g = sum_id lambda_id n_id, lambda_id (n_id^T f_k - b_id) = 0.
+ *
+ * Array layouts (all row-major, no padding):
+ *  - H: nv x nv, element (i, j) at H[i * nv + j]. Only the upper triangle
+ *    (j >= i) is read; the full symmetric matrix may be passed.
+ *  - g, z: nv, leg/foot-major as above ([k][axis], axis = x, y, z).
+ *  - fmax: m, one bound per foot.
+ *  - active-set ids: int, 6 k + row; multipliers: 6 m, indexed by id.
+ *
+ * Memory: the caller owns one ::mpcg_exact_work (e.g. `static mpcg_exact_work w;`),
+ * sized at compile time by MPCG_NV_MAX (see mpcg_config.h). A zero-initialised
+ * work struct is valid (cold, no stored active set); mpcg_exact_init() makes it so.
+ * Nothing allocates, prints or exits; only libm is used.
+ *
+ * Warm start: after every solve the work keeps the final active set. With
+ * settings.warm_start = 1 the next solve starts from it (ids >= 6 m, duplicates
+ * and rows linearly dependent on earlier ones are skipped). The caller may also
+ * replace it with mpcg_exact_set_active() (e.g. shifted by one MPC step) and read
+ * it with mpcg_exact_get_active(). The minimiser z is unique (H > 0), so a warm
+ * start changes the work done, never the answer.
+ */
+#ifndef MPCG_EXACT_H
+#define MPCG_EXACT_H
+
+#include "mpcg_config.h"
+
+/** Constraint rows per foot (4 pyramid faces, fz >= 0, fz <= fmax). */
+#define MPCG_EXACT_ROWS_PER_FOOT 6
+/** Most feet a workspace holds (nv = 3 m <= MPCG_NV_MAX). */
+#define MPCG_EXACT_M_MAX (MPCG_NV_MAX / 3)
+/** Most active constraints: the active set is kept linearly independent (at
+ *  most 3 rows per foot), so it never exceeds nv. */
+#define MPCG_EXACT_NACT_MAX (3 * MPCG_EXACT_M_MAX)
+
+/**
+ * @brief Solver status, also the return value of mpcg_exact_solve()
+ *        (0 = no error).
+ */
+typedef enum mpcg_exact_status {
+    MPCG_EXACT_SOLVED = 0,          /**< z is the minimiser (KKT within tolerance). */
+    MPCG_EXACT_MAX_ITER = 1,        /**< Iteration budget used up; z is the last
+                                         iterate: optimal for the current active set,
+                                         lambda >= 0, but some row still violated. */
+    MPCG_EXACT_NUMERICAL_ERROR = 2, /**< Cholesky of H failed (H not numerically
+                                         positive definite) or a step broke down;
+                                         z = 0 if H could not be factored, else the
+                                         last (finite) iterate. */
+    MPCG_EXACT_INVALID_INPUT = 3    /**< Bad argument (NULL pointer, m out of
+                                         1..MPCG_EXACT_M_MAX, non-finite H or g,
+                                         mu <= 0, fmax <= 0 or non-finite); z = 0
+                                         (z is not written when m is out of range,
+                                         as its length is then unknown). */
+} mpcg_exact_status;
+
+/** @brief Solver settings; fill with mpcg_exact_default_settings(). */
+typedef struct mpcg_exact_settings {
+    int max_iter;          /**< Most iterations (active-set changes). Default 200. */
+    int warm_start;        /**< 1: start from the active set stored in the work
+                                (previous solve or mpcg_exact_set_active()). 0: cold.
+                                Default 1. */
+    int reuse_factor;      /**< 1: H is unchanged since the last call that factored
+                                it with the same m, so the stored Cholesky factor is
+                                reused (H is then read only for the residuals).
+                                Ignored if no valid factor is stored. Default 0. */
+    int compute_residuals; /**< 1: compute info.dual_residual and info.objective from
+                                one product H z (nv^2 multiply-adds). 0: skip it;
+                                dual_residual = -1 and the objective comes from the
+                                multipliers. Default 1. */
+    mpcg_real tol_primal;  /**< A row counts as violated when its violation, as a
+                                Euclidean distance n^T f - b < -tol_primal |n|, in
+                                force units (N). Default 1e-9 (double), 1e-3 (float). */
+} mpcg_exact_settings;
+
+/** @brief What a solve did. */
+typedef struct mpcg_exact_info {
+    int status;               /**< ::mpcg_exact_status. */
+    int iterations;           /**< Iterations used: one per constraint added or dropped
+                                   in the dual active-set loop; a warm start counts one
+                                   for building the start plus one per row it drops. */
+    int n_active;             /**< Rows in the final active set. */
+    mpcg_real primal_residual;/**< max over rows of max(0, b - n^T f) (N). */
+    mpcg_real dual_residual;  /**< max_i |(H z + g - sum lambda_id n_id)_i|, or -1 if
+                                   settings.compute_residuals = 0. */
+    mpcg_real objective;      /**< 1/2 z^T H z + g^T z. */
+} mpcg_exact_info;
+
+/**
+ * @brief Workspace. Declare one per problem (static is fine); no other memory
+ *        is used. q = number of active rows (<= nv), nv = 3 m.
+ *
+ * Size: (2 NV^2 + NV (NV + 1) / 2 + 9 NV) sizeof(mpcg_real)
+ *       + (2 NV + NV / 3 + 4) sizeof(int)   with NV = MPCG_NV_MAX
+ * (plus alignment padding); use sizeof(mpcg_exact_work).
+ */
+typedef struct mpcg_exact_work {
+    mpcg_real u[MPCG_NV_MAX * MPCG_NV_MAX];  /**< nv x nv, row-major, leading dim nv:
+                                                  Cholesky factor, H = U^T U (upper). */
+    mpcg_real wa[MPCG_EXACT_NACT_MAX * MPCG_NV_MAX]; /**< q x nv, row-major, leading dim
+                                                  nv: row i = H^-1 n_{active[i]}. */
+    mpcg_real r[MPCG_EXACT_NACT_MAX * (MPCG_EXACT_NACT_MAX + 1) / 2];
+                                             /**< q x q upper triangular, packed by
+                                                  columns (R(i,j) at j(j+1)/2 + i):
+                                                  N_A^T H^-1 N_A = R^T R. */
+    mpcg_real z0[MPCG_NV_MAX];               /**< nv: unconstrained minimiser -H^-1 g. */
+    mpcg_real wp[MPCG_NV_MAX];               /**< nv: H^-1 n_p of the row being added. */
+    mpcg_real step[MPCG_NV_MAX];             /**< nv: primal step direction; scratch. */
+    mpcg_real lam[MPCG_EXACT_NACT_MAX];      /**< q: multipliers of the active rows. */
+    mpcg_real y[MPCG_EXACT_NACT_MAX];        /**< q: R^-T N_A^T H^-1 n_p; scratch. */
+    mpcg_real rdir[MPCG_EXACT_NACT_MAX];     /**< q: dual step direction; scratch. */
+    mpcg_real gc[MPCG_EXACT_NACT_MAX];       /**< q: Givens cosines; scratch. */
+    mpcg_real gs[MPCG_EXACT_NACT_MAX];       /**< q: Givens sines; scratch. */
+    mpcg_real col[MPCG_EXACT_NACT_MAX + 1];  /**< q + 1: one column of R; scratch. */
+    int active[MPCG_EXACT_NACT_MAX];         /**< q: ids (6 k + row) of the active rows,
+                                                  in the order of R's columns. */
+    int guess[MPCG_EXACT_NACT_MAX];          /**< n_guess: warm-start ids. */
+    int amask[MPCG_EXACT_M_MAX];             /**< m: bit `row` set when id 6 k + row is
+                                                  active. */
+    int n_active;                            /**< q. */
+    int n_guess;                             /**< Number of ids in guess. */
+    int factor_nv;                           /**< nv of the stored factor, 0 if none. */
+    int reserved;                            /**< Padding, unused. */
+} mpcg_exact_work;
+
+/** @brief Fills @p s with the defaults documented in ::mpcg_exact_settings. */
+void mpcg_exact_default_settings(mpcg_exact_settings *s);
+
+/** @brief Resets @p w to the zero state: no stored factor, empty warm-start set.
+ *         Cost O(1) (only the counters are touched). */
+void mpcg_exact_init(mpcg_exact_work *w);
+
+/**
+ * @brief Solves the QP described in this file's header.
+ *
+ * Cost when no row is violated at the unconstrained minimiser: one Cholesky of H
+ * (nv^3 / 6), two triangular solves, one O(nv) constraint sweep (plus one H z
+ * product if settings.compute_residuals). Each row added costs two triangular
+ * solves (the forward one starts at the row's foot) plus O(q nv); each row
+ * dropped O(q nv).
+ *
+ * @param w     Workspace (keeps the factor and the final active set).
+ * @param m     Number of feet, 1 <= m <= MPCG_EXACT_M_MAX; nv = 3 m.
+ * @param H     nv x nv row-major, symmetric positive definite (upper triangle read).
+ * @param g     nv.
+ * @param mu    Friction coefficient, > 0.
+ * @param fmax  m, per-foot bound on fz, each > 0.
+ * @param s     Settings, or NULL for the defaults.
+ * @param z     Output, nv: the minimiser (never NaN; 0 on invalid input, not
+ *              written if m is out of range).
+ * @param info  Output, may be NULL.
+ * @return The status (::mpcg_exact_status), 0 = solved.
+ */
+int mpcg_exact_solve(mpcg_exact_work *w, int m, const mpcg_real *H,
+                     const mpcg_real *g, mpcg_real mu, const mpcg_real *fmax,
+                     const mpcg_exact_settings *s, mpcg_real *z,
+                     mpcg_exact_info *info);
+
+/**
+ * @brief Sets the warm-start active set used by the next solve with
+ *        settings.warm_start = 1.
+ *
+ * @param ids  n ids (6 k + row). Negative ids, ids >= 6 MPCG_EXACT_M_MAX and
+ *             repeats are dropped; at most MPCG_EXACT_NACT_MAX are kept.
+ * @return Number of ids stored.
+ */
+int mpcg_exact_set_active(mpcg_exact_work *w, const int *ids, int n);
+
+/**
+ * @brief Copies the active set of the last solve (the stored warm-start set)
+ *        into @p ids (room for MPCG_EXACT_NACT_MAX ints).
+ * @return Number of ids written.
+ */
+int mpcg_exact_get_active(const mpcg_exact_work *w, int *ids);
+
+/**
+ * @brief Writes the multipliers of the last solve into @p lam (6 m, indexed by
+ *        id; zero for inactive rows). Valid after a solve that returned
+ *        SOLVED or MAX_ITER with the same m.
+ */
+void mpcg_exact_get_dual(const mpcg_exact_work *w, int m, mpcg_real *lam);
+
+/** @brief Short English description of a status value (never NULL). */
+const char *mpcg_exact_status_message(int status);
+
+#endif /* MPCG_EXACT_H */

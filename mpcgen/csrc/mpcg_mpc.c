@@ -1,0 +1,253 @@
+/**
+ * @file mpcg_mpc.c
+ * @brief One MPC update: validate, generated model, structured condensing, QP solve.
+ */
+#include "mpcg_mpc.h"
+
+#include <math.h>
+
+void mpcg_default_settings(mpcg_settings *s)
+{
+    s->max_iter = 0;
+    s->warm_start = 1;
+    s->warm_shift = 1;
+}
+
+int mpcg_init(mpcg_workspace *ws)
+{
+#ifdef MPCG_SOLVER_ADMM
+    mpcg_admm_init(&ws->solver);
+#else
+    mpcg_exact_init(&ws->solver);
+#endif
+    ws->prev_m = 0;
+    return 0;
+}
+
+static int positive(const double *p, int off)
+{
+    return p[off] > 0.0;
+}
+
+int mpcg_check_params(const double *p)
+{
+    int i;
+    for (i = 0; i < MPCG_NP; ++i) {
+        if (!isfinite(p[i])) {
+            return i;
+        }
+    }
+    if (!positive(p, MPCG_P_MASS)) return MPCG_P_MASS;
+    if (!positive(p, MPCG_P_MU)) return MPCG_P_MU;
+    if (!positive(p, MPCG_P_F_MAX)) return MPCG_P_F_MAX;
+    if (!positive(p, MPCG_P_DT)) return MPCG_P_DT;
+    if (!positive(p, MPCG_P_ALPHA)) return MPCG_P_ALPHA;
+    if (!positive(p, MPCG_P_GRAVITY)) return MPCG_P_GRAVITY;
+    for (i = 0; i < 12; ++i) {
+        if (p[MPCG_P_WEIGHTS + i] < 0.0) return MPCG_P_WEIGHTS + i;
+    }
+    {
+        const double *I = p + MPCG_P_INERTIA;
+        const double scale = fabs(I[0]) + fabs(I[4]) + fabs(I[8]);
+        const double m2 = I[0] * I[4] - I[1] * I[3];
+        const double det = I[0] * (I[4] * I[8] - I[5] * I[7]) - I[1] * (I[3] * I[8] - I[5] * I[6]) +
+                           I[2] * (I[3] * I[7] - I[4] * I[6]);
+        if (fabs(I[1] - I[3]) > 1e-9 * scale || fabs(I[2] - I[6]) > 1e-9 * scale ||
+            fabs(I[5] - I[7]) > 1e-9 * scale || !(I[0] > 0.0) || !(m2 > 0.0) || !(det > 0.0)) {
+            return MPCG_P_INERTIA;
+        }
+    }
+    {
+        const double *q = p + MPCG_P_QUATERNION;
+        const double nrm = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+        if (fabs(nrm - 1.0) > 1e-2) return MPCG_P_QUATERNION;
+    }
+    for (i = 0; i < 4 * MPCG_N; ++i) {
+        const double c = p[MPCG_P_CONTACTS + i];
+        if (c != 0.0 && c != 1.0) return MPCG_P_CONTACTS + i;
+    }
+    return -1;
+}
+
+const char *mpcg_status_message(int status)
+{
+    switch (status) {
+    case MPCG_SOLVED: return "solved";
+    case MPCG_MAX_ITER: return "max_iter";
+    case MPCG_NUMERICAL_ERROR: return "numerical_error";
+    case MPCG_INVALID_INPUT: return "invalid_input";
+    default: return "unknown status";
+    }
+}
+
+unsigned long mpcg_workspace_size(void)
+{
+    return (unsigned long)sizeof(mpcg_workspace);
+}
+
+static void zero(double *u, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        u[i] = 0.0;
+    }
+}
+
+static int finish(mpcg_info *info, mpcg_info *local, int status)
+{
+    local->status = status;
+    if (info) {
+        *info = *local;
+    }
+    return status;
+}
+
+#ifndef MPCG_SOLVER_ADMM
+/* Map the previous update's active set onto the current stance feet. */
+static void seed_active(mpcg_workspace *ws, int shift)
+{
+    int n_prev, i, n = 0, fa = 0;
+    const int m = ws->qp.m;
+    n_prev = mpcg_exact_get_active(&ws->solver, ws->act);
+    for (i = 0; i < n_prev; ++i) {
+        const int k_prev = ws->act[i] / MPCG_EXACT_ROWS_PER_FOOT;
+        const int row = ws->act[i] % MPCG_EXACT_ROWS_PER_FOOT;
+        int foot, target;
+        if (k_prev >= ws->prev_m) {
+            continue;
+        }
+        foot = ws->prev_foot[k_prev];
+        target = foot - 4 * shift;
+        if (target < 0) {
+            continue;
+        }
+        /* stance feet are sorted; find target (advance monotonically) */
+        while (fa < m && ws->qp.foot[fa] < target) {
+            ++fa;
+        }
+        if (fa < m && ws->qp.foot[fa] == target) {
+            ws->act[n++] = MPCG_EXACT_ROWS_PER_FOOT * fa + row;
+        }
+    }
+    mpcg_exact_set_active(&ws->solver, ws->act, n);
+}
+#endif
+
+int mpcg_solve(mpcg_workspace *ws, const double *p, const mpcg_settings *s, double *u, mpcg_info *info)
+{
+    mpcg_settings defaults;
+    mpcg_info loc;
+    mpcg_condense_input in;
+    const double *arg[MPCG_MODEL_SZ_ARG + 1];
+    double *res[MPCG_MODEL_SZ_RES + MPCG_MODEL_NOUT];
+    int i, st, m, nv;
+    mpcg_real mu;
+
+    loc.status = MPCG_INVALID_INPUT;
+    loc.iterations = 0;
+    loc.n_stance = 0;
+    loc.n_active = 0;
+    loc.bad_param = -1;
+    loc.primal_residual = 0.0;
+    loc.dual_residual = 0.0;
+    loc.objective = 0.0;
+    if (!ws || !p || !u) {
+        if (u) zero(u, MPCG_NU);
+        return finish(info, &loc, MPCG_INVALID_INPUT);
+    }
+    if (!s) {
+        mpcg_default_settings(&defaults);
+        s = &defaults;
+    }
+    zero(u, MPCG_NU);
+    loc.bad_param = mpcg_check_params(p);
+    if (loc.bad_param >= 0) {
+        ws->prev_m = 0;
+        return finish(info, &loc, MPCG_INVALID_INPUT);
+    }
+    arg[0] = p;
+    res[0] = ws->x0;
+    res[1] = ws->a_d;
+    res[2] = ws->b_d;
+    res[3] = ws->p1;
+    res[4] = ws->p2;
+    res[5] = ws->q;
+    res[6] = ws->x_ref;
+    if (mpcg_model(arg, res, ws->model_iw, ws->model_w, 0) != 0) {
+        return finish(info, &loc, MPCG_NUMERICAL_ERROR);
+    }
+    in.x0 = ws->x0;
+    in.a_d = ws->a_d;
+    in.p1 = ws->p1;
+    in.p2 = ws->p2;
+    in.q = ws->q;
+    in.x_ref = ws->x_ref;
+    in.contacts = p + MPCG_P_CONTACTS;
+    in.alpha = p[MPCG_P_ALPHA];
+    in.f_max = p[MPCG_P_F_MAX];
+    if (mpcg_condense(&in, &ws->qp) != 0) {
+        return finish(info, &loc, MPCG_INVALID_INPUT);
+    }
+    m = ws->qp.m;
+    nv = 3 * m;
+    loc.n_stance = m;
+    if (m == 0) { /* all feet in swing over the whole horizon: nothing to decide */
+        ws->prev_m = 0;
+        return finish(info, &loc, MPCG_SOLVED);
+    }
+    mu = (mpcg_real)p[MPCG_P_MU];
+#ifdef MPCG_SOLVER_ADMM
+    {
+        mpcg_admm_settings as;
+        mpcg_admm_info ai;
+        mpcg_admm_default_settings(&as);
+        if (s->max_iter > 0) as.max_iter = s->max_iter;
+        as.warm_start = s->warm_start && ws->prev_m == m;
+        st = mpcg_admm_solve(&ws->solver, m, ws->qp.h, ws->qp.g, mu, ws->qp.fmax, &as, ws->z, &ai);
+        loc.iterations = ai.iterations;
+        loc.primal_residual = (double)ai.primal_residual;
+        loc.dual_residual = (double)ai.dual_residual;
+        loc.objective = (double)ai.objective;
+    }
+#else
+    {
+        mpcg_exact_settings es;
+        mpcg_exact_info ei;
+        mpcg_exact_default_settings(&es);
+        if (s->max_iter > 0) es.max_iter = s->max_iter;
+        es.warm_start = 0;
+        if (s->warm_start && ws->prev_m > 0) {
+            seed_active(ws, s->warm_shift);
+            es.warm_start = 1;
+        }
+        st = mpcg_exact_solve(&ws->solver, m, ws->qp.h, ws->qp.g, mu, ws->qp.fmax, &es, ws->z, &ei);
+        loc.iterations = ei.iterations;
+        loc.n_active = ei.n_active;
+        loc.primal_residual = (double)ei.primal_residual;
+        loc.dual_residual = (double)ei.dual_residual;
+        loc.objective = (double)ei.objective;
+    }
+#endif
+    ws->prev_m = m;
+    for (i = 0; i < m; ++i) {
+        ws->prev_foot[i] = ws->qp.foot[i];
+    }
+    if (st != MPCG_SOLVED && st != MPCG_MAX_ITER) {
+        ws->prev_m = 0;
+        return finish(info, &loc, st == MPCG_INVALID_INPUT ? MPCG_INVALID_INPUT : MPCG_NUMERICAL_ERROR);
+    }
+    for (i = 0; i < nv; ++i) {
+        if (!isfinite((double)ws->z[i])) {
+            zero(u, MPCG_NU);
+            ws->prev_m = 0;
+            return finish(info, &loc, MPCG_NUMERICAL_ERROR);
+        }
+    }
+    for (i = 0; i < m; ++i) {
+        const int k = ws->qp.foot[i];
+        u[3 * k] = (double)ws->z[3 * i];
+        u[3 * k + 1] = (double)ws->z[3 * i + 1];
+        u[3 * k + 2] = (double)ws->z[3 * i + 2];
+    }
+    return finish(info, &loc, st);
+}

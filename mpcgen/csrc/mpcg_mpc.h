@@ -1,0 +1,100 @@
+/**
+ * @file mpcg_mpc.h
+ * @brief One MPC update of the generated problem: parameters in, first-step and
+ *        whole-horizon forces out (build the reduced QP, solve it, scatter).
+ *
+ * Parameters: double p[MPCG_NP], laid out at the MPCG_P_* offsets (row-major arrays).
+ * Forces: double u[MPCG_NU], u[12 i + 3 leg + axis], world frame, ground on robot;
+ * swing feet get exactly 0. Nothing allocates, prints or exits.
+ */
+#ifndef MPCG_MPC_H
+#define MPCG_MPC_H
+
+#include "mpcg_config.h"
+#include "mpcg_condense.h"
+#include "mpcg_exact.h"
+#include "mpcg_admm.h"
+
+/** @brief Outcome of an update (also the return value of mpcg_solve, 0 = solved). */
+typedef enum mpcg_status {
+    MPCG_SOLVED = 0,          /**< u is the minimiser (exact) or within tolerance (admm). */
+    MPCG_MAX_ITER = 1,        /**< iteration budget used up; u is the last iterate. */
+    MPCG_NUMERICAL_ERROR = 2, /**< factorisation failed or non-finite result; u = 0. */
+    MPCG_INVALID_INPUT = 3    /**< a parameter is non-finite or out of range; u = 0. */
+} mpcg_status;
+
+/** @brief Settings of one update; fill with mpcg_default_settings(). */
+typedef struct mpcg_settings {
+    int max_iter;   /**< iteration budget of the QP solver, 0 = its default. */
+    int warm_start; /**< 1: seed the solver from the previous update (default 1). */
+    int warm_shift; /**< MPC steps the horizon advanced since that update: the active
+                         set of foot (step i, leg) seeds (i - warm_shift, leg). Default 1
+                         (consecutive MPC ticks); 0 for the same problem again. */
+} mpcg_settings;
+
+/** @brief What an update did. */
+typedef struct mpcg_info {
+    int status;                /**< ::mpcg_status */
+    int iterations;            /**< QP solver iterations */
+    int n_stance;              /**< stance feet over the horizon (3 x this QP variables) */
+    int n_active;              /**< active constraints at the solution (exact solver) */
+    int bad_param;             /**< offset of the first rejected parameter, -1 if none */
+    double primal_residual;    /**< max constraint violation [N] */
+    double dual_residual;      /**< stationarity residual of the reduced QP */
+    double objective;          /**< 1/2 z'Hz + g'z of the reduced QP */
+} mpcg_info;
+
+#define MPCG_MODEL_NOUT 7 /**< outputs of the generated model function */
+
+/** @brief Everything an update needs; declare one (static is fine). */
+typedef struct mpcg_workspace {
+    double x0[13];                              /**< 13 */
+    double a_d[13 * 13];                        /**< 13 x 13, column-major */
+    double b_d[13 * 12 * MPCG_N_FEET_SETS];     /**< 13 x 12 S, column-major */
+    double p1[13 * 12 * MPCG_N_FEET_SETS];      /**< 13 x 12 S */
+    double p2[13 * 12 * MPCG_N_FEET_SETS];      /**< 13 x 12 S */
+    double q[13];                               /**< 13 */
+    double x_ref[13 * MPCG_N];                  /**< 13 x N */
+    double model_w[MPCG_MODEL_SZ_W + 1];        /**< CasADi work */
+    int model_iw[MPCG_MODEL_SZ_IW + 1];         /**< CasADi int work */
+    mpcg_condensed qp;                          /**< reduced QP of the last update */
+    mpcg_real z[MPCG_NV_MAX];                   /**< reduced solution */
+#ifdef MPCG_SOLVER_ADMM
+    mpcg_admm_work solver;                      /**< ADMM workspace */
+#else
+    mpcg_exact_work solver;                     /**< active-set workspace */
+    int act[MPCG_NV_MAX];                       /**< scratch: active ids */
+#endif
+    int prev_m;                                 /**< stance feet of the previous update, 0 none */
+    int prev_foot[MPCG_NFEET_MAX];              /**< their 4 i + leg */
+} mpcg_workspace;
+
+/** @brief Fills @p s with the defaults documented in ::mpcg_settings. */
+void mpcg_default_settings(mpcg_settings *s);
+
+/** @brief Resets @p ws to the cold state (no warm start). Always returns 0. */
+int mpcg_init(mpcg_workspace *ws);
+
+/**
+ * @brief Checks a parameter vector: every entry finite; mass, mu, f_max, dt, alpha,
+ *        gravity > 0; weights >= 0; inertia symmetric positive definite; quaternion
+ *        norm within 1e-2 of 1; contacts 0 or 1.
+ * @return -1 if valid, else the offset of the first bad entry.
+ */
+int mpcg_check_params(const double *p);
+
+/**
+ * @brief One MPC update: checks @p p, builds the reduced QP from the generated model,
+ *        solves it and writes all forces to @p u (MPCG_NU doubles).
+ * @param s settings, or NULL for the defaults. @param info may be NULL.
+ * @return ::mpcg_status (0 = solved). On invalid input or numerical error u is all 0.
+ */
+int mpcg_solve(mpcg_workspace *ws, const double *p, const mpcg_settings *s, double *u, mpcg_info *info);
+
+/** @brief Short English description of a status (never NULL). */
+const char *mpcg_status_message(int status);
+
+/** @brief sizeof(mpcg_workspace), for bindings that allocate it themselves. */
+unsigned long mpcg_workspace_size(void);
+
+#endif /* MPCG_MPC_H */

@@ -1,0 +1,225 @@
+"""The MPC problem a generated solver is specialised to: generation-time choices and the
+runtime parameter layout.
+
+A :class:`ProblemSpec` fixes what code generation bakes in (horizon, discretization, how
+foot positions enter, scalar type, solver). Everything else (state, feet, reference,
+contacts, robot and cost parameters) is a runtime parameter, packed into one flat vector
+whose layout :class:`ParamLayout` describes (row-major arrays, in the order below).
+"""
+from __future__ import annotations
+
+import dataclasses
+import enum
+import hashlib
+import json
+import re
+from typing import Iterator
+
+import numpy as np
+
+from . import __version__
+
+NX = 13  #: state size [roll, pitch, yaw, p(3), w_world(3), v_world(3), g]
+NU_STEP = 12  #: inputs per step: 4 feet x 3 force components, leg-major
+N_LEGS = 4
+LEG_NAMES = ("FR", "FL", "HR", "HL")
+ROWS_PER_FOOT = 5  #: friction pyramid (4) and the fz bound (1)
+
+#: MIT ConvexMPCLocomotion defaults (Mini Cheetah).
+MIT_WEIGHTS = (0.25, 0.25, 10.0, 2.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1)
+MIT_ALPHA = 4e-5
+MIT_MASS = 9.0
+MIT_INERTIA = ((0.07, 0.0, 0.0), (0.0, 0.26, 0.0), (0.0, 0.0, 0.242))
+MIT_MU = 0.4
+MIT_F_MAX = 120.0
+MIT_DT = 0.026
+MIT_HORIZON = 10
+
+
+class Discretization(str, enum.Enum):
+    """How the continuous single-rigid-body model is discretized."""
+
+    ZOH = "zoh"  #: exact zero-order hold (closed form of expm, MIT)
+    EULER = "euler"  #: forward Euler
+
+
+class FeetMode(str, enum.Enum):
+    """How foot positions enter the dynamics over the horizon."""
+
+    FIXED = "fixed"  #: one r (4 x 3) for the whole horizon (MIT)
+    PER_STEP = "per_step"  #: r given per step (N x 4 x 3): predicted footholds
+
+
+class Scalar(str, enum.Enum):
+    """Floating-point type of the generated C."""
+
+    DOUBLE = "double"
+    FLOAT = "float"
+
+
+class SolverKind(str, enum.Enum):
+    """Embedded QP solver emitted with the problem."""
+
+    EXACT = "exact"  #: dual active set on the reduced condensed QP
+    ADMM = "admm"  #: OSQP-style ADMM on the reduced condensed QP
+
+
+@dataclasses.dataclass(frozen=True)
+class ParamLayout:
+    """Ordered (name, shape) entries of the flat runtime parameter vector."""
+
+    entries: tuple[tuple[str, tuple[int, ...]], ...]
+
+    def __iter__(self) -> Iterator[tuple[str, tuple[int, ...]]]:
+        return iter(self.entries)
+
+    @property
+    def size(self) -> int:
+        return sum(int(np.prod(shape)) for _, shape in self.entries)
+
+    def offsets(self) -> dict[str, tuple[int, tuple[int, ...]]]:
+        """Map each name to (offset, shape)."""
+        out: dict[str, tuple[int, tuple[int, ...]]] = {}
+        off = 0
+        for name, shape in self.entries:
+            out[name] = (off, shape)
+            off += int(np.prod(shape))
+        return out
+
+    def pack(self, values: dict[str, object]) -> np.ndarray:
+        """Flatten named arrays (row-major) into one parameter vector."""
+        p = np.empty(self.size)
+        for name, (off, shape) in self.offsets().items():
+            if name not in values:
+                raise KeyError(f"missing parameter '{name}'")
+            a = np.asarray(values[name], dtype=float)
+            if a.shape != shape:
+                raise ValueError(f"parameter '{name}' has shape {a.shape}, expected {shape}")
+            p[off : off + a.size] = a.ravel()
+        return p
+
+    def unpack(self, p: np.ndarray) -> dict[str, np.ndarray]:
+        """Split a parameter vector into named arrays."""
+        p = np.asarray(p, dtype=float).ravel()
+        if p.size != self.size:
+            raise ValueError(f"parameter vector has {p.size} entries, expected {self.size}")
+        return {
+            name: p[off : off + int(np.prod(shape))].reshape(shape)
+            for name, (off, shape) in self.offsets().items()
+        }
+
+
+_IDENT = re.compile(r"^[a-z][a-z0-9_]*$")
+
+
+@dataclasses.dataclass(frozen=True)
+class ProblemSpec:
+    """Generation-time description of one MPC problem.
+
+    ``dt`` and the robot/cost values are only defaults written into the manifest and
+    used by the CLI; the generated code takes them as runtime parameters.
+    """
+
+    name: str  #: C prefix and folder name, e.g. "mini_cheetah_n10"
+    horizon: int = MIT_HORIZON
+    discretization: Discretization = Discretization.ZOH
+    feet: FeetMode = FeetMode.FIXED
+    scalar: Scalar = Scalar.DOUBLE
+    solver: SolverKind = SolverKind.EXACT
+    robot: str = "mini_cheetah"
+    dt: float = MIT_DT
+    mass: float = MIT_MASS
+    inertia: tuple[tuple[float, float, float], ...] = MIT_INERTIA
+    mu: float = MIT_MU
+    f_max: float = MIT_F_MAX
+    gravity: float = 9.81
+    weights: tuple[float, ...] = MIT_WEIGHTS
+    alpha: float = MIT_ALPHA
+    standing_height: float = 0.29
+
+    def __post_init__(self) -> None:
+        if not _IDENT.match(self.name):
+            raise ValueError(f"problem name '{self.name}' must be a lower-case C identifier")
+        if not isinstance(self.horizon, int) or self.horizon < 1:
+            raise ValueError(f"horizon must be a positive integer, got {self.horizon!r}")
+        if not self.dt > 0:
+            raise ValueError(f"dt must be positive, got {self.dt!r}")
+        if len(self.weights) != 12:
+            raise ValueError("weights must have 12 entries")
+        object.__setattr__(self, "discretization", Discretization(self.discretization))
+        object.__setattr__(self, "feet", FeetMode(self.feet))
+        object.__setattr__(self, "scalar", Scalar(self.scalar))
+        object.__setattr__(self, "solver", SolverKind(self.solver))
+        object.__setattr__(self, "inertia", tuple(tuple(float(v) for v in row) for row in self.inertia))
+        object.__setattr__(self, "weights", tuple(float(w) for w in self.weights))
+
+    # Dimensions ---------------------------------------------------------------
+    @property
+    def nu(self) -> int:
+        """Number of condensed QP variables (12 N)."""
+        return NU_STEP * self.horizon
+
+    @property
+    def nc(self) -> int:
+        """Number of constraint rows (20 N)."""
+        return ROWS_PER_FOOT * N_LEGS * self.horizon
+
+    @property
+    def n_feet_sets(self) -> int:
+        """How many foot-position sets the parameters hold (1 or N)."""
+        return self.horizon if self.feet is FeetMode.PER_STEP else 1
+
+    @property
+    def layout(self) -> ParamLayout:
+        n = self.horizon
+        feet_shape = (n, N_LEGS, 3) if self.feet is FeetMode.PER_STEP else (N_LEGS, 3)
+        return ParamLayout(
+            (
+                ("position", (3,)),  # CoM position, world [m]
+                ("velocity", (3,)),  # CoM velocity, world [m/s]
+                ("quaternion", (4,)),  # body orientation w, x, y, z (body to world)
+                ("angular_velocity", (3,)),  # world frame [rad/s]
+                ("feet", feet_shape),  # foot minus CoM, world, [step][leg][axis]
+                ("reference", (n, 12)),  # target states of steps 1..N
+                ("contacts", (n, N_LEGS)),  # 1 = stance, steps 0..N-1
+                ("mass", (1,)),
+                ("inertia", (3, 3)),  # body frame, about the CoM
+                ("mu", (1,)),
+                ("f_max", (1,)),
+                ("weights", (12,)),
+                ("alpha", (1,)),
+                ("gravity", (1,)),  # |g| [m/s^2]; the state's g entry is -gravity
+                ("dt", (1,)),
+            )
+        )
+
+    def default_values(self) -> dict[str, object]:
+        """Robot and cost defaults of this problem (no state, feet, reference or gait)."""
+        return {
+            "mass": [self.mass],
+            "inertia": self.inertia,
+            "mu": [self.mu],
+            "f_max": [self.f_max],
+            "weights": self.weights,
+            "alpha": [self.alpha],
+            "gravity": [self.gravity],
+            "dt": [self.dt],
+        }
+
+    def options(self) -> dict[str, object]:
+        """The generation-time options, as written into the manifest."""
+        return {
+            "horizon": self.horizon,
+            "discretization": self.discretization.value,
+            "feet": self.feet.value,
+            "scalar": self.scalar.value,
+            "solver": self.solver.value,
+        }
+
+    def problem_hash(self) -> str:
+        """Hash of everything that determines the generated code."""
+        blob = json.dumps(
+            {"mpcgen": __version__, "name": self.name, "options": self.options()},
+            sort_keys=True,
+        )
+        return hashlib.sha256(blob.encode()).hexdigest()[:16]

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# System packages mpcgen needs beyond Python: a C compiler, make, valgrind (memcheck in
+# the tests) and an offscreen GL for MuJoCo videos. Installs only what is missing; needs
+# root (or sudo) for apt-get. Safe to run repeatedly.
+set -euo pipefail
+need=()
+command -v cc >/dev/null 2>&1 || need+=(gcc)
+command -v make >/dev/null 2>&1 || need+=(make)
+command -v valgrind >/dev/null 2>&1 || need+=(valgrind)
+[ -e /usr/lib/x86_64-linux-gnu/libOSMesa.so.8 ] || [ -e /usr/lib/aarch64-linux-gnu/libOSMesa.so.8 ] || need+=(libosmesa6)
+python3 -c 'import venv, ensurepip' >/dev/null 2>&1 || need+=(python3-venv)
+if [ ${#need[@]} -eq 0 ]; then
+  echo "system dependencies: all present"
+  exit 0
+fi
+echo "system dependencies: installing ${need[*]}"
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${need[@]}"
