@@ -59,6 +59,21 @@ class Solver:
         self._u = np.zeros(spec.nu)
         self.settings = _Settings(0, 1, 1)
 
+    def build_qp(self, p: np.ndarray) -> tuple[str, np.ndarray, np.ndarray, np.ndarray]:
+        """Build (not solve) the reduced QP in C: (status, stance feet 4 i + leg, H, g)."""
+        p = np.ascontiguousarray(p, dtype=float)
+        pre = self.spec.name
+        st = getattr(self.lib, f"{pre}_build_qp")(self._ws, p.ctypes.data_as(_DP))
+        nv_max = self.spec.nu
+        feet = np.zeros(nv_max // 3, dtype=np.int32)
+        h = np.zeros(nv_max * nv_max)
+        g = np.zeros(nv_max)
+        get = getattr(self.lib, f"{pre}_get_reduced_qp")
+        m = get(self._ws, feet.ctypes.data_as(ctypes.POINTER(ctypes.c_int)), h.ctypes.data_as(_DP),
+                g.ctypes.data_as(_DP))
+        nv = 3 * m
+        return STATUS_NAMES.get(st, str(st)), feet[:m].copy(), h[: nv * nv].reshape(nv, nv), g[:nv].copy()
+
     def reset(self) -> None:
         """Forget the warm start."""
         getattr(self.lib, f"{self.spec.name}_init")(self._ws)

@@ -1,10 +1,12 @@
 """Compiling generated problem folders (and the runtime) with the system C compiler."""
 from __future__ import annotations
 
+import concurrent.futures
 import hashlib
 import os
 import shutil
 import subprocess
+import tempfile
 from pathlib import Path
 from typing import Sequence
 
@@ -50,9 +52,25 @@ def compile_shared(sources: Sequence[str | Path], out: str | Path, *, include_di
         return out
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + f".tmp{os.getpid()}")
-    res = subprocess.run(cmd[:-3] + ["-o", str(tmp), "-lm"], capture_output=True, text=True)
-    if res.returncode != 0:
-        raise BuildError(f"C build failed: {' '.join(cmd)}\n{res.stderr}")
+    objdir = Path(tempfile.mkdtemp(prefix="mpcgen-obj-", dir=out.parent))
+    try:
+        base = [compiler(), *cflags, "-fPIC", *(f"-I{d}" for d in include_dirs), *(f"-D{d}" for d in defines)]
+
+        def one(src: Path) -> Path:  # compile units in parallel: the CasADi file dominates
+            obj = objdir / (Path(src).stem + ".o")
+            res = subprocess.run([*base, "-c", str(src), "-o", str(obj)], capture_output=True, text=True)
+            if res.returncode != 0:
+                raise BuildError(f"C build failed: {' '.join(base)} -c {src}\n{res.stderr}")
+            return obj
+
+        with concurrent.futures.ThreadPoolExecutor(max_workers=os.cpu_count() or 2) as pool:
+            objs = list(pool.map(one, [Path(s) for s in sources]))
+        res = subprocess.run([compiler(), "-shared", *map(str, objs), "-o", str(tmp), "-lm"],
+                             capture_output=True, text=True)
+        if res.returncode != 0:
+            raise BuildError(f"link failed: {res.stderr}")
+    finally:
+        shutil.rmtree(objdir, ignore_errors=True)
     os.replace(tmp, out)
     stamp.write_text(digest.hexdigest())
     return out

@@ -43,7 +43,8 @@ def compile_solver(out_dir: pathlib.Path, use_float: bool, nv_max: int = NV_MAX)
     cmd = ["cc", *CFLAGS, f"-DMPCG_NV_MAX={nv_max}", f"-I{CSRC}"]
     if use_float:
         cmd.append("-DMPCG_USE_FLOAT")
-    cmd += [str(CSRC / "mpcg_admm.c"), str(shim), "-o", str(lib), "-lm"]
+    cmd += [str(CSRC / "mpcg_admm.c"), str(CSRC / "mpcg_linalg.c"), str(shim), "-o", str(lib),
+            "-lm"]
     subprocess.run(cmd, check=True, capture_output=True, text=True)
     return lib
 

@@ -468,6 +468,34 @@ def test_float_build_matches_double(lib_d, lib_f):
     assert worst < 1e-3
 
 
+def test_lower_triangle_ignored(lib_d):
+    rng = np.random.default_rng(13)
+    solver = lib_d.new_solver()
+    H, g, mu, fmax = random_case(rng, 60, "mpc_tight")
+    st, z, _ = solver.solve(H, g, mu, fmax, warm_start=False)
+    Hg = H.copy()
+    Hg[np.tril_indices(60, -1)] = rng.normal(0, 1e3, 60 * 59 // 2)
+    st2, z2, info2 = solver.solve(Hg, g, mu, fmax, warm_start=False, compute_residuals=False)
+    assert st == st2 == cbuild.STATUS_SOLVED
+    assert np.array_equal(z, z2)
+
+
+@pytest.mark.parametrize("use_float", [False, True])
+def test_c_unit_test_program(tmp_path, use_float):
+    """tests/c/test_exact.c builds under the strict flags and passes."""
+    import subprocess
+    exe = tmp_path / "test_exact"
+    cmd = [cbuild.compiler(), *[f for f in cbuild.STRICT_FLAGS if f not in ("-fPIC", "-shared")],
+           f"-I{cbuild.CSRC}", *(["-DMPCG_USE_FLOAT"] if use_float else []),
+           str(cbuild.REPO / "tests" / "c" / "test_exact.c"), str(cbuild.CSRC / "mpcg_exact.c"),
+           str(cbuild.CSRC / "mpcg_linalg.c"), "-lm", "-o", str(exe)]
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    res = subprocess.run([str(exe)], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "0 failures" in res.stdout
+
+
 def test_report_stats():
     """Prints the worst errors seen (run with -s to see them)."""
     for k in sorted(STATS):

@@ -188,35 +188,46 @@ void mini_cheetah_n10_chol_solve(const mini_cheetah_n10_real *l, int n, mini_che
  * matrix, so that every inner loop of the factorisation and of the forward
  * solve is a contiguous axpy over a row of U (cache-friendly, vectorisable
  * without reassociation), and the back solve is a set of contiguous row dot
- * products. Loops are blocked by 4 rows to cut memory traffic. */
+ * products. Loops are blocked by 4 or 8 rows to cut memory traffic, and the
+ * solves multiply by the reciprocal diagonal (kept from the factorisation) to
+ * keep divisions off their critical path. */
 
 /**
  * @brief In-place Cholesky factorisation A = U^T U of a symmetric positive
  *        definite n x n matrix, U upper triangular (U = L^T).
  *
  * Reads the upper triangle (j >= i) of the row-major @p a and overwrites it
- * with U; the strict lower triangle is neither read nor written.
- * Right-looking (outer-product) form with rank-4 trailing updates.
+ * with U; the strict lower triangle is neither read nor written. Also writes
+ * dinv[i] = 1 / U(i, i) (n entries), used by the triangular solves below.
+ * Right-looking (outer-product) form with rank-8 trailing updates.
  * Cost: n^3 / 6 multiply-adds.
  * A NaN or infinity anywhere in the upper triangle reaches a later pivot
  * (or is one), so it is reported as a failed pivot: no separate check needed.
  * @return 0 on success, or 1 + k if the k-th pivot is not positive (or not finite).
  */
-int mini_cheetah_n10_chol_upper(mini_cheetah_n10_real *a, int n);
+int mini_cheetah_n10_chol_upper(mini_cheetah_n10_real *a, int n, mini_cheetah_n10_real *dinv);
 
 /**
  * @brief Solves U^T y = b in place (b becomes y); U upper triangular, n x n,
- *        row-major, as produced by mini_cheetah_n10_chol_upper.
+ *        row-major, and dinv its reciprocal diagonal, as from mini_cheetah_n10_chol_upper.
  *
  * The first @p start entries of @p b must be zero on entry (they stay zero) and
  * are skipped, so a right-hand side whose non-zeros start at index @p start
  * costs (n - start)^2 / 2 multiply-adds instead of n^2 / 2. Use start = 0 for a
  * dense right-hand side.
  */
-void mini_cheetah_n10_trsv_upper_t(const mini_cheetah_n10_real *u, int n, int start, mini_cheetah_n10_real *b);
+void mini_cheetah_n10_trsv_upper_t(const mini_cheetah_n10_real *u, const mini_cheetah_n10_real *dinv, int n, int start,
+                       mini_cheetah_n10_real *b);
 
-/** @brief Solves U x = y in place (y becomes x); U upper triangular, n x n, row-major. */
-void mini_cheetah_n10_trsv_upper(const mini_cheetah_n10_real *u, int n, mini_cheetah_n10_real *b);
+/** @brief Solves U x = y in place (y becomes x); U upper triangular, n x n,
+ *         row-major, dinv its reciprocal diagonal (see mini_cheetah_n10_chol_upper). */
+void mini_cheetah_n10_trsv_upper(const mini_cheetah_n10_real *u, const mini_cheetah_n10_real *dinv, int n, mini_cheetah_n10_real *b);
+
+/**
+ * @brief y -= A^T x for an m x n row-major matrix A (x: m, y: n), i.e. y minus
+ *        a combination of the rows of A; blocked by 4 rows.
+ */
+void mini_cheetah_n10_gemtv_sub(const mini_cheetah_n10_real *a, int m, int n, const mini_cheetah_n10_real *x, mini_cheetah_n10_real *y);
 
 /**
  * @brief y = A x for a symmetric n x n row-major matrix of which only the upper
@@ -403,9 +414,11 @@ typedef struct mini_cheetah_n10_exact_info {
  * @brief Workspace. Declare one per problem (static is fine); no other memory
  *        is used. q = number of active rows (<= nv), nv = 3 m.
  *
- * Size: (2 NV^2 + NV (NV + 1) / 2 + 9 NV) sizeof(mini_cheetah_n10_real)
- *       + (2 NV + NV / 3 + 4) sizeof(int)   with NV = MINI_CHEETAH_N10_NV_MAX
- * (plus alignment padding); use sizeof(mini_cheetah_n10_exact_work).
+ * Size, with NV = MINI_CHEETAH_N10_NV_MAX a multiple of 3:
+ *   (2 NV^2 + NV (NV + 1) / 2 + 10 NV + 1) sizeof(mini_cheetah_n10_real)
+ *   + (2 NV + NV / 3 + 4) sizeof(int)
+ * e.g. NV = 60: 78 KB, NV = 120: 299 KB, NV = 600: 7.3 MB in double (about half
+ * in float); sizeof(mini_cheetah_n10_exact_work) is authoritative.
  */
 typedef struct mini_cheetah_n10_exact_work {
     mini_cheetah_n10_real u[MINI_CHEETAH_N10_NV_MAX * MINI_CHEETAH_N10_NV_MAX];  /**< nv x nv, row-major, leading dim nv:
@@ -416,6 +429,7 @@ typedef struct mini_cheetah_n10_exact_work {
                                              /**< q x q upper triangular, packed by
                                                   columns (R(i,j) at j(j+1)/2 + i):
                                                   N_A^T H^-1 N_A = R^T R. */
+    mini_cheetah_n10_real udinv[MINI_CHEETAH_N10_NV_MAX];            /**< nv: 1 / U(i, i). */
     mini_cheetah_n10_real z0[MINI_CHEETAH_N10_NV_MAX];               /**< nv: unconstrained minimiser -H^-1 g. */
     mini_cheetah_n10_real wp[MINI_CHEETAH_N10_NV_MAX];               /**< nv: H^-1 n_p of the row being added. */
     mini_cheetah_n10_real step[MINI_CHEETAH_N10_NV_MAX];             /**< nv: primal step direction; scratch. */
@@ -583,6 +597,20 @@ int mini_cheetah_n10_check_params(const double *p);
  * @return ::mini_cheetah_n10_status (0 = solved). On invalid input or numerical error u is all 0.
  */
 int mini_cheetah_n10_solve(mini_cheetah_n10_workspace *ws, const double *p, const mini_cheetah_n10_settings *s, double *u, mini_cheetah_n10_info *info);
+
+/**
+ * @brief The first half of mini_cheetah_n10_solve: checks @p p and builds the reduced QP into the
+ *        workspace (read it with mini_cheetah_n10_get_reduced_qp).
+ * @return 0, or MINI_CHEETAH_N10_INVALID_INPUT / MINI_CHEETAH_N10_NUMERICAL_ERROR.
+ */
+int mini_cheetah_n10_build_qp(mini_cheetah_n10_workspace *ws, const double *p);
+
+/**
+ * @brief Copies the reduced QP of the last build: @p foot (m ints, 4 i + leg of each
+ *        stance foot), @p h (3m x 3m row-major) and @p g (3m); any may be NULL.
+ * @return m, the number of stance feet.
+ */
+int mini_cheetah_n10_get_reduced_qp(const mini_cheetah_n10_workspace *ws, int *foot, double *h, double *g);
 
 /** @brief Short English description of a status (never NULL). */
 const char *mini_cheetah_n10_status_message(int status);

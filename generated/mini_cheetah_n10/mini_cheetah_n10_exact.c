@@ -132,8 +132,28 @@ static void exact_hinv_normal(const mini_cheetah_n10_exact_work *w, const exact_
         out[i] = 0;
     }
     exact_row_axpy(id % MINI_CHEETAH_N10_EXACT_ROWS, p->c, (mini_cheetah_n10_real)1, out + base);
-    mini_cheetah_n10_trsv_upper_t(w->u, p->nv, base, out);
-    mini_cheetah_n10_trsv_upper(w->u, p->nv, out);
+    mini_cheetah_n10_trsv_upper_t(w->u, w->udinv, p->nv, base, out);
+    mini_cheetah_n10_trsv_upper(w->u, w->udinv, p->nv, out);
+}
+
+static void exact_copy(mini_cheetah_n10_real *dst, const mini_cheetah_n10_real *src, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        dst[i] = src[i];
+    }
+}
+
+/** z = z0 + W^T lambda (uses rdir as scratch). */
+static void exact_z_from_lam(mini_cheetah_n10_exact_work *w, int nv, mini_cheetah_n10_real *z)
+{
+    const int q = w->n_active;
+    int i;
+    for (i = 0; i < q; ++i) {
+        w->rdir[i] = -w->lam[i];
+    }
+    exact_copy(z, w->z0, nv);
+    mini_cheetah_n10_gemtv_sub(w->wa, q, nv, w->rdir, z);
 }
 
 /* ---- R (packed by columns): R^T R = S ---------------------------------- */
@@ -234,13 +254,7 @@ static void exact_drop(mini_cheetah_n10_exact_work *w, const exact_prob *p, int 
         /* Shift the matching id, multiplier and row of W. */
         w->active[c] = w->active[j];
         w->lam[c] = w->lam[j];
-        {
-            const mini_cheetah_n10_real *ws = w->wa + j * nv;
-            mini_cheetah_n10_real *wd = w->wa + c * nv;
-            for (i = 0; i < nv; ++i) {
-                wd[i] = ws[i];
-            }
-        }
+        exact_copy(w->wa + c * nv, w->wa + j * nv, nv);
     }
     w->n_active = q - 1;
 }
@@ -544,16 +558,7 @@ static int exact_warm_start(mini_cheetah_n10_exact_work *w, const exact_prob *p,
             break;
         }
     }
-    for (i = 0; i < nv; ++i) {
-        z[i] = w->z0[i];
-    }
-    for (gi = 0; gi < w->n_active; ++gi) {
-        const mini_cheetah_n10_real l = w->lam[gi];
-        const mini_cheetah_n10_real *wr = w->wa + gi * nv;
-        for (i = 0; i < nv; ++i) {
-            z[i] += l * wr[i];
-        }
-    }
+    exact_z_from_lam(w, nv, z);
     return iters;
 }
 
@@ -649,7 +654,7 @@ int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m, const mi
                 ui[j] = hi[j];
             }
         }
-        if (mini_cheetah_n10_chol_upper(w->u, nv) != 0) {
+        if (mini_cheetah_n10_chol_upper(w->u, nv, w->udinv) != 0) {
             int bad = 0;
             for (i = 0; i < nv; ++i) {
                 const mini_cheetah_n10_real *hi = H + i * nv;
@@ -667,8 +672,8 @@ int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m, const mi
     for (i = 0; i < nv; ++i) {
         w->z0[i] = -g[i];
     }
-    mini_cheetah_n10_trsv_upper_t(w->u, nv, 0, w->z0);
-    mini_cheetah_n10_trsv_upper(w->u, nv, w->z0);
+    mini_cheetah_n10_trsv_upper_t(w->u, w->udinv, nv, 0, w->z0);
+    mini_cheetah_n10_trsv_upper(w->u, w->udinv, nv, w->z0);
 
     /* ---- start: warm (stored active set) or cold (z = z0) ---- */
     w->n_active = 0;
@@ -745,20 +750,9 @@ int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m, const mi
                 exact_drop(w, &prob, kd);
                 continue;
             }
-            /* Primal step direction: step = H^-1 (n_p - N_A rdir). */
-            {
-                mini_cheetah_n10_real *st = w->step;
-                for (i = 0; i < nv; ++i) {
-                    st[i] = w->wp[i];
-                }
-                for (j = 0; j < q; ++j) {
-                    const mini_cheetah_n10_real a = w->rdir[j];
-                    const mini_cheetah_n10_real *wr = w->wa + j * nv;
-                    for (i = 0; i < nv; ++i) {
-                        st[i] -= a * wr[i];
-                    }
-                }
-            }
+            /* Primal step direction: step = H^-1 (n_p - N_A rdir) = wp - W^T rdir. */
+            exact_copy(w->step, w->wp, nv);
+            mini_cheetah_n10_gemtv_sub(w->wa, q, nv, w->rdir, w->step);
             ns = exact_cdot(&prob, p, w->step);
             if (!(ns > (mini_cheetah_n10_real)0)) {
                 status = MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR;
@@ -776,12 +770,7 @@ int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m, const mi
                 }
                 exact_dual_update(w, q, t2, -1);
                 lam_p += t2;
-                {
-                    mini_cheetah_n10_real *wr = w->wa + q * nv;
-                    for (i = 0; i < nv; ++i) {
-                        wr[i] = w->wp[i];
-                    }
-                }
+                exact_copy(w->wa + q * nv, w->wp, nv);
                 exact_push(w, p, lam_p, w->y, MINI_CHEETAH_N10_EXACT_SQRT(d2));
                 break;
             }
@@ -800,16 +789,7 @@ int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m, const mi
 
     /* ---- finish: recompute z from the multipliers (removes drift) ---- */
     if (status == MINI_CHEETAH_N10_EXACT_SOLVED) {
-        for (i = 0; i < nv; ++i) {
-            z[i] = w->z0[i];
-        }
-        for (j = 0; j < w->n_active; ++j) {
-            const mini_cheetah_n10_real l = w->lam[j];
-            const mini_cheetah_n10_real *wr = w->wa + j * nv;
-            for (i = 0; i < nv; ++i) {
-                z[i] += l * wr[i];
-            }
-        }
+        exact_z_from_lam(w, nv, z);
     }
     {
         int bad = 0;

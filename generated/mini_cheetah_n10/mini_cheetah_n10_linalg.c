@@ -121,47 +121,100 @@ static void mini_cheetah_n10_linalg_scal(mini_cheetah_n10_real *x, mini_cheetah_
     }
 }
 
-int mini_cheetah_n10_chol_upper(mini_cheetah_n10_real *a, int n)
+/* x[k] -= sum_{t < 8} r_t[i] r_t[k] for k in [i, n), r_t = r + t * n. */
+static void mini_cheetah_n10_linalg_axpy8(mini_cheetah_n10_real *x, const mini_cheetah_n10_real *r, int i, int n)
 {
-    int j, t, s, i;
-    for (j = 0; j < n; j += 4) {
-        const int nb = (n - j < 4) ? n - j : 4;
-        /* Factor the pivot rows j .. j+nb-1 (they already carry the updates of
-         * every row above j). */
-        for (t = 0; t < nb; ++t) {
-            const int p = j + t;
-            mini_cheetah_n10_real *rp = a + p * n;
-            mini_cheetah_n10_real d;
-            for (s = j; s < p; ++s) {
-                const mini_cheetah_n10_real *rs = a + s * n;
-                mini_cheetah_n10_linalg_axpy1(rp, rs, rs[p], p, n);
-            }
-            d = rp[p];
-            if (!(d > (mini_cheetah_n10_real)0) || !(d - d == (mini_cheetah_n10_real)0)) {
-                return 1 + p; /* not positive, NaN or +inf */
-            }
-            d = (mini_cheetah_n10_real)sqrt((double)d);
-            rp[p] = d;
-            mini_cheetah_n10_linalg_scal(rp, (mini_cheetah_n10_real)1 / d, p + 1, n);
+    const mini_cheetah_n10_real *r0 = r;
+    const mini_cheetah_n10_real *r1 = r0 + n;
+    const mini_cheetah_n10_real *r2 = r1 + n;
+    const mini_cheetah_n10_real *r3 = r2 + n;
+    const mini_cheetah_n10_real *r4 = r3 + n;
+    const mini_cheetah_n10_real *r5 = r4 + n;
+    const mini_cheetah_n10_real *r6 = r5 + n;
+    const mini_cheetah_n10_real *r7 = r6 + n;
+    const mini_cheetah_n10_real f0 = r0[i], f1 = r1[i], f2 = r2[i], f3 = r3[i];
+    const mini_cheetah_n10_real f4 = r4[i], f5 = r5[i], f6 = r6[i], f7 = r7[i];
+    int k = i;
+    for (; k + 2 <= n; k += 2) {
+        const mini_cheetah_n10_real a0 = x[k] - (((f0 * r0[k] + f1 * r1[k]) + (f2 * r2[k] + f3 * r3[k]))
+                                     + ((f4 * r4[k] + f5 * r5[k]) + (f6 * r6[k] + f7 * r7[k])));
+        const mini_cheetah_n10_real a1 = x[k + 1]
+                             - (((f0 * r0[k + 1] + f1 * r1[k + 1]) + (f2 * r2[k + 1] + f3 * r3[k + 1]))
+                                + ((f4 * r4[k + 1] + f5 * r5[k + 1])
+                                   + (f6 * r6[k + 1] + f7 * r7[k + 1])));
+        x[k] = a0;
+        x[k + 1] = a1;
+    }
+    if (k < n) {
+        x[k] -= ((f0 * r0[k] + f1 * r1[k]) + (f2 * r2[k] + f3 * r3[k]))
+                + ((f4 * r4[k] + f5 * r5[k]) + (f6 * r6[k] + f7 * r7[k]));
+    }
+}
+
+/*
+ * Factors the pivot rows j .. j+nb-1 (nb <= 4), which already carry the
+ * updates of every row above j, and applies them to rows j+nb .. last-1.
+ * Returns 0 or 1 + the failing pivot.
+ */
+static int mini_cheetah_n10_linalg_panel4(mini_cheetah_n10_real *a, int n, int j, int nb, int last, mini_cheetah_n10_real *dinv)
+{
+    int t, s, i;
+    for (t = 0; t < nb; ++t) {
+        const int p = j + t;
+        mini_cheetah_n10_real *rp = a + p * n;
+        mini_cheetah_n10_real d;
+        for (s = j; s < p; ++s) {
+            const mini_cheetah_n10_real *rs = a + s * n;
+            mini_cheetah_n10_linalg_axpy1(rp, rs, rs[p], p, n);
         }
-        if (nb < 4) {
-            break; /* no trailing rows left */
+        d = rp[p];
+        if (!(d > (mini_cheetah_n10_real)0) || !(d - d == (mini_cheetah_n10_real)0)) {
+            return 1 + p; /* not positive, NaN or +inf */
         }
-        /* Rank-4 update of the trailing rows i >= j+4 (columns k >= i). */
-        {
-            const mini_cheetah_n10_real *r0 = a + j * n;
-            const mini_cheetah_n10_real *r1 = r0 + n;
-            const mini_cheetah_n10_real *r2 = r1 + n;
-            const mini_cheetah_n10_real *r3 = r2 + n;
-            for (i = j + 4; i < n; ++i) {
-                mini_cheetah_n10_linalg_axpy4(a + i * n, r0, r1, r2, r3, r0[i], r1[i], r2[i], r3[i], i, n);
-            }
+        d = (mini_cheetah_n10_real)sqrt((double)d);
+        rp[p] = d;
+        dinv[p] = (mini_cheetah_n10_real)1 / d;
+        mini_cheetah_n10_linalg_scal(rp, dinv[p], p + 1, n);
+    }
+    if (nb == 4) {
+        const mini_cheetah_n10_real *r0 = a + j * n;
+        const mini_cheetah_n10_real *r1 = r0 + n;
+        const mini_cheetah_n10_real *r2 = r1 + n;
+        const mini_cheetah_n10_real *r3 = r2 + n;
+        for (i = j + 4; i < last; ++i) {
+            mini_cheetah_n10_linalg_axpy4(a + i * n, r0, r1, r2, r3, r0[i], r1[i], r2[i], r3[i], i, n);
         }
     }
     return 0;
 }
 
-void mini_cheetah_n10_trsv_upper_t(const mini_cheetah_n10_real *u, int n, int start, mini_cheetah_n10_real *b)
+int mini_cheetah_n10_chol_upper(mini_cheetah_n10_real *a, int n, mini_cheetah_n10_real *dinv)
+{
+    int j, i, e;
+    /* Panels of 8 rows (two sub-panels of 4), rank-8 trailing updates. */
+    for (j = 0; j + 8 <= n; j += 8) {
+        if ((e = mini_cheetah_n10_linalg_panel4(a, n, j, 4, j + 8, dinv)) != 0) {
+            return e;
+        }
+        if ((e = mini_cheetah_n10_linalg_panel4(a, n, j + 4, 4, j + 8, dinv)) != 0) {
+            return e;
+        }
+        for (i = j + 8; i < n; ++i) {
+            mini_cheetah_n10_linalg_axpy8(a + i * n, a + j * n, i, n);
+        }
+    }
+    /* The last n % 8 rows. */
+    for (; j < n; j += 4) {
+        const int nb = (n - j < 4) ? n - j : 4;
+        if ((e = mini_cheetah_n10_linalg_panel4(a, n, j, nb, n, dinv)) != 0) {
+            return e;
+        }
+    }
+    return 0;
+}
+
+void mini_cheetah_n10_trsv_upper_t(const mini_cheetah_n10_real *u, const mini_cheetah_n10_real *dinv, int n, int start,
+                       mini_cheetah_n10_real *b)
 {
     int i;
     for (i = start; i + 4 <= n; i += 4) {
@@ -169,11 +222,11 @@ void mini_cheetah_n10_trsv_upper_t(const mini_cheetah_n10_real *u, int n, int st
         const mini_cheetah_n10_real *r1 = r0 + n;
         const mini_cheetah_n10_real *r2 = r1 + n;
         const mini_cheetah_n10_real *r3 = r2 + n;
-        const mini_cheetah_n10_real y0 = b[i] / r0[i];
-        const mini_cheetah_n10_real y1 = (b[i + 1] - r0[i + 1] * y0) / r1[i + 1];
-        const mini_cheetah_n10_real y2 = (b[i + 2] - r0[i + 2] * y0 - r1[i + 2] * y1) / r2[i + 2];
+        const mini_cheetah_n10_real y0 = b[i] * dinv[i];
+        const mini_cheetah_n10_real y1 = (b[i + 1] - r0[i + 1] * y0) * dinv[i + 1];
+        const mini_cheetah_n10_real y2 = (b[i + 2] - r0[i + 2] * y0 - r1[i + 2] * y1) * dinv[i + 2];
         const mini_cheetah_n10_real y3 = (b[i + 3] - r0[i + 3] * y0 - r1[i + 3] * y1
-                              - r2[i + 3] * y2) / r3[i + 3];
+                              - r2[i + 3] * y2) * dinv[i + 3];
         b[i] = y0;
         b[i + 1] = y1;
         b[i + 2] = y2;
@@ -182,13 +235,13 @@ void mini_cheetah_n10_trsv_upper_t(const mini_cheetah_n10_real *u, int n, int st
     }
     for (; i < n; ++i) {
         const mini_cheetah_n10_real *ri = u + i * n;
-        const mini_cheetah_n10_real yi = b[i] / ri[i];
+        const mini_cheetah_n10_real yi = b[i] * dinv[i];
         b[i] = yi;
         mini_cheetah_n10_linalg_axpy1(b, ri, yi, i + 1, n);
     }
 }
 
-void mini_cheetah_n10_trsv_upper(const mini_cheetah_n10_real *u, int n, mini_cheetah_n10_real *b)
+void mini_cheetah_n10_trsv_upper(const mini_cheetah_n10_real *u, const mini_cheetah_n10_real *dinv, int n, mini_cheetah_n10_real *b)
 {
     int i, k;
     const int rem = n % 4;
@@ -199,18 +252,20 @@ void mini_cheetah_n10_trsv_upper(const mini_cheetah_n10_real *u, int n, mini_che
         for (k = i + 1; k < n; ++k) {
             acc -= ri[k] * b[k];
         }
-        b[i] = acc / ri[i];
+        b[i] = acc * dinv[i];
     }
     for (i = n - rem - 4; i >= 0; i -= 4) {
         const mini_cheetah_n10_real *r0 = u + i * n;
         const mini_cheetah_n10_real *r1 = r0 + n;
         const mini_cheetah_n10_real *r2 = r1 + n;
         const mini_cheetah_n10_real *r3 = r2 + n;
-        /* Two accumulators per row (even / odd k): ILP, and pairs for SIMD. */
+        /* Two accumulators per row (pairs of k): ILP, and pairs for SIMD. The
+         * dots run from the end, so the newest entries of x (just solved by
+         * the previous block) are needed last and the blocks overlap. */
         mini_cheetah_n10_real s0a = 0, s0b = 0, s1a = 0, s1b = 0;
         mini_cheetah_n10_real s2a = 0, s2b = 0, s3a = 0, s3b = 0;
         mini_cheetah_n10_real x0, x1, x2, x3;
-        for (k = i + 4; k + 2 <= n; k += 2) {
+        for (k = n - 2; k >= i + 4; k -= 2) {
             const mini_cheetah_n10_real xa = b[k];
             const mini_cheetah_n10_real xb = b[k + 1];
             s0a += r0[k] * xa;
@@ -222,22 +277,35 @@ void mini_cheetah_n10_trsv_upper(const mini_cheetah_n10_real *u, int n, mini_che
             s3a += r3[k] * xa;
             s3b += r3[k + 1] * xb;
         }
-        if (k < n) {
-            const mini_cheetah_n10_real xa = b[k];
-            s0a += r0[k] * xa;
-            s1a += r1[k] * xa;
-            s2a += r2[k] * xa;
-            s3a += r3[k] * xa;
+        if ((n - i) & 1) {
+            const mini_cheetah_n10_real xa = b[i + 4];
+            s0a += r0[i + 4] * xa;
+            s1a += r1[i + 4] * xa;
+            s2a += r2[i + 4] * xa;
+            s3a += r3[i + 4] * xa;
         }
-        x3 = (b[i + 3] - (s3a + s3b)) / r3[i + 3];
-        x2 = (b[i + 2] - (s2a + s2b) - r2[i + 3] * x3) / r2[i + 2];
-        x1 = (b[i + 1] - (s1a + s1b) - r1[i + 2] * x2 - r1[i + 3] * x3) / r1[i + 1];
+        x3 = (b[i + 3] - (s3a + s3b)) * dinv[i + 3];
+        x2 = (b[i + 2] - (s2a + s2b) - r2[i + 3] * x3) * dinv[i + 2];
+        x1 = (b[i + 1] - (s1a + s1b) - r1[i + 2] * x2 - r1[i + 3] * x3) * dinv[i + 1];
         x0 = (b[i] - (s0a + s0b) - r0[i + 1] * x1 - r0[i + 2] * x2
-              - r0[i + 3] * x3) / r0[i];
+              - r0[i + 3] * x3) * dinv[i];
         b[i] = x0;
         b[i + 1] = x1;
         b[i + 2] = x2;
         b[i + 3] = x3;
+    }
+}
+
+void mini_cheetah_n10_gemtv_sub(const mini_cheetah_n10_real *a, int m, int n, const mini_cheetah_n10_real *x, mini_cheetah_n10_real *y)
+{
+    int i = 0;
+    for (; i + 4 <= m; i += 4) {
+        const mini_cheetah_n10_real *r0 = a + i * n;
+        mini_cheetah_n10_linalg_axpy4(y, r0, r0 + n, r0 + 2 * n, r0 + 3 * n, x[i], x[i + 1], x[i + 2],
+                          x[i + 3], 0, n);
+    }
+    for (; i < m; ++i) {
+        mini_cheetah_n10_linalg_axpy1(y, a + i * n, x[i], 0, n);
     }
 }
 

@@ -133,13 +133,71 @@ static void seed_active(mini_cheetah_n10_workspace *ws, int shift)
 }
 #endif
 
+static int build(mini_cheetah_n10_workspace *ws, const double *p, int *bad)
+{
+    mini_cheetah_n10_condense_input in;
+    const double *arg[MINI_CHEETAH_N10_MODEL_SZ_ARG + 1];
+    double *res[MINI_CHEETAH_N10_MODEL_SZ_RES + MINI_CHEETAH_N10_MODEL_NOUT];
+    *bad = mini_cheetah_n10_check_params(p);
+    if (*bad >= 0) {
+        return MINI_CHEETAH_N10_INVALID_INPUT;
+    }
+    arg[0] = p;
+    res[0] = ws->x0;
+    res[1] = ws->a_d;
+    res[2] = ws->b_d;
+    res[3] = ws->p1;
+    res[4] = ws->p2;
+    res[5] = ws->q;
+    res[6] = ws->x_ref;
+    if (mini_cheetah_n10_model(arg, res, ws->model_iw, ws->model_w, 0) != 0) {
+        return MINI_CHEETAH_N10_NUMERICAL_ERROR;
+    }
+    in.x0 = ws->x0;
+    in.a_d = ws->a_d;
+    in.p1 = ws->p1;
+    in.p2 = ws->p2;
+    in.q = ws->q;
+    in.x_ref = ws->x_ref;
+    in.contacts = p + MINI_CHEETAH_N10_P_CONTACTS;
+    in.alpha = p[MINI_CHEETAH_N10_P_ALPHA];
+    in.f_max = p[MINI_CHEETAH_N10_P_F_MAX];
+    if (mini_cheetah_n10_condense(&in, &ws->qp) != 0) {
+        return MINI_CHEETAH_N10_INVALID_INPUT;
+    }
+    return 0;
+}
+
+int mini_cheetah_n10_build_qp(mini_cheetah_n10_workspace *ws, const double *p)
+{
+    int bad;
+    if (!ws || !p) {
+        return MINI_CHEETAH_N10_INVALID_INPUT;
+    }
+    ws->qp.m = 0;
+    return build(ws, p, &bad);
+}
+
+int mini_cheetah_n10_get_reduced_qp(const mini_cheetah_n10_workspace *ws, int *foot, double *h, double *g)
+{
+    const int m = ws->qp.m, nv = 3 * ws->qp.m;
+    int i;
+    for (i = 0; i < m && foot; ++i) {
+        foot[i] = ws->qp.foot[i];
+    }
+    for (i = 0; i < nv * nv && h; ++i) {
+        h[i] = (double)ws->qp.h[i];
+    }
+    for (i = 0; i < nv && g; ++i) {
+        g[i] = (double)ws->qp.g[i];
+    }
+    return m;
+}
+
 int mini_cheetah_n10_solve(mini_cheetah_n10_workspace *ws, const double *p, const mini_cheetah_n10_settings *s, double *u, mini_cheetah_n10_info *info)
 {
     mini_cheetah_n10_settings defaults;
     mini_cheetah_n10_info loc;
-    mini_cheetah_n10_condense_input in;
-    const double *arg[MINI_CHEETAH_N10_MODEL_SZ_ARG + 1];
-    double *res[MINI_CHEETAH_N10_MODEL_SZ_RES + MINI_CHEETAH_N10_MODEL_NOUT];
     int i, st, m, nv;
     mini_cheetah_n10_real mu;
 
@@ -160,33 +218,10 @@ int mini_cheetah_n10_solve(mini_cheetah_n10_workspace *ws, const double *p, cons
         s = &defaults;
     }
     zero(u, MINI_CHEETAH_N10_NU);
-    loc.bad_param = mini_cheetah_n10_check_params(p);
-    if (loc.bad_param >= 0) {
+    st = build(ws, p, &loc.bad_param);
+    if (st != 0) {
         ws->prev_m = 0;
-        return finish(info, &loc, MINI_CHEETAH_N10_INVALID_INPUT);
-    }
-    arg[0] = p;
-    res[0] = ws->x0;
-    res[1] = ws->a_d;
-    res[2] = ws->b_d;
-    res[3] = ws->p1;
-    res[4] = ws->p2;
-    res[5] = ws->q;
-    res[6] = ws->x_ref;
-    if (mini_cheetah_n10_model(arg, res, ws->model_iw, ws->model_w, 0) != 0) {
-        return finish(info, &loc, MINI_CHEETAH_N10_NUMERICAL_ERROR);
-    }
-    in.x0 = ws->x0;
-    in.a_d = ws->a_d;
-    in.p1 = ws->p1;
-    in.p2 = ws->p2;
-    in.q = ws->q;
-    in.x_ref = ws->x_ref;
-    in.contacts = p + MINI_CHEETAH_N10_P_CONTACTS;
-    in.alpha = p[MINI_CHEETAH_N10_P_ALPHA];
-    in.f_max = p[MINI_CHEETAH_N10_P_F_MAX];
-    if (mini_cheetah_n10_condense(&in, &ws->qp) != 0) {
-        return finish(info, &loc, MINI_CHEETAH_N10_INVALID_INPUT);
+        return finish(info, &loc, st);
     }
     m = ws->qp.m;
     nv = 3 * m;

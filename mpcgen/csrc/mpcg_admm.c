@@ -24,6 +24,7 @@
  * gz >= mu (|gx| + |gy|).
  */
 #include "mpcg_admm.h"
+#include "mpcg_linalg.h"
 
 #include <math.h>
 
@@ -76,103 +77,25 @@ static mpcg_real limit_scaling(mpcg_real v)
     return v > ADMM_SCALE_MAX ? ADMM_SCALE_MAX : v;
 }
 
-/** hz = H z for the full symmetric row-major H (axpy over rows = columns). */
-static void sym_matvec(const mpcg_real *H, int n, const mpcg_real *z, mpcg_real *hz)
+/** v += t * (column j of H), H symmetric with only its upper triangle read. */
+static void add_col(const mpcg_real *H, int n, int j, mpcg_real t, mpcg_real *v)
 {
-    int i, j;
-    for (i = 0; i < n; ++i) {
-        hz[i] = 0;
+    const mpcg_real *hj = H + j * n;
+    int i;
+    for (i = 0; i < j; ++i) {
+        v[i] += t * H[i * n + j];
     }
-    for (j = 0; j < n; ++j) {
-        const mpcg_real zj = z[j];
-        const mpcg_real *hj = H + j * n;
-        if (zj == (mpcg_real)0) {
-            continue;
-        }
-        for (i = 0; i < n; ++i) {
-            hz[i] += zj * hj[i];
-        }
+    for (i = j; i < n; ++i) {
+        v[i] += t * hj[i];
     }
 }
 
-/**
- * Row-oriented Cholesky of the leading n x n block of @p a (leading dimension
- * ld), lower triangle: rows start..n-1 are (re)computed from the matrix entries
- * stored in them, rows 0..start-1 must already hold the factor.
- * Returns 0, or 1 + i if pivot i is not positive (or not finite).
- */
-static int chol_rows(mpcg_real *a, int n, int ld, int start)
+/** Solves (U^T U) x = b in place, U upper n x n and dinv from mpcg_chol_upper. */
+static void chol_solve_upper(const mpcg_real *u, const mpcg_real *dinv, int n,
+                             mpcg_real *b)
 {
-    int i, j, k;
-    for (i = start; i < n; ++i) {
-        mpcg_real *ri = a + i * ld;
-        mpcg_real d;
-        for (j = 0; j < i; ++j) {
-            const mpcg_real *rj = a + j * ld;
-            mpcg_real s = ri[j];
-            for (k = 0; k < j; ++k) {
-                s -= ri[k] * rj[k];
-            }
-            ri[j] = s / rj[j];
-        }
-        d = ri[i];
-        for (k = 0; k < i; ++k) {
-            d -= ri[k] * ri[k];
-        }
-        if (!(d > (mpcg_real)0) || !r_finite(d)) {
-            return 1 + i;
-        }
-        ri[i] = r_sqrt(d);
-    }
-    return 0;
-}
-
-/** Solves (L L^T) x = b in place, L lower in @p a (leading dimension ld). */
-static void chol_solve_ld(const mpcg_real *a, int n, int ld, mpcg_real *b)
-{
-    int i, k;
-    for (i = 0; i < n; ++i) {
-        const mpcg_real *ri = a + i * ld;
-        mpcg_real s = b[i];
-        for (k = 0; k < i; ++k) {
-            s -= ri[k] * b[k];
-        }
-        b[i] = s / ri[i];
-    }
-    for (i = n - 1; i >= 0; --i) {
-        const mpcg_real *ri = a + i * ld;
-        const mpcg_real bi = b[i] / ri[i];
-        b[i] = bi;
-        for (k = 0; k < i; ++k) {
-            b[k] -= ri[k] * bi;
-        }
-    }
-}
-
-/**
- * Solves (L L^T) x = b in place with the mirrored factor (L in the lower
- * triangle, L^T in the upper one, n x n, leading dimension n). Both sweeps are
- * contiguous axpys over one row, which compilers vectorise without reassociating.
- */
-static void chol_solve_mirrored(const mpcg_real *a, int n, mpcg_real *b)
-{
-    int i, k;
-    for (i = 0; i < n; ++i) {           /* L y = b, column i of L = row i of L^T */
-        const mpcg_real *ri = a + i * n;
-        const mpcg_real bi = b[i] / ri[i];
-        b[i] = bi;
-        for (k = i + 1; k < n; ++k) {
-            b[k] -= ri[k] * bi;
-        }
-    }
-    for (i = n - 1; i >= 0; --i) {      /* L^T x = y, column i of L^T = row i of L */
-        const mpcg_real *ri = a + i * n;
-        const mpcg_real bi = b[i] / ri[i];
-        b[i] = bi;
-        for (k = 0; k < i; ++k) {
-            b[k] -= ri[k] * bi;
-        }
-    }
+    mpcg_trsv_upper_t(u, dinv, n, 0, b);
+    mpcg_trsv_upper(u, dinv, n, b);
 }
 
 /* ------------------------------------------------------------------------- */
@@ -268,6 +191,30 @@ static int res_finite(const admm_res *r)
 /* Scaling and the ADMM matrix                                                */
 /* ------------------------------------------------------------------------- */
 
+/** hn_i = inf-norm of row i of c D H D (H symmetric, upper triangle read). */
+static void row_norms(const mpcg_real *H, int n, const mpcg_real *d, mpcg_real c,
+                      mpcg_real *hn)
+{
+    int i, j;
+    for (i = 0; i < n; ++i) {
+        hn[i] = 0;
+    }
+    for (i = 0; i < n; ++i) {
+        const mpcg_real *hi = H + i * n;
+        const mpcg_real di = d[i];
+        mpcg_real s = hn[i];
+        for (j = i; j < n; ++j) {
+            const mpcg_real v = r_abs(hi[j]);
+            s = r_max(s, v * d[j]);
+            hn[j] = r_max(hn[j], v * di);
+        }
+        hn[i] = s;
+    }
+    for (i = 0; i < n; ++i) {
+        hn[i] *= c * d[i];
+    }
+}
+
 /** Ruiz equilibration of [[H, A^T], [A, 0]] plus cost scaling (OSQP scale_data). */
 static void scale_problem(mpcg_admm_work *w, int m, const mpcg_real *H,
                           const mpcg_real *g, mpcg_real mu, const mpcg_real *fmax,
@@ -299,9 +246,7 @@ static void scale_problem(mpcg_admm_work *w, int m, const mpcg_real *H,
         }
     }
     if (passes > 0) {
-        for (i = 0; i < n; ++i) {
-            hn[i] = norm_inf(H + i * n, n);
-        }
+        row_norms(H, n, w->d, (mpcg_real)1, hn);
     }
     for (it = 0; it < passes; ++it) {
         mpcg_real mean = 0, gn = 0, ct;
@@ -334,13 +279,8 @@ static void scale_problem(mpcg_admm_work *w, int m, const mpcg_real *H,
             w->d[i] *= dt[i];
         }
         /* Row norms of Hbar = c D H D with the new D. */
+        row_norms(H, n, w->d, w->c, hn);
         for (i = 0; i < n; ++i) {
-            const mpcg_real *hi = H + i * n;
-            mpcg_real s = 0;
-            for (j = 0; j < n; ++j) {
-                s = r_max(s, r_abs(hi[j] * w->d[j]));
-            }
-            hn[i] = w->c * w->d[i] * s;
             mean += hn[i];
             gn = r_max(gn, r_abs(w->c * w->d[i] * g[i]));
         }
@@ -359,7 +299,7 @@ static void scale_problem(mpcg_admm_work *w, int m, const mpcg_real *H,
     }
 }
 
-/** Forms and factors Hbar + sigma I + rho Abar^T Abar into w->kkt (mirrored). */
+/** Forms and factors Hbar + sigma I + rho Abar^T Abar = U^T U into w->kkt. */
 static int factor_kkt(mpcg_admm_work *w, int m, const mpcg_real *H, mpcg_real sigma)
 {
     const int n = 3 * m;
@@ -369,7 +309,7 @@ static int factor_kkt(mpcg_admm_work *w, int m, const mpcg_real *H, mpcg_real si
         const mpcg_real *hi = H + i * n;
         mpcg_real *pi = p + i * n;
         const mpcg_real s = w->c * w->d[i];
-        for (j = 0; j <= i; ++j) {
+        for (j = i; j < n; ++j) {
             pi[j] = s * hi[j] * w->d[j];
         }
         pi[i] += sigma;
@@ -377,7 +317,7 @@ static int factor_kkt(mpcg_admm_work *w, int m, const mpcg_real *H, mpcg_real si
     for (k = 0; k < m; ++k) {
         const mpcg_real *a = w->abar + 15 * k;
         for (i = 0; i < 3; ++i) {
-            for (j = 0; j <= i; ++j) {
+            for (j = i; j < 3; ++j) {
                 mpcg_real s = 0;
                 for (r = 0; r < 5; ++r) {
                     s += a[3 * r + i] * a[3 * r + j];
@@ -386,15 +326,7 @@ static int factor_kkt(mpcg_admm_work *w, int m, const mpcg_real *H, mpcg_real si
             }
         }
     }
-    if (chol_rows(p, n, n, 0) != 0) {
-        return 1;
-    }
-    for (i = 0; i < n; ++i) {
-        for (j = 0; j < i; ++j) {
-            p[j * n + i] = p[i * n + j];
-        }
-    }
-    return 0;
+    return mpcg_chol_upper(p, n, w->kkt_dinv) != 0;
 }
 
 /* ------------------------------------------------------------------------- */
@@ -507,96 +439,114 @@ static int polish(mpcg_admm_work *w, int m, const mpcg_real *H, const mpcg_real 
                   const mpcg_admm_settings *s, admm_res *r)
 {
     const int n = 3 * m;
-    mpcg_real *row = w->xt;   /* nv scratch: one combination of H rows */
-    mpcg_real cols[9], t[3];
-    int k0 = 0, k, l, a, b, i, j, q, p0, nr;
+    mpcg_real *red = w->red;
+    int k, l, a, b, p, q, nr = 0;
 
-    /* Keep the factor rows of every foot before the first changed code. */
-    if (w->red_valid) {
-        while (k0 < m && w->code[k0] == codes[k0]) {
-            ++k0;
+    /* Affine set of every foot: f_k = T_k phi_k + t_k, phi_k at offset off[k]. */
+    for (k = 0; k < m; ++k) {
+        w->poff[k] = nr;
+        w->prank[k] = foot_basis(codes[k], mu, fmax[k], w->pbasis + 9 * k, w->pfix + 3 * k);
+        nr += w->prank[k];
+    }
+    /* Upper triangle of T^T H T (nr x nr, leading dimension nr), row by row. */
+    for (k = 0; k < m; ++k) {
+        const mpcg_real *tk = w->pbasis + 9 * k;
+        const int rk = w->prank[k], ok = w->poff[k];
+        mpcg_real blk[9], tmp[9];
+        if (rk == 0) {
+            continue;
         }
-    }
-    nr = 0;
-    for (k = 0; k < k0; ++k) {
-        nr += foot_basis(codes[k], mu, fmax[k], cols, t);
-    }
-    p0 = nr;
-    /* Rows of T^T H T for feet k0..m-1, each factored as soon as it is built. */
-    for (k = k0; k < m; ++k) {
-        const int rk = foot_basis(codes[k], mu, fmax[k], cols, t);
-        for (a = 0; a < rk; ++a) {
-            const mpcg_real *u = cols + 3 * a;
-            mpcg_real *ri = w->red + nr * n;
-            int jr = 0;
-            for (j = 0; j < 3 * k + 3; ++j) {
-                row[j] = u[0] * H[(3 * k) * n + j] + u[1] * H[(3 * k + 1) * n + j] +
-                         u[2] * H[(3 * k + 2) * n + j];
+        /* Diagonal block T_k^T H_kk T_k (H_kk completed from its upper triangle). */
+        for (p = 0; p < 3; ++p) {
+            for (q = 0; q < 3; ++q) {
+                blk[3 * p + q] = q >= p ? H[(3 * k + p) * n + 3 * k + q]
+                                        : H[(3 * k + q) * n + 3 * k + p];
             }
-            for (l = 0; l <= k; ++l) {
-                mpcg_real cl[9], tl[3];
-                const int rl = foot_basis(codes[l], mu, fmax[l], cl, tl);
-                const int bmax = l == k ? a + 1 : rl;
-                for (b = 0; b < bmax; ++b) {
-                    const mpcg_real *v = cl + 3 * b;
-                    ri[jr++] = row[3 * l] * v[0] + row[3 * l + 1] * v[1] +
-                               row[3 * l + 2] * v[2];
+        }
+        for (p = 0; p < 3; ++p) {
+            for (b = 0; b < rk; ++b) {
+                tmp[3 * p + b] = blk[3 * p] * tk[3 * b] + blk[3 * p + 1] * tk[3 * b + 1] +
+                                 blk[3 * p + 2] * tk[3 * b + 2];
+            }
+        }
+        for (a = 0; a < rk; ++a) {
+            for (b = a; b < rk; ++b) {
+                red[(ok + a) * nr + ok + b] =
+                    tk[3 * a] * tmp[b] + tk[3 * a + 1] * tmp[3 + b] + tk[3 * a + 2] * tmp[6 + b];
+            }
+        }
+        /* Off-diagonal blocks of row block k: rows T_k^T H[3k:3k+3, :], then T_l. */
+        for (a = 0; a < rk; ++a) {
+            const mpcg_real *u = tk + 3 * a;
+            mpcg_real *dst = red + (ok + a) * nr;
+            const mpcg_real *src;
+            if (codes[k] == 0) {
+                src = H + (3 * k + a) * n;      /* T_k = I: row 3k + a of H */
+            } else {
+                const mpcg_real *h0 = H + 3 * k * n;
+                for (q = 3 * k + 3; q < n; ++q) {
+                    w->xt[q] = u[0] * h0[q] + u[1] * h0[n + q] + u[2] * h0[2 * n + q];
+                }
+                src = w->xt;
+            }
+            for (l = k + 1; l < m; ++l) {
+                const mpcg_real *sl = src + 3 * l;
+                const mpcg_real *tl = w->pbasis + 9 * l;
+                const int ol = w->poff[l];
+                if (codes[l] == 0) {
+                    dst[ol] = sl[0];
+                    dst[ol + 1] = sl[1];
+                    dst[ol + 2] = sl[2];
+                } else {
+                    for (b = 0; b < w->prank[l]; ++b) {
+                        dst[ol + b] = sl[0] * tl[3 * b] + sl[1] * tl[3 * b + 1] +
+                                      sl[2] * tl[3 * b + 2];
+                    }
                 }
             }
-            ++nr;
         }
     }
-    w->red_valid = 0;
-    if (chol_rows(w->red, nr, n, p0) != 0) {
+    if (nr > 0 && mpcg_chol_upper(red, nr, w->red_dinv) != 0) {
         return -1;
     }
-    for (k = 0; k < m; ++k) {
-        w->code[k] = codes[k];
-    }
-    w->red_valid = 1;
-    w->red_rows = nr;
-
-    /* Reduced gradient T^T (g + H t), into gr; (g + H t) in zp. */
-    for (i = 0; i < n; ++i) {
-        w->zp[i] = g[i];
+    /* Reduced gradient -T^T (g + H t), with g + H t in zp. */
+    for (p = 0; p < n; ++p) {
+        w->zp[p] = g[p];
     }
     for (k = 0; k < m; ++k) {
-        (void)foot_basis(codes[k], mu, fmax[k], cols, t);
         for (q = 0; q < 3; ++q) {
-            if (t[q] != (mpcg_real)0) {
-                const mpcg_real *hq = H + (3 * k + q) * n;
-                for (i = 0; i < n; ++i) {
-                    w->zp[i] += t[q] * hq[i];
-                }
+            if (w->pfix[3 * k + q] != (mpcg_real)0) {
+                add_col(H, n, 3 * k + q, w->pfix[3 * k + q], w->zp);
             }
         }
     }
-    nr = 0;
     for (k = 0; k < m; ++k) {
-        const int rk = foot_basis(codes[k], mu, fmax[k], cols, t);
-        for (a = 0; a < rk; ++a) {
-            w->gr[nr++] = -(cols[3 * a] * w->zp[3 * k] + cols[3 * a + 1] * w->zp[3 * k + 1] +
-                            cols[3 * a + 2] * w->zp[3 * k + 2]);
+        const mpcg_real *tk = w->pbasis + 9 * k;
+        const mpcg_real *vk = w->zp + 3 * k;
+        for (a = 0; a < w->prank[k]; ++a) {
+            w->gr[w->poff[k] + a] = -(tk[3 * a] * vk[0] + tk[3 * a + 1] * vk[1] +
+                                      tk[3 * a + 2] * vk[2]);
         }
     }
-    chol_solve_ld(w->red, nr, n, w->gr);
+    if (nr > 0) {
+        chol_solve_upper(red, w->red_dinv, nr, w->gr);
+    }
     /* z = T phi + t. */
-    nr = 0;
     for (k = 0; k < m; ++k) {
-        const int rk = foot_basis(codes[k], mu, fmax[k], cols, t);
+        const mpcg_real *tk = w->pbasis + 9 * k;
         mpcg_real *f = w->zp + 3 * k;
-        f[0] = t[0];
-        f[1] = t[1];
-        f[2] = t[2];
-        for (a = 0; a < rk; ++a) {
-            const mpcg_real ph = w->gr[nr++];
-            f[0] += cols[3 * a] * ph;
-            f[1] += cols[3 * a + 1] * ph;
-            f[2] += cols[3 * a + 2] * ph;
+        for (p = 0; p < 3; ++p) {
+            f[p] = w->pfix[3 * k + p];
+        }
+        for (a = 0; a < w->prank[k]; ++a) {
+            const mpcg_real ph = w->gr[w->poff[k] + a];
+            f[0] += tk[3 * a] * ph;
+            f[1] += tk[3 * a + 1] * ph;
+            f[2] += tk[3 * a + 2] * ph;
         }
     }
     /* Gradient, duals, residuals. */
-    sym_matvec(H, n, w->zp, w->hz);
+    mpcg_symv_upper(H, n, w->zp, w->hz);
     for (k = 0; k < m; ++k) {
         mpcg_real gk[3];
         for (q = 0; q < 3; ++q) {
@@ -636,7 +586,7 @@ void mpcg_admm_default_settings(mpcg_admm_settings *s)
     s->adaptive_rho_tolerance = (mpcg_real)5;
     s->warm_start = 1;
     s->polish = 1;
-    s->polish_early = 1;
+    s->polish_early = 10;
     s->polish_retries = 3;
     s->polish_tol = (mpcg_real)ADMM_POLISH_TOL_DEFAULT;
 }
@@ -647,8 +597,6 @@ void mpcg_admm_init(mpcg_admm_work *w)
         return;
     }
     w->n_stored = 0;
-    w->red_valid = 0;
-    w->red_rows = 0;
     w->last_try_valid = 0;
     w->rho_stored = 0;
 }
@@ -665,14 +613,14 @@ static int settings_valid(const mpcg_admm_settings *s)
            s->adaptive_rho_interval >= 1 &&
            r_finite(s->adaptive_rho_tolerance) &&
            s->adaptive_rho_tolerance >= (mpcg_real)1 &&
-           s->polish_retries >= 0 &&
+           s->polish_early >= 0 && s->polish_retries >= 0 &&
            s->polish_tol > (mpcg_real)0 && s->polish_tol < (mpcg_real)1;
 }
 
 static int input_valid(int m, const mpcg_real *H, const mpcg_real *g, mpcg_real mu,
                        const mpcg_real *fmax)
 {
-    int i, n;
+    int i, j, n;
     if (m < 1 || m > MPCG_ADMM_M_MAX || H == 0 || g == 0 || fmax == 0) {
         return 0;
     }
@@ -690,9 +638,11 @@ static int input_valid(int m, const mpcg_real *H, const mpcg_real *g, mpcg_real 
             return 0;
         }
     }
-    for (i = 0; i < n * n; ++i) {
-        if (!r_finite(H[i])) {
-            return 0;
+    for (i = 0; i < n; ++i) {
+        for (j = i; j < n; ++j) {
+            if (!r_finite(H[i * n + j])) {
+                return 0;
+            }
         }
     }
     return 1;
@@ -745,7 +695,7 @@ int mpcg_admm_solve(mpcg_admm_work *w, int m, const mpcg_real *H,
     admm_res res, pres;
     int codes[MPCG_ADMM_M_MAX];
     int n, nc, i, k, r, iter, warm, attempts = 0, rho_updates = 0, retries = 0;
-    int polished = 0, tried = 0, have_res = 0;
+    int polished = 0, tried = 0, have_res = 0, early_left;
     mpcg_real ea, er, rho_inv, alpha, sigma;
 
     if (s == 0) {
@@ -765,11 +715,12 @@ int mpcg_admm_solve(mpcg_admm_work *w, int m, const mpcg_real *H,
     n = 3 * m;
     nc = 5 * m;
     warm = s->warm_start && w->n_stored == m;
-    w->red_valid = 0;
     w->last_try_valid = 0;
+    early_left = s->polish ? s->polish_early : 0;
 
     /* Polish before any iteration: stored active set (warm) or the empty one. */
-    if (s->polish && s->polish_early) {
+    if (early_left > 0) {
+        --early_left;
         for (k = 0; k < m; ++k) {
             codes[k] = warm ? foot_code(w->ys + 5 * k) : 0;
         }
@@ -846,7 +797,7 @@ int mpcg_admm_solve(mpcg_admm_work *w, int m, const mpcg_real *H,
             }
         }
         /* 2. x tilde: two triangular solves. */
-        chol_solve_mirrored(w->kkt, n, w->xt);
+        chol_solve_upper(w->kkt, w->kkt_dinv, n, w->xt);
         /* 3. Relaxed x and z updates, projection, dual update (per foot). */
         for (k = 0; k < m; ++k) {
             const mpcg_real *a = w->abar + 15 * k;
@@ -881,7 +832,7 @@ int mpcg_admm_solve(mpcg_admm_work *w, int m, const mpcg_real *H,
         for (i = 0; i < nc; ++i) {
             w->yu[i] = w->e[i] * w->ybar[i] / w->c;
         }
-        sym_matvec(H, n, w->zu, w->hz);
+        mpcg_symv_upper(H, n, w->zu, w->hz);
         residuals(w, m, g, mu, fmax, w->zu, w->hz, w->yu, &res);
         have_res = 1;
         if (!res_finite(&res)) {
@@ -907,13 +858,16 @@ int mpcg_admm_solve(mpcg_admm_work *w, int m, const mpcg_real *H,
             rho_new = w->rho * r_sqrt(pr / (dr + ADMM_DIV_TOL));
             rho_new = r_min(r_max(rho_new, ADMM_RHO_MIN), ADMM_RHO_MAX);
         }
-        if (s->polish && (conv || s->polish_early)) {
+        if (s->polish && (conv || early_left > 0)) {
             int same = w->last_try_valid;
             for (k = 0; k < m; ++k) {
                 codes[k] = foot_code(w->yu + 5 * k);
                 same = same && codes[k] == w->try_code[k];
             }
             if (!same) {
+                if (!conv) {
+                    --early_left;
+                }
                 ++attempts;
                 tried = 1;
                 for (k = 0; k < m; ++k) {
@@ -985,7 +939,6 @@ numerical_error:
         z[i] = 0;
     }
     w->n_stored = 0;
-    w->red_valid = 0;
     fill_info(info, MPCG_ADMM_NUMERICAL_ERROR, tried ? MPCG_ADMM_POLISH_FAILED :
               MPCG_ADMM_POLISH_NOT_RUN, 0, rho_updates, attempts, warm, w->rho, 0,
               (mpcg_real)0, (mpcg_real)0);

@@ -24,7 +24,8 @@
  * Polishing guesses the active set from the duals, solves the equality-
  * constrained QP on it exactly (null-space form: a Cholesky of the reduced
  * Hessian) and accepts the result only if its KKT residuals are below
- * settings.polish_tol. See DESIGN_admm.md.
+ * settings.polish_tol. See DESIGN_admm.md. Dense kernels come from mpcg_linalg
+ * (mpcg_chol_upper, mpcg_trsv_upper_t, mpcg_trsv_upper, mpcg_symv_upper).
  *
  * Duals (OSQP convention): y (5 m) with H z + g + A^T y = 0 at the optimum,
  * y_i <= 0 when row i is at its lower bound, y_i >= 0 at its upper bound, 0 when
@@ -56,7 +57,8 @@
  * polishing succeeded on every case of the test suite.
  *
  * Array layouts (all row-major, no padding):
- *  - H: nv x nv, element (i, j) at H[i * nv + j], the full symmetric matrix.
+ *  - H: nv x nv, element (i, j) at H[i * nv + j]. Only the upper triangle
+ *    (j >= i) is read; the full symmetric matrix may be passed.
  *  - g, z: nv, foot-major [k][axis], axis = x, y, z (world frame).
  *  - fmax: m, one bound per foot.
  *  - duals: 5 m, [k][row] (rows as above); get_dual: 6 m, [k][row] as in mpcg_exact.h.
@@ -135,12 +137,14 @@ typedef struct mpcg_admm_settings {
     int polish;           /**< 1: polish (guess the active set from y, solve the
                                equality-constrained QP exactly, accept if its KKT
                                residuals pass polish_tol). Default 1. */
-    int polish_early;     /**< 1 (needs polish): also try a polish before the first
+    int polish_early;     /**< Most early polish attempts per solve, >= 0 (needs
+                               polish). Early attempts are made before the first
                                iteration (warm: on the stored duals' active set;
                                cold: on the empty set) and at every termination check
                                whose guessed active set differs from the last one
-                               tried; stop as soon as one is accepted. 0: polish only
-                               when ADMM has converged (OSQP behaviour). Default 1. */
+                               tried; the solve stops as soon as one is accepted.
+                               0: polish only once ADMM has converged (OSQP
+                               behaviour). Default 10. */
     int polish_retries;   /**< When ADMM converged but polishing failed: tighten
                                eps_abs and eps_rel internally by 10 and go on
                                iterating, at most this many times, >= 0. Default 3. */
@@ -172,46 +176,49 @@ typedef struct mpcg_admm_info {
  * @brief Workspace. Declare one per problem (static is fine); no other memory is
  *        used. nv = 3 m, nc = 5 m; vectors with a bar live in the scaled problem.
  *
- * Size: (2 NV^2 + 10 NV + 10 NC) sizeof(mpcg_real) + (NV / 3 + 8) sizeof(int)
- * with NV = MPCG_NV_MAX, NC = MPCG_ADMM_NC_MAX (plus padding); use sizeof.
+ * Size: (2 NV^2 + 16 NV + 10 NC + M + 3) sizeof(mpcg_real) + (3 M + 2) sizeof(int)
+ * with NV = MPCG_NV_MAX, NC = MPCG_ADMM_NC_MAX, M = MPCG_ADMM_M_MAX (plus padding);
+ * use sizeof. NV = 120 (double): about 241 kB.
  */
 typedef struct mpcg_admm_work {
-    mpcg_real kkt[MPCG_NV_MAX * MPCG_NV_MAX]; /**< nv x nv, ld nv: Cholesky factor L
-                                               of Hbar + sigma I + rho Abar^T Abar,
-                                               L in the lower triangle, L^T mirrored
-                                               into the upper one. */
-    mpcg_real red[MPCG_NV_MAX * MPCG_NV_MAX]; /**< nr x nr, ld nv: lower Cholesky factor
+    mpcg_real kkt[MPCG_NV_MAX * MPCG_NV_MAX]; /**< nv x nv, ld nv: Cholesky factor U
+                                               (upper, U^T U) of
+                                               Hbar + sigma I + rho Abar^T Abar. */
+    mpcg_real red[MPCG_NV_MAX * MPCG_NV_MAX]; /**< nr x nr, ld nr: upper Cholesky factor
                                                of the polish reduced Hessian T^T H T. */
+    mpcg_real kkt_dinv[MPCG_NV_MAX]; /**< nv: 1 / diagonal of the factor in kkt. */
+    mpcg_real red_dinv[MPCG_NV_MAX]; /**< nr: 1 / diagonal of the factor in red. */
     mpcg_real d[MPCG_NV_MAX];      /**< nv: variable scaling D (z = D xbar). */
     mpcg_real gbar[MPCG_NV_MAX];   /**< nv: scaled linear cost c D g. */
     mpcg_real xbar[MPCG_NV_MAX];   /**< nv: ADMM x iterate (scaled). */
-    mpcg_real xt[MPCG_NV_MAX];     /**< nv: scratch (KKT right-hand side / x tilde). */
-    mpcg_real zu[MPCG_NV_MAX];     /**< nv: scratch, unscaled primal point. */
-    mpcg_real hz[MPCG_NV_MAX];     /**< nv: H zu of the last residual evaluation. */
+    mpcg_real xt[MPCG_NV_MAX];     /**< nv: scratch (KKT right-hand side, x tilde). */
+    mpcg_real zu[MPCG_NV_MAX];     /**< nv: scratch, unscaled ADMM primal point. */
+    mpcg_real hz[MPCG_NV_MAX];     /**< nv: H z of the last residual evaluation. */
     mpcg_real aty[MPCG_NV_MAX];    /**< nv: A^T y of the last residual evaluation. */
-    mpcg_real xs[MPCG_NV_MAX];     /**< nv: stored primal solution (warm start). */
+    mpcg_real xs[MPCG_NV_MAX];     /**< nv: stored solution z (warm start). */
     mpcg_real zp[MPCG_NV_MAX];     /**< nv: polished point. */
-    mpcg_real gr[MPCG_NV_MAX];     /**< nv: polish reduced gradient / solution. */
+    mpcg_real gr[MPCG_NV_MAX];     /**< nr: polish reduced gradient, then phi. */
+    mpcg_real pbasis[3 * MPCG_NV_MAX]; /**< m x 3 x 3: polish basis T_k, [k][column][axis]. */
+    mpcg_real pfix[MPCG_NV_MAX];   /**< m x 3: polish offsets t_k, [k][axis]. */
     mpcg_real e[MPCG_ADMM_NC_MAX]; /**< nc: constraint scaling E. */
     mpcg_real abar[MPCG_ADMM_NC_MAX * 3]; /**< nc x 3: scaled rows E A D, [k][row][axis]. */
     mpcg_real zbar[MPCG_ADMM_NC_MAX]; /**< nc: ADMM z iterate (scaled, in bounds). */
     mpcg_real ybar[MPCG_ADMM_NC_MAX]; /**< nc: ADMM dual iterate (scaled). */
-    mpcg_real az[MPCG_ADMM_NC_MAX];   /**< nc: A zu of the last residual evaluation. */
-    mpcg_real yu[MPCG_ADMM_NC_MAX];   /**< nc: scratch, unscaled duals. */
-    mpcg_real zs[MPCG_ADMM_NC_MAX];   /**< nc: stored slack A x, in bounds (warm start). */
+    mpcg_real az[MPCG_ADMM_NC_MAX];   /**< nc: A z of the last residual evaluation. */
+    mpcg_real yu[MPCG_ADMM_NC_MAX];   /**< nc: scratch, unscaled ADMM duals. */
+    mpcg_real zs[MPCG_ADMM_NC_MAX];   /**< nc: stored slack A z, in bounds (warm start). */
     mpcg_real ys[MPCG_ADMM_NC_MAX];   /**< nc: stored duals y (warm start, get_dual). */
     mpcg_real yp[MPCG_ADMM_NC_MAX];   /**< nc: polished duals. */
     mpcg_real ubar[MPCG_ADMM_M_MAX];  /**< m: scaled upper bound of row 4. */
     mpcg_real c;                   /**< Cost scaling. */
     mpcg_real rho;                 /**< Current rho. */
     mpcg_real rho_stored;          /**< rho of the last solve (warm start). */
-    int code[MPCG_ADMM_M_MAX];     /**< m: active-set code per foot of the factor in
-                                        red (see mpcg_admm.c). */
+    int poff[MPCG_ADMM_M_MAX];     /**< m: offset of foot k in the reduced variables. */
+    int prank[MPCG_ADMM_M_MAX];    /**< m: reduced variables of foot k (0..3). */
+    int try_code[MPCG_ADMM_M_MAX]; /**< m: active-set code per foot of the last polish
+                                        attempt (see mpcg_admm.c). */
+    int last_try_valid;            /**< 1 if try_code is set for this solve. */
     int n_stored;                  /**< m of the stored solution, 0 if none. */
-    int red_valid;                 /**< 1 if red holds a factor for code[] and this H. */
-    int red_rows;                  /**< nr of that factor. */
-    int last_try_valid;            /**< 1 if try_code holds the last tried guess. */
-    int try_code[MPCG_ADMM_M_MAX]; /**< m: active-set codes of the last polish try. */
 } mpcg_admm_work;
 
 /** @brief Fills @p s with the defaults documented in ::mpcg_admm_settings. */
@@ -225,15 +232,15 @@ void mpcg_admm_init(mpcg_admm_work *w);
  *
  * Cost: O(nv^2) for scaling, one Cholesky (nv^3 / 6) of the ADMM matrix plus one
  * per rho update, nv^2 per iteration (two triangular solves) plus nv^2 per
- * termination check (H z); each polish attempt costs one H-row pass O(nr nv) and a
- * Cholesky of the reduced Hessian that restarts after the first foot whose
- * active-set guess changed (at most nr^3 / 6). With polish_early, a problem whose
- * unconstrained minimiser is feasible (the common case) costs one Cholesky of H
- * and no ADMM iteration.
+ * residual evaluation (H z, every check_termination iterations); each polish
+ * attempt costs a Cholesky of the reduced Hessian (nr^3 / 6, nr <= nv the free
+ * variables of the guessed active set) plus O(nv^2). With polish_early, a problem
+ * whose unconstrained minimiser is feasible (the common case) costs one Cholesky
+ * of H and no ADMM iteration.
  *
  * @param w     Workspace; keeps the last solution for warm starts.
  * @param m     Number of stance feet, 1 <= m <= MPCG_ADMM_M_MAX; nv = 3 m.
- * @param H     nv x nv row-major, symmetric positive definite (full matrix read).
+ * @param H     nv x nv row-major, symmetric positive definite (upper triangle read).
  * @param g     nv.
  * @param mu    Friction coefficient, > 0, finite.
  * @param fmax  m, per-foot bound on fz, each > 0, finite.

@@ -133,8 +133,28 @@ static void exact_hinv_normal(const mpcg_exact_work *w, const exact_prob *p, int
         out[i] = 0;
     }
     exact_row_axpy(id % MPCG_EXACT_ROWS, p->c, (mpcg_real)1, out + base);
-    mpcg_trsv_upper_t(w->u, p->nv, base, out);
-    mpcg_trsv_upper(w->u, p->nv, out);
+    mpcg_trsv_upper_t(w->u, w->udinv, p->nv, base, out);
+    mpcg_trsv_upper(w->u, w->udinv, p->nv, out);
+}
+
+static void exact_copy(mpcg_real *dst, const mpcg_real *src, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        dst[i] = src[i];
+    }
+}
+
+/** z = z0 + W^T lambda (uses rdir as scratch). */
+static void exact_z_from_lam(mpcg_exact_work *w, int nv, mpcg_real *z)
+{
+    const int q = w->n_active;
+    int i;
+    for (i = 0; i < q; ++i) {
+        w->rdir[i] = -w->lam[i];
+    }
+    exact_copy(z, w->z0, nv);
+    mpcg_gemtv_sub(w->wa, q, nv, w->rdir, z);
 }
 
 /* ---- R (packed by columns): R^T R = S ---------------------------------- */
@@ -235,13 +255,7 @@ static void exact_drop(mpcg_exact_work *w, const exact_prob *p, int kd)
         /* Shift the matching id, multiplier and row of W. */
         w->active[c] = w->active[j];
         w->lam[c] = w->lam[j];
-        {
-            const mpcg_real *ws = w->wa + j * nv;
-            mpcg_real *wd = w->wa + c * nv;
-            for (i = 0; i < nv; ++i) {
-                wd[i] = ws[i];
-            }
-        }
+        exact_copy(w->wa + c * nv, w->wa + j * nv, nv);
     }
     w->n_active = q - 1;
 }
@@ -545,16 +559,7 @@ static int exact_warm_start(mpcg_exact_work *w, const exact_prob *p, mpcg_real *
             break;
         }
     }
-    for (i = 0; i < nv; ++i) {
-        z[i] = w->z0[i];
-    }
-    for (gi = 0; gi < w->n_active; ++gi) {
-        const mpcg_real l = w->lam[gi];
-        const mpcg_real *wr = w->wa + gi * nv;
-        for (i = 0; i < nv; ++i) {
-            z[i] += l * wr[i];
-        }
-    }
+    exact_z_from_lam(w, nv, z);
     return iters;
 }
 
@@ -650,7 +655,7 @@ int mpcg_exact_solve(mpcg_exact_work *w, int m, const mpcg_real *H,
                 ui[j] = hi[j];
             }
         }
-        if (mpcg_chol_upper(w->u, nv) != 0) {
+        if (mpcg_chol_upper(w->u, nv, w->udinv) != 0) {
             int bad = 0;
             for (i = 0; i < nv; ++i) {
                 const mpcg_real *hi = H + i * nv;
@@ -668,8 +673,8 @@ int mpcg_exact_solve(mpcg_exact_work *w, int m, const mpcg_real *H,
     for (i = 0; i < nv; ++i) {
         w->z0[i] = -g[i];
     }
-    mpcg_trsv_upper_t(w->u, nv, 0, w->z0);
-    mpcg_trsv_upper(w->u, nv, w->z0);
+    mpcg_trsv_upper_t(w->u, w->udinv, nv, 0, w->z0);
+    mpcg_trsv_upper(w->u, w->udinv, nv, w->z0);
 
     /* ---- start: warm (stored active set) or cold (z = z0) ---- */
     w->n_active = 0;
@@ -746,20 +751,9 @@ int mpcg_exact_solve(mpcg_exact_work *w, int m, const mpcg_real *H,
                 exact_drop(w, &prob, kd);
                 continue;
             }
-            /* Primal step direction: step = H^-1 (n_p - N_A rdir). */
-            {
-                mpcg_real *st = w->step;
-                for (i = 0; i < nv; ++i) {
-                    st[i] = w->wp[i];
-                }
-                for (j = 0; j < q; ++j) {
-                    const mpcg_real a = w->rdir[j];
-                    const mpcg_real *wr = w->wa + j * nv;
-                    for (i = 0; i < nv; ++i) {
-                        st[i] -= a * wr[i];
-                    }
-                }
-            }
+            /* Primal step direction: step = H^-1 (n_p - N_A rdir) = wp - W^T rdir. */
+            exact_copy(w->step, w->wp, nv);
+            mpcg_gemtv_sub(w->wa, q, nv, w->rdir, w->step);
             ns = exact_cdot(&prob, p, w->step);
             if (!(ns > (mpcg_real)0)) {
                 status = MPCG_EXACT_NUMERICAL_ERROR;
@@ -777,12 +771,7 @@ int mpcg_exact_solve(mpcg_exact_work *w, int m, const mpcg_real *H,
                 }
                 exact_dual_update(w, q, t2, -1);
                 lam_p += t2;
-                {
-                    mpcg_real *wr = w->wa + q * nv;
-                    for (i = 0; i < nv; ++i) {
-                        wr[i] = w->wp[i];
-                    }
-                }
+                exact_copy(w->wa + q * nv, w->wp, nv);
                 exact_push(w, p, lam_p, w->y, MPCG_EXACT_SQRT(d2));
                 break;
             }
@@ -801,16 +790,7 @@ int mpcg_exact_solve(mpcg_exact_work *w, int m, const mpcg_real *H,
 
     /* ---- finish: recompute z from the multipliers (removes drift) ---- */
     if (status == MPCG_EXACT_SOLVED) {
-        for (i = 0; i < nv; ++i) {
-            z[i] = w->z0[i];
-        }
-        for (j = 0; j < w->n_active; ++j) {
-            const mpcg_real l = w->lam[j];
-            const mpcg_real *wr = w->wa + j * nv;
-            for (i = 0; i < nv; ++i) {
-                z[i] += l * wr[i];
-            }
-        }
+        exact_z_from_lam(w, nv, z);
     }
     {
         int bad = 0;

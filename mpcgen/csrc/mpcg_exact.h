@@ -107,9 +107,11 @@ typedef struct mpcg_exact_info {
  * @brief Workspace. Declare one per problem (static is fine); no other memory
  *        is used. q = number of active rows (<= nv), nv = 3 m.
  *
- * Size: (2 NV^2 + NV (NV + 1) / 2 + 9 NV) sizeof(mpcg_real)
- *       + (2 NV + NV / 3 + 4) sizeof(int)   with NV = MPCG_NV_MAX
- * (plus alignment padding); use sizeof(mpcg_exact_work).
+ * Size, with NV = MPCG_NV_MAX a multiple of 3:
+ *   (2 NV^2 + NV (NV + 1) / 2 + 10 NV + 1) sizeof(mpcg_real)
+ *   + (2 NV + NV / 3 + 4) sizeof(int)
+ * e.g. NV = 60: 78 KB, NV = 120: 299 KB, NV = 600: 7.3 MB in double (about half
+ * in float); sizeof(mpcg_exact_work) is authoritative.
  */
 typedef struct mpcg_exact_work {
     mpcg_real u[MPCG_NV_MAX * MPCG_NV_MAX];  /**< nv x nv, row-major, leading dim nv:
@@ -120,6 +122,7 @@ typedef struct mpcg_exact_work {
                                              /**< q x q upper triangular, packed by
                                                   columns (R(i,j) at j(j+1)/2 + i):
                                                   N_A^T H^-1 N_A = R^T R. */
+    mpcg_real udinv[MPCG_NV_MAX];            /**< nv: 1 / U(i, i). */
     mpcg_real z0[MPCG_NV_MAX];               /**< nv: unconstrained minimiser -H^-1 g. */
     mpcg_real wp[MPCG_NV_MAX];               /**< nv: H^-1 n_p of the row being added. */
     mpcg_real step[MPCG_NV_MAX];             /**< nv: primal step direction; scratch. */

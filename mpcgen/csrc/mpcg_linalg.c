@@ -156,7 +156,7 @@ static void mpcg_linalg_axpy8(mpcg_real *x, const mpcg_real *r, int i, int n)
  * updates of every row above j, and applies them to rows j+nb .. last-1.
  * Returns 0 or 1 + the failing pivot.
  */
-static int mpcg_linalg_panel4(mpcg_real *a, int n, int j, int nb, int last)
+static int mpcg_linalg_panel4(mpcg_real *a, int n, int j, int nb, int last, mpcg_real *dinv)
 {
     int t, s, i;
     for (t = 0; t < nb; ++t) {
@@ -173,7 +173,8 @@ static int mpcg_linalg_panel4(mpcg_real *a, int n, int j, int nb, int last)
         }
         d = (mpcg_real)sqrt((double)d);
         rp[p] = d;
-        mpcg_linalg_scal(rp, (mpcg_real)1 / d, p + 1, n);
+        dinv[p] = (mpcg_real)1 / d;
+        mpcg_linalg_scal(rp, dinv[p], p + 1, n);
     }
     if (nb == 4) {
         const mpcg_real *r0 = a + j * n;
@@ -187,15 +188,15 @@ static int mpcg_linalg_panel4(mpcg_real *a, int n, int j, int nb, int last)
     return 0;
 }
 
-int mpcg_chol_upper(mpcg_real *a, int n)
+int mpcg_chol_upper(mpcg_real *a, int n, mpcg_real *dinv)
 {
     int j, i, e;
     /* Panels of 8 rows (two sub-panels of 4), rank-8 trailing updates. */
     for (j = 0; j + 8 <= n; j += 8) {
-        if ((e = mpcg_linalg_panel4(a, n, j, 4, j + 8)) != 0) {
+        if ((e = mpcg_linalg_panel4(a, n, j, 4, j + 8, dinv)) != 0) {
             return e;
         }
-        if ((e = mpcg_linalg_panel4(a, n, j + 4, 4, j + 8)) != 0) {
+        if ((e = mpcg_linalg_panel4(a, n, j + 4, 4, j + 8, dinv)) != 0) {
             return e;
         }
         for (i = j + 8; i < n; ++i) {
@@ -205,14 +206,15 @@ int mpcg_chol_upper(mpcg_real *a, int n)
     /* The last n % 8 rows. */
     for (; j < n; j += 4) {
         const int nb = (n - j < 4) ? n - j : 4;
-        if ((e = mpcg_linalg_panel4(a, n, j, nb, n)) != 0) {
+        if ((e = mpcg_linalg_panel4(a, n, j, nb, n, dinv)) != 0) {
             return e;
         }
     }
     return 0;
 }
 
-void mpcg_trsv_upper_t(const mpcg_real *u, int n, int start, mpcg_real *b)
+void mpcg_trsv_upper_t(const mpcg_real *u, const mpcg_real *dinv, int n, int start,
+                       mpcg_real *b)
 {
     int i;
     for (i = start; i + 4 <= n; i += 4) {
@@ -220,11 +222,11 @@ void mpcg_trsv_upper_t(const mpcg_real *u, int n, int start, mpcg_real *b)
         const mpcg_real *r1 = r0 + n;
         const mpcg_real *r2 = r1 + n;
         const mpcg_real *r3 = r2 + n;
-        const mpcg_real y0 = b[i] / r0[i];
-        const mpcg_real y1 = (b[i + 1] - r0[i + 1] * y0) / r1[i + 1];
-        const mpcg_real y2 = (b[i + 2] - r0[i + 2] * y0 - r1[i + 2] * y1) / r2[i + 2];
+        const mpcg_real y0 = b[i] * dinv[i];
+        const mpcg_real y1 = (b[i + 1] - r0[i + 1] * y0) * dinv[i + 1];
+        const mpcg_real y2 = (b[i + 2] - r0[i + 2] * y0 - r1[i + 2] * y1) * dinv[i + 2];
         const mpcg_real y3 = (b[i + 3] - r0[i + 3] * y0 - r1[i + 3] * y1
-                              - r2[i + 3] * y2) / r3[i + 3];
+                              - r2[i + 3] * y2) * dinv[i + 3];
         b[i] = y0;
         b[i + 1] = y1;
         b[i + 2] = y2;
@@ -233,13 +235,13 @@ void mpcg_trsv_upper_t(const mpcg_real *u, int n, int start, mpcg_real *b)
     }
     for (; i < n; ++i) {
         const mpcg_real *ri = u + i * n;
-        const mpcg_real yi = b[i] / ri[i];
+        const mpcg_real yi = b[i] * dinv[i];
         b[i] = yi;
         mpcg_linalg_axpy1(b, ri, yi, i + 1, n);
     }
 }
 
-void mpcg_trsv_upper(const mpcg_real *u, int n, mpcg_real *b)
+void mpcg_trsv_upper(const mpcg_real *u, const mpcg_real *dinv, int n, mpcg_real *b)
 {
     int i, k;
     const int rem = n % 4;
@@ -250,18 +252,20 @@ void mpcg_trsv_upper(const mpcg_real *u, int n, mpcg_real *b)
         for (k = i + 1; k < n; ++k) {
             acc -= ri[k] * b[k];
         }
-        b[i] = acc / ri[i];
+        b[i] = acc * dinv[i];
     }
     for (i = n - rem - 4; i >= 0; i -= 4) {
         const mpcg_real *r0 = u + i * n;
         const mpcg_real *r1 = r0 + n;
         const mpcg_real *r2 = r1 + n;
         const mpcg_real *r3 = r2 + n;
-        /* Two accumulators per row (even / odd k): ILP, and pairs for SIMD. */
+        /* Two accumulators per row (pairs of k): ILP, and pairs for SIMD. The
+         * dots run from the end, so the newest entries of x (just solved by
+         * the previous block) are needed last and the blocks overlap. */
         mpcg_real s0a = 0, s0b = 0, s1a = 0, s1b = 0;
         mpcg_real s2a = 0, s2b = 0, s3a = 0, s3b = 0;
         mpcg_real x0, x1, x2, x3;
-        for (k = i + 4; k + 2 <= n; k += 2) {
+        for (k = n - 2; k >= i + 4; k -= 2) {
             const mpcg_real xa = b[k];
             const mpcg_real xb = b[k + 1];
             s0a += r0[k] * xa;
@@ -273,22 +277,35 @@ void mpcg_trsv_upper(const mpcg_real *u, int n, mpcg_real *b)
             s3a += r3[k] * xa;
             s3b += r3[k + 1] * xb;
         }
-        if (k < n) {
-            const mpcg_real xa = b[k];
-            s0a += r0[k] * xa;
-            s1a += r1[k] * xa;
-            s2a += r2[k] * xa;
-            s3a += r3[k] * xa;
+        if ((n - i) & 1) {
+            const mpcg_real xa = b[i + 4];
+            s0a += r0[i + 4] * xa;
+            s1a += r1[i + 4] * xa;
+            s2a += r2[i + 4] * xa;
+            s3a += r3[i + 4] * xa;
         }
-        x3 = (b[i + 3] - (s3a + s3b)) / r3[i + 3];
-        x2 = (b[i + 2] - (s2a + s2b) - r2[i + 3] * x3) / r2[i + 2];
-        x1 = (b[i + 1] - (s1a + s1b) - r1[i + 2] * x2 - r1[i + 3] * x3) / r1[i + 1];
+        x3 = (b[i + 3] - (s3a + s3b)) * dinv[i + 3];
+        x2 = (b[i + 2] - (s2a + s2b) - r2[i + 3] * x3) * dinv[i + 2];
+        x1 = (b[i + 1] - (s1a + s1b) - r1[i + 2] * x2 - r1[i + 3] * x3) * dinv[i + 1];
         x0 = (b[i] - (s0a + s0b) - r0[i + 1] * x1 - r0[i + 2] * x2
-              - r0[i + 3] * x3) / r0[i];
+              - r0[i + 3] * x3) * dinv[i];
         b[i] = x0;
         b[i + 1] = x1;
         b[i + 2] = x2;
         b[i + 3] = x3;
+    }
+}
+
+void mpcg_gemtv_sub(const mpcg_real *a, int m, int n, const mpcg_real *x, mpcg_real *y)
+{
+    int i = 0;
+    for (; i + 4 <= m; i += 4) {
+        const mpcg_real *r0 = a + i * n;
+        mpcg_linalg_axpy4(y, r0, r0 + n, r0 + 2 * n, r0 + 3 * n, x[i], x[i + 1], x[i + 2],
+                          x[i + 3], 0, n);
+    }
+    for (; i < m; ++i) {
+        mpcg_linalg_axpy1(y, a + i * n, x[i], 0, n);
     }
 }
 

@@ -133,13 +133,71 @@ static void seed_active(mpcg_workspace *ws, int shift)
 }
 #endif
 
+static int build(mpcg_workspace *ws, const double *p, int *bad)
+{
+    mpcg_condense_input in;
+    const double *arg[MPCG_MODEL_SZ_ARG + 1];
+    double *res[MPCG_MODEL_SZ_RES + MPCG_MODEL_NOUT];
+    *bad = mpcg_check_params(p);
+    if (*bad >= 0) {
+        return MPCG_INVALID_INPUT;
+    }
+    arg[0] = p;
+    res[0] = ws->x0;
+    res[1] = ws->a_d;
+    res[2] = ws->b_d;
+    res[3] = ws->p1;
+    res[4] = ws->p2;
+    res[5] = ws->q;
+    res[6] = ws->x_ref;
+    if (mpcg_model(arg, res, ws->model_iw, ws->model_w, 0) != 0) {
+        return MPCG_NUMERICAL_ERROR;
+    }
+    in.x0 = ws->x0;
+    in.a_d = ws->a_d;
+    in.p1 = ws->p1;
+    in.p2 = ws->p2;
+    in.q = ws->q;
+    in.x_ref = ws->x_ref;
+    in.contacts = p + MPCG_P_CONTACTS;
+    in.alpha = p[MPCG_P_ALPHA];
+    in.f_max = p[MPCG_P_F_MAX];
+    if (mpcg_condense(&in, &ws->qp) != 0) {
+        return MPCG_INVALID_INPUT;
+    }
+    return 0;
+}
+
+int mpcg_build_qp(mpcg_workspace *ws, const double *p)
+{
+    int bad;
+    if (!ws || !p) {
+        return MPCG_INVALID_INPUT;
+    }
+    ws->qp.m = 0;
+    return build(ws, p, &bad);
+}
+
+int mpcg_get_reduced_qp(const mpcg_workspace *ws, int *foot, double *h, double *g)
+{
+    const int m = ws->qp.m, nv = 3 * ws->qp.m;
+    int i;
+    for (i = 0; i < m && foot; ++i) {
+        foot[i] = ws->qp.foot[i];
+    }
+    for (i = 0; i < nv * nv && h; ++i) {
+        h[i] = (double)ws->qp.h[i];
+    }
+    for (i = 0; i < nv && g; ++i) {
+        g[i] = (double)ws->qp.g[i];
+    }
+    return m;
+}
+
 int mpcg_solve(mpcg_workspace *ws, const double *p, const mpcg_settings *s, double *u, mpcg_info *info)
 {
     mpcg_settings defaults;
     mpcg_info loc;
-    mpcg_condense_input in;
-    const double *arg[MPCG_MODEL_SZ_ARG + 1];
-    double *res[MPCG_MODEL_SZ_RES + MPCG_MODEL_NOUT];
     int i, st, m, nv;
     mpcg_real mu;
 
@@ -160,33 +218,10 @@ int mpcg_solve(mpcg_workspace *ws, const double *p, const mpcg_settings *s, doub
         s = &defaults;
     }
     zero(u, MPCG_NU);
-    loc.bad_param = mpcg_check_params(p);
-    if (loc.bad_param >= 0) {
+    st = build(ws, p, &loc.bad_param);
+    if (st != 0) {
         ws->prev_m = 0;
-        return finish(info, &loc, MPCG_INVALID_INPUT);
-    }
-    arg[0] = p;
-    res[0] = ws->x0;
-    res[1] = ws->a_d;
-    res[2] = ws->b_d;
-    res[3] = ws->p1;
-    res[4] = ws->p2;
-    res[5] = ws->q;
-    res[6] = ws->x_ref;
-    if (mpcg_model(arg, res, ws->model_iw, ws->model_w, 0) != 0) {
-        return finish(info, &loc, MPCG_NUMERICAL_ERROR);
-    }
-    in.x0 = ws->x0;
-    in.a_d = ws->a_d;
-    in.p1 = ws->p1;
-    in.p2 = ws->p2;
-    in.q = ws->q;
-    in.x_ref = ws->x_ref;
-    in.contacts = p + MPCG_P_CONTACTS;
-    in.alpha = p[MPCG_P_ALPHA];
-    in.f_max = p[MPCG_P_F_MAX];
-    if (mpcg_condense(&in, &ws->qp) != 0) {
-        return finish(info, &loc, MPCG_INVALID_INPUT);
+        return finish(info, &loc, st);
     }
     m = ws->qp.m;
     nv = 3 * m;

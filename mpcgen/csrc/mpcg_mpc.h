@@ -91,6 +91,20 @@ int mpcg_check_params(const double *p);
  */
 int mpcg_solve(mpcg_workspace *ws, const double *p, const mpcg_settings *s, double *u, mpcg_info *info);
 
+/**
+ * @brief The first half of mpcg_solve: checks @p p and builds the reduced QP into the
+ *        workspace (read it with mpcg_get_reduced_qp).
+ * @return 0, or MPCG_INVALID_INPUT / MPCG_NUMERICAL_ERROR.
+ */
+int mpcg_build_qp(mpcg_workspace *ws, const double *p);
+
+/**
+ * @brief Copies the reduced QP of the last build: @p foot (m ints, 4 i + leg of each
+ *        stance foot), @p h (3m x 3m row-major) and @p g (3m); any may be NULL.
+ * @return m, the number of stance feet.
+ */
+int mpcg_get_reduced_qp(const mpcg_workspace *ws, int *foot, double *h, double *g);
+
 /** @brief Short English description of a status (never NULL). */
 const char *mpcg_status_message(int status);
 

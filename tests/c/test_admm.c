@@ -4,7 +4,7 @@
  * Build and run, from the repository root:
  *   cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Wconversion \
  *      -DMPCG_NV_MAX=192 -Impcgen/csrc tests/c/test_admm.c mpcgen/csrc/mpcg_admm.c \
- *      -o /tmp/test_admm -lm && /tmp/test_admm
+ *      mpcgen/csrc/mpcg_linalg.c -o /tmp/test_admm -lm && /tmp/test_admm
  *   (add -DMPCG_USE_FLOAT for the float build; /tmp/test_admm --bench for timings)
  *
  * Problems are the reduced MIT Cheetah MPC QP, built here in double from docs
@@ -500,7 +500,7 @@ static void test_warm_start(void)
         }
         to_real(&g_prob);
         s.warm_start = 1;
-        s.polish_early = tick % 2;
+        s.polish_early = (tick % 2) ? 10 : 0;
         mpcg_admm_solve(&g_work, g_prob.m, g_h, g_g, (mpcg_real)g_prob.mu, g_fmax, &s, g_z, &info);
         s.warm_start = 0;
         mpcg_admm_init(&g_work2);

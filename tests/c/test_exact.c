@@ -360,7 +360,9 @@ static double max_abs_diff(const mpcg_real *a, const mpcg_real *b, int n)
 #ifdef MPCG_USE_FLOAT
 #define TOL_KKT 5e-2 /* float: forces ~100 N, eps 1.2e-7, cond(H) ~ 1e3 */
 #define TOL_SAME 1e-2
+#define WARM_ITERS 5
 #else
+#define WARM_ITERS 1
 #define TOL_KKT 1e-8
 #define TOL_SAME 1e-9
 #endif
@@ -409,8 +411,9 @@ static void test_random(void)
         CHECK(st == MPCG_EXACT_SOLVED, "case %d warm status %d", t, st);
         CHECK(max_abs_diff(zc, g_z, p.nv) < TOL_SAME * 100, "case %d warm differs by %g", t,
               max_abs_diff(zc, g_z, p.nv));
-        CHECK(info.n_active == 0 || info2.iterations == 1, "case %d warm iterations %d", t,
-              info2.iterations);
+        /* (float: a degenerate vertex may trade one row for another.) */
+        CHECK(info.n_active == 0 || info2.iterations <= WARM_ITERS, "case %d warm iterations %d",
+              t, info2.iterations);
     }
     printf("random MPC: worst stationarity %.2e, complementarity %.2e, feasibility %.2e, "
            "most active rows %d\n", wst, wcomp, wfeas, max_act);
@@ -535,23 +538,37 @@ static double now_us(void)
 
 #define NBENCH 200
 #define NPROB 16
+#define NREP (50 * NPROB)
+
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Median of n samples (sorts them). */
+static double median(double *t, int n)
+{
+    qsort(t, (size_t)n, sizeof(double), cmp_double);
+    return t[n / 2];
+}
 
 /*
- * Mean and best time per solve over NPROB random problems cycled NREP times
- * (so caches see different data, as when H changes every MPC tick).
- * dev = 0.3 gives the typical distribution of the reduced QP (median 0 active
- * rows, as measured in docs/FORMULATION.md); dev = 1 is harder.
+ * Median and mean time per solve over NPROB random problems cycled (so caches
+ * see different data, as when H changes every MPC tick). dev = 0.3 gives the
+ * typical distribution of the reduced QP (median 0 active rows, as measured in
+ * docs/FORMULATION.md); dev = 1 is harder.
  */
 static void bench_set(int stand, double dev, const char *name)
 {
     static qp probs[NPROB];
     static mpcg_real Hs[NPROB][MAXNV * MAXNV], gs[NPROB][MAXNV], fm[NPROB][MAXNV / 3];
     static mpcg_exact_work w;
+    static double tc[NREP], tn[NREP], tw[NREP];
     mpcg_exact_settings s;
     mpcg_exact_info info;
-    double t0, t_cold = 0, t_nores = 0, t_warm = 0, best = 1e30;
+    double t0, mc = 0;
     int i, j, rep, iters = 0, act = 0, nv = 0, max_act = 0, it_warm = 0;
-    const int nrep = 50 * NPROB;
     for (i = 0; i < NPROB; ++i) {
         build_mpc(&probs[i], 10, stand, dev);
         nv = probs[i].nv;
@@ -561,42 +578,34 @@ static void bench_set(int stand, double dev, const char *name)
     }
     mpcg_exact_default_settings(&s);
     mpcg_exact_init(&w);
-    s.warm_start = 0;
-    for (rep = 0; rep < nrep; ++rep) {
+    for (rep = 0; rep < NREP; ++rep) {
         const int k = rep % NPROB;
+        s.warm_start = 0;
+        s.compute_residuals = 1;
         t0 = now_us();
         mpcg_exact_solve(&w, probs[k].m, Hs[k], gs[k], (mpcg_real)0.4, fm[k], &s, g_z, &info);
-        t0 = now_us() - t0;
-        t_cold += t0;
-        if (t0 < best) best = t0;
+        tc[rep] = now_us() - t0;
+        mc += tc[rep];
         iters += info.iterations;
         act += info.n_active;
         if (info.n_active > max_act) max_act = info.n_active;
-    }
-    s.compute_residuals = 0;
-    for (rep = 0; rep < nrep; ++rep) {
-        const int k = rep % NPROB;
+        s.compute_residuals = 0;
         t0 = now_us();
         mpcg_exact_solve(&w, probs[k].m, Hs[k], gs[k], (mpcg_real)0.4, fm[k], &s, g_z, &info);
-        t_nores += now_us() - t0;
-    }
-    /* Warm start from the same problem's own active set (an upper bound on
-     * what a good guess saves). */
-    s.compute_residuals = 1;
-    for (rep = 0; rep < nrep; ++rep) {
-        const int k = rep % NPROB;
-        s.warm_start = 0;
-        mpcg_exact_solve(&w, probs[k].m, Hs[k], gs[k], (mpcg_real)0.4, fm[k], &s, g_z, &info);
+        tn[rep] = now_us() - t0;
+        /* Warm start from the same problem's own active set (what a perfect
+         * guess saves). */
         s.warm_start = 1;
+        s.compute_residuals = 1;
         t0 = now_us();
         mpcg_exact_solve(&w, probs[k].m, Hs[k], gs[k], (mpcg_real)0.4, fm[k], &s, g_z, &info);
-        t_warm += now_us() - t0;
+        tw[rep] = now_us() - t0;
         it_warm += info.iterations;
     }
-    printf("%-8s nv=%3d dev=%.1f: cold %6.2f us (best %6.2f), no residuals %6.2f us, "
+    printf("%-8s nv=%3d dev=%.1f: median cold %6.2f us (mean %6.2f), no residuals %6.2f us, "
            "warm(own set) %6.2f us | active mean %.1f max %d, iterations cold %.1f warm %.1f\n",
-           name, nv, dev, t_cold / nrep, best, t_nores / nrep, t_warm / nrep,
-           (double)act / nrep, max_act, (double)iters / nrep, (double)it_warm / nrep);
+           name, nv, dev, median(tc, NREP), mc / NREP, median(tn, NREP), median(tw, NREP),
+           (double)act / NREP, max_act, (double)iters / NREP, (double)it_warm / NREP);
 }
 
 /* A slowly varying sequence (an MPC trajectory): cold vs warm from the previous tick. */
@@ -607,7 +616,8 @@ static void bench_sequence(int stand, const char *name)
     static mpcg_real gt[MAXNV];
     mpcg_exact_settings s;
     mpcg_exact_info info;
-    double t0, tc = 0, tw = 0;
+    static double tc[NBENCH], tw[NBENCH];
+    double t0;
     int j, tick, ic = 0, iw = 0, ac = 0;
     mpcg_exact_default_settings(&s);
     mpcg_exact_init(&wc);
@@ -621,18 +631,18 @@ static void bench_sequence(int stand, const char *name)
         s.warm_start = 0;
         t0 = now_us();
         mpcg_exact_solve(&wc, base.m, g_H, gt, (mpcg_real)0.4, g_fmax, &s, g_z, &info);
-        tc += now_us() - t0;
+        tc[tick] = now_us() - t0;
         ic += info.iterations;
         ac += info.n_active;
         s.warm_start = 1;
         t0 = now_us();
         mpcg_exact_solve(&ww, base.m, g_H, gt, (mpcg_real)0.4, g_fmax, &s, g_z, &info);
-        tw += now_us() - t0;
+        tw[tick] = now_us() - t0;
         iw += info.iterations;
     }
-    printf("%-8s nv=%3d sequence (fmax 40, active mean %.1f): cold %7.2f us (%.1f it), "
-           "warm %7.2f us (%.1f it)\n", name, base.nv, (double)ac / NBENCH, tc / NBENCH,
-           (double)ic / NBENCH, tw / NBENCH, (double)iw / NBENCH);
+    printf("%-8s nv=%3d sequence (fmax 40, active mean %.1f): median cold %7.2f us (%.1f it), "
+           "warm %7.2f us (%.1f it)\n", name, base.nv, (double)ac / NBENCH, median(tc, NBENCH),
+           (double)ic / NBENCH, median(tw, NBENCH), (double)iw / NBENCH);
 }
 
 static void bench(void)

@@ -1,0 +1,119 @@
+"""The generated solver end to end (parameters -> C update -> forces) against references."""
+from __future__ import annotations
+
+import json
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import kkt
+from mpcgen import cases, condense, reference
+from mpcgen.binding import Solver
+from mpcgen.problem import ProblemSpec, Scalar, SolverKind
+
+DATA = Path(__file__).parent / "data" / "mit_reference_sample.json"
+KINDS = ("standing", "trotting", "bounding", "pronking", "galloping", "random", "flight")
+
+
+def _rel(u: np.ndarray, ref: np.ndarray) -> float:
+    return float(np.max(np.abs(u - ref)) / max(1.0, np.max(np.abs(ref))))
+
+
+@pytest.mark.parametrize("horizon,n_cases", [(5, 300), (10, 400), (16, 200), (30, 100)])
+def test_exact_matches_reference_and_kkt(horizon, n_cases, problem_builder):
+    spec = ProblemSpec(name=f"ex_n{horizon}", horizon=horizon)
+    _, lib = problem_builder(spec)
+    solver = Solver(lib, spec)
+    qp = condense.condensed_qp(spec)
+    rng = np.random.default_rng(100 + horizon)
+    worst_u = worst_kkt = worst_viol = 0.0
+    for i in range(n_cases):
+        case = cases.random_case(rng, horizon=horizon, kind=KINDS[i % len(KINDS)])
+        p = case.params(spec)
+        res = solver.solve(p, warm_start=False)
+        assert res.status == "solved"
+        h, g, a, lba, uba = (np.array(o.full()) for o in qp(p))
+        g, lba, uba = g.ravel(), lba.ravel(), uba.ravel()
+        ref = reference.solve(h, g, a, lba, uba, "proxqp")
+        assert ref.success
+        u = res.u.reshape(-1)
+        worst_u = max(worst_u, _rel(u, ref.x))
+        viol, stat = kkt.kkt_residuals(h, g, a, lba, uba, u)
+        worst_viol, worst_kkt = max(worst_viol, viol), max(worst_kkt, stat)
+        contacts = case.values["contacts"]
+        assert np.all(res.u[contacts == 0] == 0.0)
+    print(f"N={horizon}: {n_cases} cases, max rel U error {worst_u:.2e}, KKT {worst_kkt:.2e}, viol {worst_viol:.2e}")
+    assert worst_u <= 1e-6
+    assert worst_kkt <= 1e-8 and worst_viol <= 1e-8
+
+
+def test_mit_reference_cases(problem_builder):
+    data = json.loads(DATA.read_text())
+    worst = 0.0
+    for c in data["cases"]:
+        case = cases.parse_case(c)
+        spec = case.spec()
+        _, lib = problem_builder(spec)
+        res = Solver(lib, spec).solve(case.params(spec), warm_start=False)
+        assert res.status == "solved"
+        expected = np.asarray(c["expected"]["U"]).reshape(case.horizon, 4, 3)
+        worst = max(worst, float(np.max(np.abs(res.u - expected))))
+        assert np.max(np.abs(res.forces - np.asarray(c["expected"]["forces"]))) <= 1e-6
+    print(f"MIT cases: max |U - expected| = {worst:.2e} N")
+    assert worst <= 1e-6
+
+
+def test_float_build_close_to_double(problem_builder):
+    spec_d = ProblemSpec(name="fl_d", horizon=10)
+    spec_f = ProblemSpec(name="fl_f", horizon=10, scalar=Scalar.FLOAT)
+    sd = Solver(problem_builder(spec_d)[1], spec_d)
+    sf = Solver(problem_builder(spec_f)[1], spec_f)
+    rng = np.random.default_rng(7)
+    worst = 0.0
+    for i in range(200):
+        case = cases.random_case(rng, horizon=10, kind=KINDS[i % len(KINDS)])
+        rd = sd.solve(case.params(spec_d), warm_start=False)
+        rf = sf.solve(case.params(spec_f), warm_start=False)
+        assert rd.status == "solved" and rf.status == "solved"
+        worst = max(worst, _rel(rf.u, rd.u))
+    print(f"float vs double: max rel {worst:.2e}")
+    assert worst <= 1e-3
+
+
+@pytest.mark.parametrize("solver_kind", [SolverKind.EXACT, SolverKind.ADMM])
+def test_invalid_inputs_give_invalid_input_and_zero_forces(solver_kind, problem_builder):
+    spec = ProblemSpec(name=f"bad_{solver_kind.value}", horizon=10, solver=solver_kind)
+    solver = Solver(problem_builder(spec)[1], spec)
+    rng = np.random.default_rng(8)
+    good = cases.random_case(rng, horizon=10, kind="trotting").params(spec)
+    assert solver.solve(good).status == "solved"
+    off = {k: v[0] for k, v in spec.layout.offsets().items()}
+    bad_values = [("position", np.nan), ("velocity", np.inf), ("feet", -np.inf), ("reference", np.nan),
+                  ("mu", 0.0), ("mu", -0.4), ("f_max", 0.0), ("f_max", -1.0), ("mass", 0.0), ("mass", -9.0),
+                  ("alpha", 0.0), ("dt", 0.0), ("inertia", -1.0), ("quaternion", 2.0), ("contacts", 0.5),
+                  ("weights", -1.0), ("gravity", np.nan)]
+    for name, value in bad_values:
+        p = good.copy()
+        p[off[name]] = value
+        res = solver.solve(p)
+        assert res.status == "invalid_input", (name, value)
+        assert np.all(res.u == 0.0)
+        assert res.bad_param >= off[name] or name == "inertia"
+    assert solver.solve(good).status == "solved"  # recovers after bad input
+
+
+def test_generated_objects_need_no_allocator(problem_builder, tmp_path):
+    """Strict flags incl. -Wconversion (the builder uses them) and no malloc/printf in nm."""
+    for kind in SolverKind:
+        spec = ProblemSpec(name=f"nm_{kind.value}", horizon=10, solver=kind)
+        folder, lib = problem_builder(spec)
+        for src in sorted(folder.glob("*.c")):
+            obj = tmp_path / (src.stem + ".o")
+            subprocess.run(["cc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion", "-O2",
+                            "-c", str(src), "-I", str(folder), "-o", str(obj)], check=True)
+            undefined = subprocess.run(["nm", "-u", str(obj)], capture_output=True, text=True, check=True).stdout
+            names = {line.split()[-1] for line in undefined.splitlines() if line.strip()}
+            assert not names & {"malloc", "calloc", "realloc", "free", "printf", "fprintf", "puts", "exit",
+                                "abort"}, (src.name, names)
