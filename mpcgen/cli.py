@@ -141,6 +141,97 @@ def cmd_demo(a: argparse.Namespace) -> int:
     return 0 if res.status == "solved" and np.all(np.isfinite(res.u)) else 1
 
 
+def load_cases_file(path: str) -> list:
+    """The case list of a cases file: one case, an array, or an object with 'cases'."""
+    import json
+
+    text = sys.stdin.read() if path == "-" else Path(path).read_text()
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path} is not JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
+    if isinstance(data, dict) and "cases" in data:
+        data = data["cases"]
+    elif isinstance(data, dict):
+        data = [data]
+    if not isinstance(data, list):
+        raise ValueError(f"{path}: expected a case, an array of cases or an object with 'cases'")
+    return data
+
+
+def solve_cases(raw_cases: list, *, solver: str = "exact", progress: bool = False) -> list[dict]:
+    """Solve every case through the C runtime; one result dict per case, in order."""
+    import dataclasses
+
+    from . import cases as cases_mod
+    from .runtime import Runtime, RuntimeError_
+
+    runtimes: dict[tuple, Runtime] = {}
+    results: list[dict] = []
+    t0 = time.perf_counter()
+    for idx, raw in enumerate(raw_cases):
+        try:
+            case = cases_mod.parse_case(raw)
+        except cases_mod.CaseError as exc:
+            results.append({"status": "invalid_input", "error": str(exc)})
+            continue
+        spec = dataclasses.replace(case.spec(), solver=SolverKind(solver))
+        spec = dataclasses.replace(spec, name=spec.name + ("_admm" if solver == "admm" else ""))
+        key = (spec.horizon, spec.discretization, spec.feet, spec.solver)
+        if key not in runtimes:
+            if progress:
+                print(f"  building {spec.name} (N={spec.horizon}, {spec.discretization.value}, "
+                      f"{spec.feet.value} feet, {solver})", file=sys.stderr)
+            runtimes[key] = Runtime(spec)
+        rt = runtimes[key]
+        v = case.values
+        try:
+            rt.set_robot(mass=float(v["mass"][0]), inertia=v["inertia"], mu=float(v["mu"][0]),
+                         f_max=float(v["f_max"][0]), weights=v["weights"], alpha=float(v["alpha"][0]),
+                         dt=case.dt, gravity=float(v["gravity"][0]))
+            rt.set_state(v["position"], v["velocity"], v["quaternion"], v["angular_velocity"])
+            rt.set_feet(v["feet"])
+            rt.set_reference(v["reference"])
+            rt.set_contacts(v["contacts"].astype(int))
+        except (RuntimeError_, ValueError) as exc:
+            results.append({"status": "invalid_input", "error": str(exc)})
+            continue
+        rt.set_solver(warm_start=False)
+        status = rt.solve()
+        info = rt.info()
+        u = rt.solution()
+        res = {"status": status, "forces": u[0].tolist(), "U": u.reshape(case.horizon, 12).tolist(),
+               "iterations": info.iterations, "solve_time_us": info.solve_time_us}
+        if status == "invalid_input":
+            res = {"status": status, "error": f"parameter at offset {info.bad_param} rejected by the solver"}
+        results.append(res)
+        if progress and (idx + 1) % 100 == 0:
+            print(f"  {idx + 1}/{len(raw_cases)} cases [{time.perf_counter() - t0:.1f} s]", file=sys.stderr)
+    return results
+
+
+def cmd_solve(a: argparse.Namespace) -> int:
+    import json
+
+    import numpy as np
+
+    raw = load_cases_file(a.cases)
+    print(f"mpcgen solve: {len(raw)} case(s) from {a.cases}, {a.solver} solver", file=sys.stderr)
+    results = solve_cases(raw, solver=a.solver, progress=True)
+    text = json.dumps(results if len(results) != 1 or isinstance(json.loads(Path(a.cases).read_text()
+                      if a.cases != "-" else "[]"), list) else results, indent=1)
+    if a.out:
+        Path(a.out).write_text(text + "\n")
+    else:
+        print(text)
+    solved = [r for r in results if r["status"] == "solved"]
+    times = [r["solve_time_us"] for r in solved]
+    summary = {s: sum(r["status"] == s for r in results) for s in sorted({r["status"] for r in results})}
+    med = f", update median {np.median(times):.1f} us, max {max(times):.1f} us" if times else ""
+    print(f"mpcgen solve: {summary}{med}" + (f"; results in {a.out}" if a.out else ""), file=sys.stderr)
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="mpcgen", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -148,6 +239,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     _add_problem_args(g)
     g.add_argument("--out", help="output folder (default generated/NAME)")
     g.set_defaults(func=cmd_generate)
+    sv = sub.add_parser("solve", help="solve MPC cases from a JSON file through the C runtime")
+    sv.add_argument("cases", help="JSON file: a case, an array of cases, or {'cases': [...]} ('-' = stdin)")
+    sv.add_argument("--solver", choices=[k.value for k in SolverKind], default="exact")
+    sv.add_argument("--out", help="write results here (default: stdout)")
+    sv.set_defaults(func=cmd_solve)
     d = sub.add_parser("demo", help="generate, build and solve a standing case")
     d.add_argument("--robot", default=DEFAULT_ROBOT)
     d.add_argument("--horizon", type=int, default=10)

@@ -194,7 +194,7 @@ class ExactSolver:
             self.work, ids.ctypes.data_as(ctypes.POINTER(ctypes.c_int)), int(ids.size))
 
     def get_active(self) -> np.ndarray:
-        buf = np.zeros(self.L.nv_max, dtype=np.intc)
+        buf = np.zeros(2 * self.L.nv_max, dtype=np.intc)
         n = self.L.lib.mpcg_exact_get_active(self.work,
                                              buf.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
         return buf[:n].copy()

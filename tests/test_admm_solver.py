@@ -57,7 +57,8 @@ def _settings_type(real):
                     ("adaptive_rho", ctypes.c_int), ("adaptive_rho_interval", ctypes.c_int),
                     ("adaptive_rho_tolerance", real), ("warm_start", ctypes.c_int),
                     ("polish", ctypes.c_int), ("polish_early", ctypes.c_int),
-                    ("polish_retries", ctypes.c_int), ("polish_tol", real)]
+                    ("polish_refine", ctypes.c_int), ("polish_retries", ctypes.c_int),
+                    ("polish_tol", real)]
     return Settings
 
 
@@ -436,6 +437,29 @@ def test_solved_means_residuals_within_tolerance(builds, cases_with_ref, build):
                 assert info.dual_residual <= s.polish_tol * dscale * 1.001
 
 
+def test_accuracy_osqp_like_polish_at_end(builds, cases_with_ref):
+    """polish_early = 0, polish_refine = 0: OSQP's single polish after convergence."""
+    solver = builds["double"]
+    for name, h, g, mu, fmax, z_ref in cases_with_ref:
+        solver.reset()
+        s = solver.default_settings(warm_start=0, polish_early=0, polish_refine=0)
+        z, info, y, lam = solver.solve(h, g, mu, fmax, s)
+        assert info.status == SOLVED, name
+        assert rel_err(z, z_ref) <= TOL_Z, (name, info.polish_status)
+
+
+def test_long_horizon_nv600(tmp_path):
+    """N = 50 standing (nv = 600, the largest size of the class), double build."""
+    solver = AdmmSolver(compile_solver(tmp_path, False, nv_max=600), False)
+    rng = np.random.default_rng(11)
+    for _ in range(3):
+        h, g, mu, fmax = random_case(rng, "standing", n_steps=50)
+        assert 3 * len(fmax) == 600
+        z, info, _, _ = solver.solve(h, g, mu, fmax)
+        assert info.status == SOLVED and info.polish_status == POLISH_SUCCESS
+        assert rel_err(z, reference_solve(h, g, mu, fmax)) <= 1e-9
+
+
 def test_admm_without_polish_converges(builds, cases_with_ref):
     """Plain OSQP behaviour: tight tolerances alone reach the reference."""
     solver = builds["double"]
@@ -475,31 +499,28 @@ def _perturbed_sequence(rng, n_ticks=12):
 
 
 def test_warm_start_same_answer_fewer_iterations(builds):
+    """A slowly drifting sequence: warm and cold give the same z; warm needs fewer
+    ADMM iterations (polish at the end, OSQP-like) and fewer polish attempts (default
+    early polish starts from the stored active set)."""
     solver = builds["double"]
     seq = _perturbed_sequence(np.random.default_rng(5))
-    cold_it = warm_it = 0
-    cold_pol = warm_pol = 0
-    for variant in (dict(), dict(polish_early=0)):
-        for h, g, mu, fmax in seq:
-            z_ref = reference_solve(h, g, mu, fmax)
+    refs = [reference_solve(*case) for case in seq]
+    for variant, counter in ((dict(polish_early=0), "iterations"), (dict(), "polish_attempts")):
+        cold = warm = 0
+        solver.reset()
+        for i, ((h, g, mu, fmax), z_ref) in enumerate(zip(seq, refs)):
+            zw, iw, _, _ = solver.solve(h, g, mu, fmax, solver.default_settings(warm_start=1, **variant))
+            assert iw.status == SOLVED and rel_err(zw, z_ref) <= 1e-9
+            assert iw.warm_started == (i > 0)
+            if i > 0:
+                warm += getattr(iw, counter)
+        for i, ((h, g, mu, fmax), z_ref) in enumerate(zip(seq, refs)):
             solver.reset()
             zc, ic, _, _ = solver.solve(h, g, mu, fmax, solver.default_settings(warm_start=0, **variant))
-            assert ic.status == SOLVED and rel_err(zc, z_ref) <= 1e-7
-            if variant:
-                cold_it += ic.iterations
-            cold_pol += ic.polish_attempts
-        solver.reset()
-        for i, (h, g, mu, fmax) in enumerate(seq):
-            z_ref = reference_solve(h, g, mu, fmax)
-            zw, iw, _, _ = solver.solve(h, g, mu, fmax, solver.default_settings(warm_start=1, **variant))
-            assert iw.status == SOLVED and rel_err(zw, z_ref) <= 1e-7
-            assert iw.warm_started == (i > 0)
-            if variant and i > 0:
-                warm_it += iw.iterations
+            assert ic.status == SOLVED and rel_err(zc, z_ref) <= 1e-9
             if i > 0:
-                warm_pol += iw.polish_attempts
-    assert warm_it < cold_it          # pure ADMM path: fewer iterations
-    assert warm_pol < cold_pol        # early polish: the stored active set is reused
+                cold += getattr(ic, counter)
+        assert warm < cold, (variant, warm, cold)
 
 
 def test_warm_start_with_other_m_is_cold(builds):

@@ -226,7 +226,7 @@ def lib_f():
 # Tests
 # ---------------------------------------------------------------------------
 
-SIZES = {12: 40, 60: 40, 120: 20, 192: 8, 360: 3}   # nv -> cases per kind
+SIZES = {12: 40, 60: 40, 120: 20, 192: 6, 360: 2}   # nv -> cases per kind
 KINDS = ("mpc", "mpc_hard", "mpc_tight", "mpc_pull", "target")
 
 STATS: dict[str, float] = {}

@@ -281,13 +281,14 @@ typedef struct {
     const double *contacts; /**< N x 4 row-major, 0 or 1 */
     double alpha;        /**< input weight */
     double f_max;        /**< fz bound of a stance foot */
+    int full;            /**< 1: fill both triangles of H; 0: only the upper one */
 } mini_cheetah_n10_condense_input;
 
 /** @brief The reduced QP: min 1/2 z'Hz + g'z over the forces of the m stance feet. */
 typedef struct {
     int m;                             /**< stance feet; the QP has 3 m variables */
     int foot[MINI_CHEETAH_N10_NFEET_MAX];          /**< m: 4 i + leg of each stance foot, ascending */
-    mini_cheetah_n10_real h[MINI_CHEETAH_N10_NV_MAX * MINI_CHEETAH_N10_NV_MAX]; /**< 3m x 3m row-major (full symmetric) */
+    mini_cheetah_n10_real h[MINI_CHEETAH_N10_NV_MAX * MINI_CHEETAH_N10_NV_MAX]; /**< 3m x 3m row-major; upper triangle, or full if asked */
     mini_cheetah_n10_real g[MINI_CHEETAH_N10_NV_MAX];          /**< 3m */
     mini_cheetah_n10_real fmax[MINI_CHEETAH_N10_NFEET_MAX];    /**< m: fz upper bound per stance foot */
     /* scratch */
@@ -357,6 +358,8 @@ int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in, mini_ch
 /** Most active constraints: the active set is kept linearly independent (at
  *  most 3 rows per foot), so it never exceeds nv. */
 #define MINI_CHEETAH_N10_EXACT_NACT_MAX (3 * MINI_CHEETAH_N10_EXACT_M_MAX)
+/** Most ids a warm-start guess holds (every row of every foot). */
+#define MINI_CHEETAH_N10_EXACT_NGUESS_MAX (MINI_CHEETAH_N10_EXACT_ROWS_PER_FOOT * MINI_CHEETAH_N10_EXACT_M_MAX)
 
 /**
  * @brief Solver status, also the return value of mini_cheetah_n10_exact_solve()
@@ -380,7 +383,10 @@ typedef enum mini_cheetah_n10_exact_status {
 
 /** @brief Solver settings; fill with mini_cheetah_n10_exact_default_settings(). */
 typedef struct mini_cheetah_n10_exact_settings {
-    int max_iter;          /**< Most iterations (active-set changes). Default 200. */
+    int max_iter;          /**< Most iterations (active-set changes) of the dual loop.
+                                The warm start's own iterations always run (at most
+                                1 + the number of guessed rows) and count toward it.
+                                Default 1000 (>= 3 nv for nv <= 333). */
     int warm_start;        /**< 1: start from the active set stored in the work
                                 (previous solve or mini_cheetah_n10_exact_set_active()). 0: cold.
                                 Default 1. */
@@ -416,8 +422,8 @@ typedef struct mini_cheetah_n10_exact_info {
  *
  * Size, with NV = MINI_CHEETAH_N10_NV_MAX a multiple of 3:
  *   (2 NV^2 + NV (NV + 1) / 2 + 10 NV + 1) sizeof(mini_cheetah_n10_real)
- *   + (2 NV + NV / 3 + 4) sizeof(int)
- * e.g. NV = 60: 78 KB, NV = 120: 299 KB, NV = 600: 7.3 MB in double (about half
+ *   + (3 NV + NV / 3 + 4) sizeof(int)
+ * e.g. NV = 60: 78 KB, NV = 120: 300 KB, NV = 600: 7.3 MB in double (about half
  * in float); sizeof(mini_cheetah_n10_exact_work) is authoritative.
  */
 typedef struct mini_cheetah_n10_exact_work {
@@ -441,7 +447,7 @@ typedef struct mini_cheetah_n10_exact_work {
     mini_cheetah_n10_real col[MINI_CHEETAH_N10_EXACT_NACT_MAX + 1];  /**< q + 1: one column of R; scratch. */
     int active[MINI_CHEETAH_N10_EXACT_NACT_MAX];         /**< q: ids (6 k + row) of the active rows,
                                                   in the order of R's columns. */
-    int guess[MINI_CHEETAH_N10_EXACT_NACT_MAX];          /**< n_guess: warm-start ids. */
+    int guess[MINI_CHEETAH_N10_EXACT_NGUESS_MAX];        /**< n_guess: warm-start ids. */
     int amask[MINI_CHEETAH_N10_EXACT_M_MAX];             /**< m: bit `row` set when id 6 k + row is
                                                   active. */
     int n_active;                            /**< q. */
@@ -487,23 +493,26 @@ int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m, const mi
  * @brief Sets the warm-start active set used by the next solve with
  *        settings.warm_start = 1.
  *
- * @param ids  n ids (6 k + row). Negative ids, ids >= 6 MINI_CHEETAH_N10_EXACT_M_MAX and
- *             repeats are dropped; at most MINI_CHEETAH_N10_EXACT_NACT_MAX are kept.
+ * @param ids  n ids (6 k + row), in the order they should be tried. Negative
+ *             ids, ids >= MINI_CHEETAH_N10_EXACT_NGUESS_MAX and repeats are dropped (so at
+ *             most MINI_CHEETAH_N10_EXACT_NGUESS_MAX are kept). ids NULL or n = 0 clears it.
  * @return Number of ids stored.
  */
 int mini_cheetah_n10_exact_set_active(mini_cheetah_n10_exact_work *w, const int *ids, int n);
 
 /**
- * @brief Copies the active set of the last solve (the stored warm-start set)
- *        into @p ids (room for MINI_CHEETAH_N10_EXACT_NACT_MAX ints).
+ * @brief Copies the stored warm-start set into @p ids: the active set of the
+ *        last solve (at most MINI_CHEETAH_N10_EXACT_NACT_MAX ids), or the set given to
+ *        mini_cheetah_n10_exact_set_active() since (room for MINI_CHEETAH_N10_EXACT_NGUESS_MAX ints).
  * @return Number of ids written.
  */
 int mini_cheetah_n10_exact_get_active(const mini_cheetah_n10_exact_work *w, int *ids);
 
 /**
  * @brief Writes the multipliers of the last solve into @p lam (6 m, indexed by
- *        id; zero for inactive rows). Valid after a solve that returned
- *        SOLVED or MAX_ITER with the same m.
+ *        id; zero for inactive rows). Valid after a solve that returned SOLVED
+ *        (after MAX_ITER: those of the current active set, without the row that
+ *        was being added).
  */
 void mini_cheetah_n10_exact_get_dual(const mini_cheetah_n10_exact_work *w, int m, mini_cheetah_n10_real *lam);
 
@@ -573,6 +582,7 @@ typedef struct mini_cheetah_n10_workspace {
     int act[MINI_CHEETAH_N10_NV_MAX];                       /**< scratch: active ids */
 #endif
     int prev_m;                                 /**< stance feet of the previous update, 0 none */
+    int export_full;                            /**< build both triangles of H (mini_cheetah_n10_build_qp) */
     int prev_foot[MINI_CHEETAH_N10_NFEET_MAX];              /**< their 4 i + leg */
 } mini_cheetah_n10_workspace;
 

@@ -152,7 +152,7 @@ int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in, mini_ch
                 }
             }
         }
-        for (i = 0; i < nv; ++i) {
+        for (i = 0; in->full && i < nv; ++i) {
             for (j = 0; j < i; ++j) {
                 out->h[i * nv + j] = out->h[j * nv + i];
             }

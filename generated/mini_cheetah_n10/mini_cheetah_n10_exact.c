@@ -28,7 +28,13 @@
 
 #include <math.h>
 
-#define MINI_CHEETAH_N10_EXACT_SQRT(x) ((mini_cheetah_n10_real)sqrt((double)(x)))
+#ifdef MINI_CHEETAH_N10_USE_FLOAT
+#define MINI_CHEETAH_N10_EXACT_SQRT(x) sqrtf(x) /* single precision all the way (MCU FPUs) */
+#define MINI_CHEETAH_N10_EXACT_FABS(x) fabsf(x)
+#else
+#define MINI_CHEETAH_N10_EXACT_SQRT(x) sqrt(x)
+#define MINI_CHEETAH_N10_EXACT_FABS(x) fabs(x)
+#endif
 #define MINI_CHEETAH_N10_EXACT_ROWS MINI_CHEETAH_N10_EXACT_ROWS_PER_FOOT
 
 #ifdef MINI_CHEETAH_N10_USE_FLOAT
@@ -387,28 +393,29 @@ void mini_cheetah_n10_exact_init(mini_cheetah_n10_exact_work *w)
 
 int mini_cheetah_n10_exact_set_active(mini_cheetah_n10_exact_work *w, const int *ids, int n)
 {
-    int i, j, cnt = 0;
+    int i, cnt = 0;
     if (w == 0) {
         return 0;
     }
     if (ids == 0 || n < 0) {
         n = 0;
     }
-    for (i = 0; i < n && cnt < MINI_CHEETAH_N10_EXACT_NACT_MAX; ++i) {
+    /* amask (rebuilt by every solve) serves as the "seen" bitmap here. */
+    for (i = 0; i < MINI_CHEETAH_N10_EXACT_M_MAX; ++i) {
+        w->amask[i] = 0;
+    }
+    for (i = 0; i < n; ++i) {
         const int id = ids[i];
-        int dup = 0;
-        if (id < 0 || id >= MINI_CHEETAH_N10_EXACT_ROWS * MINI_CHEETAH_N10_EXACT_M_MAX) {
+        int bit;
+        if (id < 0 || id >= MINI_CHEETAH_N10_EXACT_NGUESS_MAX) {
             continue;
         }
-        for (j = 0; j < cnt; ++j) {
-            if (w->guess[j] == id) {
-                dup = 1;
-                break;
-            }
+        bit = 1 << (id % MINI_CHEETAH_N10_EXACT_ROWS);
+        if (w->amask[id / MINI_CHEETAH_N10_EXACT_ROWS] & bit) {
+            continue;
         }
-        if (!dup) {
-            w->guess[cnt++] = id;
-        }
+        w->amask[id / MINI_CHEETAH_N10_EXACT_ROWS] |= bit;
+        w->guess[cnt++] = id;
     }
     w->n_guess = cnt;
     return cnt;
@@ -560,6 +567,34 @@ static int exact_warm_start(mini_cheetah_n10_exact_work *w, const exact_prob *p,
     }
     exact_z_from_lam(w, nv, z);
     return iters;
+}
+
+/**
+ * One step of iterative refinement of the final equality-constrained solve:
+ * dlam = S^-1 (b_A - N_A z), lambda += dlam, z += W^T dlam. Restores the
+ * active rows to equality to working precision (matters in float, where
+ * S = N_A^T H^-1 N_A is ill-conditioned for large active sets).
+ */
+static void exact_refine(mini_cheetah_n10_exact_work *w, const exact_prob *p, mini_cheetah_n10_real *z)
+{
+    const int q = w->n_active;
+    int i;
+    if (q == 0) {
+        return;
+    }
+    for (i = 0; i < q; ++i) {
+        const int id = w->active[i];
+        w->y[i] = exact_rhs(p, id) - exact_cdot(p, id, z);
+    }
+    exact_r_solve_t(w, q, w->y);
+    exact_r_solve(w, q, w->y);
+    for (i = 0; i < q; ++i) {
+        const mini_cheetah_n10_real l0 = w->lam[i];
+        const mini_cheetah_n10_real l = l0 + w->y[i];
+        w->lam[i] = (l > (mini_cheetah_n10_real)0) ? l : (mini_cheetah_n10_real)0;
+        w->rdir[i] = l0 - w->lam[i];
+    }
+    mini_cheetah_n10_gemtv_sub(w->wa, q, p->nv, w->rdir, z);
 }
 
 /**
@@ -790,6 +825,7 @@ int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m, const mi
     /* ---- finish: recompute z from the multipliers (removes drift) ---- */
     if (status == MINI_CHEETAH_N10_EXACT_SOLVED) {
         exact_z_from_lam(w, nv, z);
+        exact_refine(w, &prob, z);
     }
     {
         int bad = 0;
@@ -850,7 +886,7 @@ int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m, const mi
                                w->wp + 3 * (pend_id / MINI_CHEETAH_N10_EXACT_ROWS));
             }
             for (i = 0; i < nv; ++i) {
-                const mini_cheetah_n10_real a = (mini_cheetah_n10_real)fabs((double)w->wp[i]);
+                const mini_cheetah_n10_real a = MINI_CHEETAH_N10_EXACT_FABS(w->wp[i]);
                 if (a > dres) {
                     dres = a;
                 }

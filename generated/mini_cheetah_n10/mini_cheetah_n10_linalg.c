@@ -73,6 +73,12 @@ void mini_cheetah_n10_chol_solve(const mini_cheetah_n10_real *l, int n, mini_che
 /* even at -O2 (whose cost model never vectorises a loop of unknown length). */
 /* ------------------------------------------------------------------------ */
 
+#ifdef MINI_CHEETAH_N10_USE_FLOAT
+#define MINI_CHEETAH_N10_LINALG_SQRT(x) sqrtf(x)
+#else
+#define MINI_CHEETAH_N10_LINALG_SQRT(x) sqrt(x)
+#endif
+
 /* x[k] -= f0 r0[k] + f1 r1[k] + f2 r2[k] + f3 r3[k], k in [k0, n). */
 static void mini_cheetah_n10_linalg_axpy4(mini_cheetah_n10_real *x, const mini_cheetah_n10_real *r0, const mini_cheetah_n10_real *r1,
                               const mini_cheetah_n10_real *r2, const mini_cheetah_n10_real *r3, mini_cheetah_n10_real f0,
@@ -171,7 +177,7 @@ static int mini_cheetah_n10_linalg_panel4(mini_cheetah_n10_real *a, int n, int j
         if (!(d > (mini_cheetah_n10_real)0) || !(d - d == (mini_cheetah_n10_real)0)) {
             return 1 + p; /* not positive, NaN or +inf */
         }
-        d = (mini_cheetah_n10_real)sqrt((double)d);
+        d = MINI_CHEETAH_N10_LINALG_SQRT(d);
         rp[p] = d;
         dinv[p] = (mini_cheetah_n10_real)1 / d;
         mini_cheetah_n10_linalg_scal(rp, dinv[p], p + 1, n);

@@ -21,6 +21,7 @@ int mini_cheetah_n10_init(mini_cheetah_n10_workspace *ws)
     mini_cheetah_n10_exact_init(&ws->solver);
 #endif
     ws->prev_m = 0;
+    ws->export_full = 0;
     return 0;
 }
 
@@ -162,6 +163,11 @@ static int build(mini_cheetah_n10_workspace *ws, const double *p, int *bad)
     in.contacts = p + MINI_CHEETAH_N10_P_CONTACTS;
     in.alpha = p[MINI_CHEETAH_N10_P_ALPHA];
     in.f_max = p[MINI_CHEETAH_N10_P_F_MAX];
+#ifdef MINI_CHEETAH_N10_SOLVER_ADMM
+    in.full = 1; /* the ADMM solver reads all of H */
+#else
+    in.full = ws->export_full; /* the active-set solver reads the upper triangle */
+#endif
     if (mini_cheetah_n10_condense(&in, &ws->qp) != 0) {
         return MINI_CHEETAH_N10_INVALID_INPUT;
     }
@@ -170,12 +176,15 @@ static int build(mini_cheetah_n10_workspace *ws, const double *p, int *bad)
 
 int mini_cheetah_n10_build_qp(mini_cheetah_n10_workspace *ws, const double *p)
 {
-    int bad;
+    int bad, status;
     if (!ws || !p) {
         return MINI_CHEETAH_N10_INVALID_INPUT;
     }
     ws->qp.m = 0;
-    return build(ws, p, &bad);
+    ws->export_full = 1;
+    status = build(ws, p, &bad);
+    ws->export_full = 0;
+    return status;
 }
 
 int mini_cheetah_n10_get_reduced_qp(const mini_cheetah_n10_workspace *ws, int *foot, double *h, double *g)

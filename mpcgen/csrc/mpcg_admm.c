@@ -15,9 +15,8 @@
  * (T_k: 3 x r_k, r_k <= 3): a zero foot is f_k = 0, an active pyramid face ties fx
  * (or fy) to +-mu fz, an active upper bound fixes fz = fmax_k. The equality
  * constrained QP is then the unconstrained QP in phi with reduced Hessian
- * T^T H T, factored by a row-oriented Cholesky that keeps the rows of every foot
- * before the first one whose code changed since the previous attempt. The duals
- * follow per foot from the gradient H z + g, so no KKT matrix is ever formed,
+ * T^T H T (one dense Cholesky of size sum r_k). The duals follow per foot from
+ * the gradient H z + g, so no KKT matrix is ever formed,
  * and the degenerate apex f = 0 (five active rows on three variables) is handled
  * exactly: its rows' duals are any non-negative combination with A_k^T lam =
  * gradient, which exists iff the gradient lies in the dual cone
@@ -33,6 +32,7 @@
 #define ADMM_SCALE_MIN ((mpcg_real)1e-4) /* OSQP's MIN_SCALING / MAX_SCALING */
 #define ADMM_SCALE_MAX ((mpcg_real)1e4)
 #define ADMM_DIV_TOL ((mpcg_real)1e-10)  /* OSQP's DIVISION_TOL */
+#define ADMM_EPS_FLOOR (10 * MPCG_EPS)   /* tightest internal tolerance of a retry */
 
 #ifdef MPCG_USE_FLOAT
 #define ADMM_POLISH_TOL_DEFAULT 1e-5f
@@ -333,12 +333,10 @@ static int factor_kkt(mpcg_admm_work *w, int m, const mpcg_real *H, mpcg_real si
 /* Polishing                                                                  */
 /* ------------------------------------------------------------------------- */
 
-/** Active-set code of one foot from the signs of its five duals. */
-static int foot_code(const mpcg_real *y)
+/** Active-set code of one foot from its active rows (lo: rows 0..4 at their lower
+ *  bound, up4: row 4 at its upper bound). */
+static int code_from_rows(int lo0, int lo1, int lo2, int lo3, int lo4, int up4)
 {
-    const int lo0 = y[0] < (mpcg_real)0, lo1 = y[1] < (mpcg_real)0;
-    const int lo2 = y[2] < (mpcg_real)0, lo3 = y[3] < (mpcg_real)0;
-    const int lo4 = y[4] < (mpcg_real)0, up4 = y[4] > (mpcg_real)0;
     int code = 0;
     if (lo4 || (lo0 && lo1) || (lo2 && lo3)) {
         return CODE_ZERO;
@@ -347,6 +345,55 @@ static int foot_code(const mpcg_real *y)
     code |= lo2 ? CODE_YLO : (lo3 ? CODE_YHI : 0);
     code |= up4 ? CODE_UP : 0;
     return code;
+}
+
+/** Active-set code of one foot from the signs of its five duals. */
+static int foot_code(const mpcg_real *y)
+{
+    const mpcg_real zero = 0;
+    return code_from_rows(y[0] < zero, y[1] < zero, y[2] < zero, y[3] < zero, y[4] < zero,
+                          y[4] > zero);
+}
+
+/**
+ * One primal-dual active-set correction of a foot's code after a polish that was
+ * not accepted: drops the rows whose multiplier (from the gradient gk) has the
+ * wrong sign by more than tol_d, adds the rows that f violates by more than tol_p.
+ */
+static int foot_correct(int code, mpcg_real mu, mpcg_real fmax, const mpcg_real *f,
+                        const mpcg_real *gk, mpcg_real tol_p, mpcg_real tol_d)
+{
+    const mpcg_real c = (mpcg_real)1 / mu;
+    int lo0 = (code & CODE_XLO) != 0, lo1 = (code & CODE_XHI) != 0;
+    int lo2 = (code & CODE_YLO) != 0, lo3 = (code & CODE_YHI) != 0;
+    int lo4 = 0, up4 = (code & CODE_UP) != 0;
+    mpcg_real v[5];
+    if (code & CODE_ZERO) {
+        /* f = 0 is optimal for the foot iff gk is in the dual cone. */
+        return gk[2] - mu * (r_abs(gk[0]) + r_abs(gk[1])) < -tol_d ? 0 : CODE_ZERO;
+    }
+    if (up4) {
+        mpcg_real y4 = -gk[2];
+        y4 -= lo0 ? -mu * gk[0] : (lo1 ? mu * gk[0] : (mpcg_real)0);
+        y4 -= lo2 ? -mu * gk[1] : (lo3 ? mu * gk[1] : (mpcg_real)0);
+        up4 = y4 >= -tol_d;
+    }
+    lo0 = lo0 && -mu * gk[0] <= tol_d;
+    lo1 = lo1 && mu * gk[0] <= tol_d;
+    lo2 = lo2 && -mu * gk[1] <= tol_d;
+    lo3 = lo3 && mu * gk[1] <= tol_d;
+    v[0] = f[2] + c * f[0];
+    v[1] = f[2] - c * f[0];
+    v[2] = f[2] + c * f[1];
+    v[3] = f[2] - c * f[1];
+    v[4] = f[2];
+    lo0 = lo0 || v[0] < -tol_p;
+    lo1 = lo1 || v[1] < -tol_p;
+    lo2 = lo2 || v[2] < -tol_p;
+    lo3 = lo3 || v[3] < -tol_p;
+    lo4 = v[4] < -tol_p;
+    up4 = up4 || v[4] > fmax + tol_p;
+    return code_from_rows(lo0, lo1, lo2, lo3, lo4, up4);
 }
 
 /**
@@ -564,6 +611,49 @@ static int polish(mpcg_admm_work *w, int m, const mpcg_real *H, const mpcg_real 
            r->rd <= eps_dual(r, s->eps_abs, s->eps_rel);
 }
 
+/**
+ * Polishes on @p codes0, then, while not accepted and at most settings.polish_refine
+ * times, corrects the codes (foot_correct) and polishes again. Counts every
+ * reduced solve in *attempts. Returns 1 if a polished point was accepted.
+ */
+static int polish_refine(mpcg_admm_work *w, int m, const mpcg_real *H, const mpcg_real *g,
+                         mpcg_real mu, const mpcg_real *fmax, const int *codes0,
+                         const mpcg_admm_settings *s, admm_res *r, int *attempts)
+{
+    int k, step, changed;
+    for (k = 0; k < m; ++k) {
+        w->pcode[k] = codes0[k];
+    }
+    for (step = 0;; ++step) {
+        int st;
+        mpcg_real tol_p, tol_d;
+        ++*attempts;
+        st = polish(w, m, H, g, mu, fmax, w->pcode, s, r);
+        if (st == 1) {
+            return 1;
+        }
+        if (st < 0 || step >= s->polish_refine) {
+            return 0;
+        }
+        tol_p = s->polish_tol * r_max((mpcg_real)1, r->az_n);
+        tol_d = s->polish_tol * r_max(r_max(r->hz_n, r->aty_n), r->g_n);
+        changed = 0;
+        for (k = 0; k < m; ++k) {
+            mpcg_real gk[3];
+            int c;
+            gk[0] = w->hz[3 * k] + g[3 * k];
+            gk[1] = w->hz[3 * k + 1] + g[3 * k + 1];
+            gk[2] = w->hz[3 * k + 2] + g[3 * k + 2];
+            c = foot_correct(w->pcode[k], mu, fmax[k], w->zp + 3 * k, gk, tol_p, tol_d);
+            changed |= c != w->pcode[k];
+            w->pcode[k] = c;
+        }
+        if (!changed) {
+            return 0;
+        }
+    }
+}
+
 /* ------------------------------------------------------------------------- */
 /* Public API                                                                 */
 /* ------------------------------------------------------------------------- */
@@ -587,6 +677,7 @@ void mpcg_admm_default_settings(mpcg_admm_settings *s)
     s->warm_start = 1;
     s->polish = 1;
     s->polish_early = 10;
+    s->polish_refine = 2;
     s->polish_retries = 3;
     s->polish_tol = (mpcg_real)ADMM_POLISH_TOL_DEFAULT;
 }
@@ -613,7 +704,7 @@ static int settings_valid(const mpcg_admm_settings *s)
            s->adaptive_rho_interval >= 1 &&
            r_finite(s->adaptive_rho_tolerance) &&
            s->adaptive_rho_tolerance >= (mpcg_real)1 &&
-           s->polish_early >= 0 && s->polish_retries >= 0 &&
+           s->polish_early >= 0 && s->polish_refine >= 0 && s->polish_retries >= 0 &&
            s->polish_tol > (mpcg_real)0 && s->polish_tol < (mpcg_real)1;
 }
 
@@ -724,9 +815,8 @@ int mpcg_admm_solve(mpcg_admm_work *w, int m, const mpcg_real *H,
         for (k = 0; k < m; ++k) {
             codes[k] = warm ? foot_code(w->ys + 5 * k) : 0;
         }
-        ++attempts;
         tried = 1;
-        polished = polish(w, m, H, g, mu, fmax, codes, s, &pres) == 1;
+        polished = polish_refine(w, m, H, g, mu, fmax, codes, s, &pres, &attempts);
         for (k = 0; k < m; ++k) {
             w->try_code[k] = codes[k];
         }
@@ -868,13 +958,12 @@ int mpcg_admm_solve(mpcg_admm_work *w, int m, const mpcg_real *H,
                 if (!conv) {
                     --early_left;
                 }
-                ++attempts;
                 tried = 1;
                 for (k = 0; k < m; ++k) {
                     w->try_code[k] = codes[k];
                 }
                 w->last_try_valid = 1;
-                if (polish(w, m, H, g, mu, fmax, codes, s, &pres) == 1) {
+                if (polish_refine(w, m, H, g, mu, fmax, codes, s, &pres, &attempts)) {
                     polished = 1;
                     break;
                 }
@@ -882,6 +971,10 @@ int mpcg_admm_solve(mpcg_admm_work *w, int m, const mpcg_real *H,
         }
         if (conv) {
             if (!s->polish || retries >= s->polish_retries) {
+                break;
+            }
+            /* Tighten, but not below what the precision can reach. */
+            if (er * (mpcg_real)0.1 < ADMM_EPS_FLOOR && ea * (mpcg_real)0.1 < ADMM_EPS_FLOOR) {
                 break;
             }
             ++retries;

@@ -17,22 +17,27 @@
  * Constraint row i = 5 k + r (0 <= i < 5 m). Rows are in force units (N), as
  * written above (not normalised).
  *
- * Algorithm: ADMM of Stellato et al. (OSQP) on this condensed form. A is block
- * diagonal (5 x 3 per foot), so the ADMM matrix H + sigma I + rho A^T A is H plus
- * a 3 x 3 block per foot; it is factored once by a dense Cholesky (again only when
- * rho is re-estimated) and every iteration costs two triangular solves plus O(nv).
- * Polishing guesses the active set from the duals, solves the equality-
- * constrained QP on it exactly (null-space form: a Cholesky of the reduced
- * Hessian) and accepts the result only if its KKT residuals are below
- * settings.polish_tol. See DESIGN_admm.md. Dense kernels come from mpcg_linalg
- * (mpcg_chol_upper, mpcg_trsv_upper_t, mpcg_trsv_upper, mpcg_symv_upper).
+ * Algorithm: ADMM of Stellato et al. (OSQP) on this condensed form, on the Ruiz-
+ * scaled problem. A is block diagonal (5 x 3 per foot), so the ADMM matrix
+ * H + sigma I + rho A^T A is H plus a 3 x 3 block per foot; it is factored once by
+ * a dense Cholesky (again only when rho is re-estimated) and every iteration costs
+ * two triangular solves plus O(nv). Polishing guesses the active set from the
+ * duals (a row is active iff its dual is non-zero, which for ADMM iterates is
+ * OSQP's rule), solves the equality-constrained QP on it exactly (null-space
+ * form: one Cholesky of the reduced Hessian, duals per foot from the gradient,
+ * the degenerate apex f = 0 handled exactly), corrects the guess a few times
+ * (primal-dual active-set steps) if the result is not optimal, and accepts a
+ * polished point only if its KKT residuals are below settings.polish_tol.
+ * See DESIGN_admm.md. Dense kernels come from mpcg_linalg (mpcg_chol_upper,
+ * mpcg_trsv_upper_t, mpcg_trsv_upper, mpcg_symv_upper).
  *
  * Duals (OSQP convention): y (5 m) with H z + g + A^T y = 0 at the optimum,
  * y_i <= 0 when row i is at its lower bound, y_i >= 0 at its upper bound, 0 when
- * inactive. mpcg_admm_get_dual() converts them to the convention of mpcg_exact.h
- * (6 rows per foot, lambda >= 0).
+ * inactive (rows 0..3 never have y_i > 0). mpcg_admm_get_y() returns them;
+ * mpcg_admm_get_dual() converts them to the convention of mpcg_exact.h (6 rows
+ * per foot, lambda >= 0).
  *
- * Residuals of a returned pair (z, y), recomputable from z and mpcg_admm_get_dual():
+ * Residuals of a returned pair (z, y), recomputable from z and mpcg_admm_get_y():
  * @code
  *   primal_residual = max_i  p_i   (N), with v_i = a_i^T z:
  *       p_i = |v_i - l_i|                        if y_i < 0 (row held at lower bound)
@@ -43,18 +48,24 @@
  *   eps_dual        = eps_abs + eps_rel max(||H z||_inf, ||A^T y||_inf, ||g||_inf)
  * @endcode
  * p_i measures feasibility and complementarity together; with the dual residual
- * it is a full KKT residual (the sign conditions on y always hold exactly).
+ * it is a full KKT residual (the sign conditions on y hold exactly by
+ * construction). ADMM terminates on these two (unscaled) residuals.
  *
  * What ::MPCG_ADMM_SOLVED guarantees: primal_residual <= eps_primal and
- * dual_residual <= eps_dual for the returned z and the stored y (recomputed in
- * the final precision from the returned data, never estimated). It does not by
- * itself bound the force error: H's eigenvalues go down to ~1e-4 on this problem
- * class, so a dual residual of eps gives a force error up to ~eps / lambda_min(H)
- * (eps = 1e-3 -> ~10 N). When info.polish_status == ::MPCG_ADMM_POLISH_SUCCESS,
- * in addition both residuals are below polish_tol times their scale (see
- * ::mpcg_admm_settings), i.e. z is the exact minimiser up to round-off (measured
- * <= 1e-9 relative in double, ~1e-5 in float). With the default settings
- * polishing succeeded on every case of the test suite.
+ * dual_residual <= eps_dual for the returned z and y, evaluated in the build's
+ * precision on exactly the returned data (never estimated or extrapolated).
+ * That alone does not bound the force error: H's eigenvalues go down to ~1e-4 on
+ * this problem class, so a dual residual of eps allows a force error of up to
+ * ~eps / lambda_min(H) (eps = 1e-4 -> up to ~1 N, and unpolished ADMM "solved" at
+ * the default tolerances was measured up to 50% off on stress cases).
+ * When in addition info.polish_status == ::MPCG_ADMM_POLISH_SUCCESS, both
+ * residuals are below polish_tol times their scale (see ::mpcg_admm_settings):
+ * z is the exact minimiser up to round-off. Measured against daqp over ~2300
+ * random and stress problems (nv 3..600): <= 5e-12 relative (||dz||_inf /
+ * max(1, ||z||_inf)) in double; in float the error is set by the conditioning of
+ * H, <= 3e-5 for horizons N <= 16 (nv <= 192) and up to ~2e-3 (N = 20) and
+ * ~7e-3 (N = 50). With the default settings every one of those problems was
+ * polished.
  *
  * Array layouts (all row-major, no padding):
  *  - H: nv x nv, element (i, j) at H[i * nv + j]. Only the upper triangle
@@ -65,7 +76,8 @@
  *
  * Memory: the caller owns one ::mpcg_admm_work (e.g. `static mpcg_admm_work w;`),
  * sized at compile time by MPCG_NV_MAX (see mpcg_config.h). A zero-initialised
- * work struct is valid (cold, nothing stored); mpcg_admm_init() makes it so.
+ * work struct is valid (cold, nothing stored); mpcg_admm_init() resets one to
+ * that state.
  * Nothing allocates, prints or exits; only libm is used.
  */
 #ifndef MPCG_ADMM_H
@@ -145,9 +157,15 @@ typedef struct mpcg_admm_settings {
                                tried; the solve stops as soon as one is accepted.
                                0: polish only once ADMM has converged (OSQP
                                behaviour). Default 10. */
+    int polish_refine;    /**< After a polished point is rejected: correct the guess
+                               (drop rows whose multiplier has the wrong sign, add
+                               rows the point violates) and polish again, at most this
+                               many times per guess, >= 0. Default 2. */
     int polish_retries;   /**< When ADMM converged but polishing failed: tighten
-                               eps_abs and eps_rel internally by 10 and go on
-                               iterating, at most this many times, >= 0. Default 3. */
+                               eps_abs and eps_rel internally by 10 (not below 10
+                               machine epsilons) and go on iterating, at most this
+                               many times, >= 0. The returned status is still judged
+                               on the caller's eps_abs, eps_rel. Default 3. */
     mpcg_real polish_tol; /**< A polished point is accepted iff
                                primal_residual <= polish_tol max(1, ||A z||_inf) and
                                dual_residual <= polish_tol max(||H z||, ||A^T y||,
@@ -162,7 +180,8 @@ typedef struct mpcg_admm_info {
     int iterations;            /**< ADMM iterations run (0 if the first polish was
                                     accepted). */
     int rho_updates;           /**< Times rho was changed (each one refactors). */
-    int polish_attempts;       /**< Polished points computed (accepted or not). */
+    int polish_attempts;       /**< Polished points computed (reduced Hessians
+                                    factored), accepted or not. */
     int warm_started;          /**< 1 if the stored iterates were used. */
     mpcg_real rho;             /**< Final rho (scaled problem). */
     mpcg_real primal_residual; /**< See the file comment (N). */
@@ -176,9 +195,9 @@ typedef struct mpcg_admm_info {
  * @brief Workspace. Declare one per problem (static is fine); no other memory is
  *        used. nv = 3 m, nc = 5 m; vectors with a bar live in the scaled problem.
  *
- * Size: (2 NV^2 + 16 NV + 10 NC + M + 3) sizeof(mpcg_real) + (3 M + 2) sizeof(int)
+ * Size: (2 NV^2 + 16 NV + 11 NC + M + 3) sizeof(mpcg_real) + (4 M + 2) sizeof(int)
  * with NV = MPCG_NV_MAX, NC = MPCG_ADMM_NC_MAX, M = MPCG_ADMM_M_MAX (plus padding);
- * use sizeof. NV = 120 (double): about 241 kB.
+ * use sizeof. NV = 120: 264 kB (double), 133 kB (float).
  */
 typedef struct mpcg_admm_work {
     mpcg_real kkt[MPCG_NV_MAX * MPCG_NV_MAX]; /**< nv x nv, ld nv: Cholesky factor U
@@ -215,8 +234,9 @@ typedef struct mpcg_admm_work {
     mpcg_real rho_stored;          /**< rho of the last solve (warm start). */
     int poff[MPCG_ADMM_M_MAX];     /**< m: offset of foot k in the reduced variables. */
     int prank[MPCG_ADMM_M_MAX];    /**< m: reduced variables of foot k (0..3). */
-    int try_code[MPCG_ADMM_M_MAX]; /**< m: active-set code per foot of the last polish
-                                        attempt (see mpcg_admm.c). */
+    int try_code[MPCG_ADMM_M_MAX]; /**< m: active-set code per foot of the last ADMM
+                                        guess polished (see mpcg_admm.c). */
+    int pcode[MPCG_ADMM_M_MAX];    /**< m: active-set codes being polished. */
     int last_try_valid;            /**< 1 if try_code is set for this solve. */
     int n_stored;                  /**< m of the stored solution, 0 if none. */
 } mpcg_admm_work;

@@ -152,7 +152,7 @@ int mpcg_condense(const mpcg_condense_input *in, mpcg_condensed *out)
                 }
             }
         }
-        for (i = 0; i < nv; ++i) {
+        for (i = 0; in->full && i < nv; ++i) {
             for (j = 0; j < i; ++j) {
                 out->h[i * nv + j] = out->h[j * nv + i];
             }

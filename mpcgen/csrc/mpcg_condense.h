@@ -46,13 +46,14 @@ typedef struct {
     const double *contacts; /**< N x 4 row-major, 0 or 1 */
     double alpha;        /**< input weight */
     double f_max;        /**< fz bound of a stance foot */
+    int full;            /**< 1: fill both triangles of H; 0: only the upper one */
 } mpcg_condense_input;
 
 /** @brief The reduced QP: min 1/2 z'Hz + g'z over the forces of the m stance feet. */
 typedef struct {
     int m;                             /**< stance feet; the QP has 3 m variables */
     int foot[MPCG_NFEET_MAX];          /**< m: 4 i + leg of each stance foot, ascending */
-    mpcg_real h[MPCG_NV_MAX * MPCG_NV_MAX]; /**< 3m x 3m row-major (full symmetric) */
+    mpcg_real h[MPCG_NV_MAX * MPCG_NV_MAX]; /**< 3m x 3m row-major; upper triangle, or full if asked */
     mpcg_real g[MPCG_NV_MAX];          /**< 3m */
     mpcg_real fmax[MPCG_NFEET_MAX];    /**< m: fz upper bound per stance foot */
     /* scratch */

@@ -29,7 +29,13 @@
 
 #include <math.h>
 
-#define MPCG_EXACT_SQRT(x) ((mpcg_real)sqrt((double)(x)))
+#ifdef MPCG_USE_FLOAT
+#define MPCG_EXACT_SQRT(x) sqrtf(x) /* single precision all the way (MCU FPUs) */
+#define MPCG_EXACT_FABS(x) fabsf(x)
+#else
+#define MPCG_EXACT_SQRT(x) sqrt(x)
+#define MPCG_EXACT_FABS(x) fabs(x)
+#endif
 #define MPCG_EXACT_ROWS MPCG_EXACT_ROWS_PER_FOOT
 
 #ifdef MPCG_USE_FLOAT
@@ -388,28 +394,29 @@ void mpcg_exact_init(mpcg_exact_work *w)
 
 int mpcg_exact_set_active(mpcg_exact_work *w, const int *ids, int n)
 {
-    int i, j, cnt = 0;
+    int i, cnt = 0;
     if (w == 0) {
         return 0;
     }
     if (ids == 0 || n < 0) {
         n = 0;
     }
-    for (i = 0; i < n && cnt < MPCG_EXACT_NACT_MAX; ++i) {
+    /* amask (rebuilt by every solve) serves as the "seen" bitmap here. */
+    for (i = 0; i < MPCG_EXACT_M_MAX; ++i) {
+        w->amask[i] = 0;
+    }
+    for (i = 0; i < n; ++i) {
         const int id = ids[i];
-        int dup = 0;
-        if (id < 0 || id >= MPCG_EXACT_ROWS * MPCG_EXACT_M_MAX) {
+        int bit;
+        if (id < 0 || id >= MPCG_EXACT_NGUESS_MAX) {
             continue;
         }
-        for (j = 0; j < cnt; ++j) {
-            if (w->guess[j] == id) {
-                dup = 1;
-                break;
-            }
+        bit = 1 << (id % MPCG_EXACT_ROWS);
+        if (w->amask[id / MPCG_EXACT_ROWS] & bit) {
+            continue;
         }
-        if (!dup) {
-            w->guess[cnt++] = id;
-        }
+        w->amask[id / MPCG_EXACT_ROWS] |= bit;
+        w->guess[cnt++] = id;
     }
     w->n_guess = cnt;
     return cnt;
@@ -561,6 +568,34 @@ static int exact_warm_start(mpcg_exact_work *w, const exact_prob *p, mpcg_real *
     }
     exact_z_from_lam(w, nv, z);
     return iters;
+}
+
+/**
+ * One step of iterative refinement of the final equality-constrained solve:
+ * dlam = S^-1 (b_A - N_A z), lambda += dlam, z += W^T dlam. Restores the
+ * active rows to equality to working precision (matters in float, where
+ * S = N_A^T H^-1 N_A is ill-conditioned for large active sets).
+ */
+static void exact_refine(mpcg_exact_work *w, const exact_prob *p, mpcg_real *z)
+{
+    const int q = w->n_active;
+    int i;
+    if (q == 0) {
+        return;
+    }
+    for (i = 0; i < q; ++i) {
+        const int id = w->active[i];
+        w->y[i] = exact_rhs(p, id) - exact_cdot(p, id, z);
+    }
+    exact_r_solve_t(w, q, w->y);
+    exact_r_solve(w, q, w->y);
+    for (i = 0; i < q; ++i) {
+        const mpcg_real l0 = w->lam[i];
+        const mpcg_real l = l0 + w->y[i];
+        w->lam[i] = (l > (mpcg_real)0) ? l : (mpcg_real)0;
+        w->rdir[i] = l0 - w->lam[i];
+    }
+    mpcg_gemtv_sub(w->wa, q, p->nv, w->rdir, z);
 }
 
 /**
@@ -791,6 +826,7 @@ int mpcg_exact_solve(mpcg_exact_work *w, int m, const mpcg_real *H,
     /* ---- finish: recompute z from the multipliers (removes drift) ---- */
     if (status == MPCG_EXACT_SOLVED) {
         exact_z_from_lam(w, nv, z);
+        exact_refine(w, &prob, z);
     }
     {
         int bad = 0;
@@ -851,7 +887,7 @@ int mpcg_exact_solve(mpcg_exact_work *w, int m, const mpcg_real *H,
                                w->wp + 3 * (pend_id / MPCG_EXACT_ROWS));
             }
             for (i = 0; i < nv; ++i) {
-                const mpcg_real a = (mpcg_real)fabs((double)w->wp[i]);
+                const mpcg_real a = MPCG_EXACT_FABS(w->wp[i]);
                 if (a > dres) {
                     dres = a;
                 }

@@ -50,6 +50,8 @@
 /** Most active constraints: the active set is kept linearly independent (at
  *  most 3 rows per foot), so it never exceeds nv. */
 #define MPCG_EXACT_NACT_MAX (3 * MPCG_EXACT_M_MAX)
+/** Most ids a warm-start guess holds (every row of every foot). */
+#define MPCG_EXACT_NGUESS_MAX (MPCG_EXACT_ROWS_PER_FOOT * MPCG_EXACT_M_MAX)
 
 /**
  * @brief Solver status, also the return value of mpcg_exact_solve()
@@ -73,7 +75,10 @@ typedef enum mpcg_exact_status {
 
 /** @brief Solver settings; fill with mpcg_exact_default_settings(). */
 typedef struct mpcg_exact_settings {
-    int max_iter;          /**< Most iterations (active-set changes). Default 200. */
+    int max_iter;          /**< Most iterations (active-set changes) of the dual loop.
+                                The warm start's own iterations always run (at most
+                                1 + the number of guessed rows) and count toward it.
+                                Default 1000 (>= 3 nv for nv <= 333). */
     int warm_start;        /**< 1: start from the active set stored in the work
                                 (previous solve or mpcg_exact_set_active()). 0: cold.
                                 Default 1. */
@@ -109,8 +114,8 @@ typedef struct mpcg_exact_info {
  *
  * Size, with NV = MPCG_NV_MAX a multiple of 3:
  *   (2 NV^2 + NV (NV + 1) / 2 + 10 NV + 1) sizeof(mpcg_real)
- *   + (2 NV + NV / 3 + 4) sizeof(int)
- * e.g. NV = 60: 78 KB, NV = 120: 299 KB, NV = 600: 7.3 MB in double (about half
+ *   + (3 NV + NV / 3 + 4) sizeof(int)
+ * e.g. NV = 60: 78 KB, NV = 120: 300 KB, NV = 600: 7.3 MB in double (about half
  * in float); sizeof(mpcg_exact_work) is authoritative.
  */
 typedef struct mpcg_exact_work {
@@ -134,7 +139,7 @@ typedef struct mpcg_exact_work {
     mpcg_real col[MPCG_EXACT_NACT_MAX + 1];  /**< q + 1: one column of R; scratch. */
     int active[MPCG_EXACT_NACT_MAX];         /**< q: ids (6 k + row) of the active rows,
                                                   in the order of R's columns. */
-    int guess[MPCG_EXACT_NACT_MAX];          /**< n_guess: warm-start ids. */
+    int guess[MPCG_EXACT_NGUESS_MAX];        /**< n_guess: warm-start ids. */
     int amask[MPCG_EXACT_M_MAX];             /**< m: bit `row` set when id 6 k + row is
                                                   active. */
     int n_active;                            /**< q. */
@@ -180,23 +185,26 @@ int mpcg_exact_solve(mpcg_exact_work *w, int m, const mpcg_real *H,
  * @brief Sets the warm-start active set used by the next solve with
  *        settings.warm_start = 1.
  *
- * @param ids  n ids (6 k + row). Negative ids, ids >= 6 MPCG_EXACT_M_MAX and
- *             repeats are dropped; at most MPCG_EXACT_NACT_MAX are kept.
+ * @param ids  n ids (6 k + row), in the order they should be tried. Negative
+ *             ids, ids >= MPCG_EXACT_NGUESS_MAX and repeats are dropped (so at
+ *             most MPCG_EXACT_NGUESS_MAX are kept). ids NULL or n = 0 clears it.
  * @return Number of ids stored.
  */
 int mpcg_exact_set_active(mpcg_exact_work *w, const int *ids, int n);
 
 /**
- * @brief Copies the active set of the last solve (the stored warm-start set)
- *        into @p ids (room for MPCG_EXACT_NACT_MAX ints).
+ * @brief Copies the stored warm-start set into @p ids: the active set of the
+ *        last solve (at most MPCG_EXACT_NACT_MAX ids), or the set given to
+ *        mpcg_exact_set_active() since (room for MPCG_EXACT_NGUESS_MAX ints).
  * @return Number of ids written.
  */
 int mpcg_exact_get_active(const mpcg_exact_work *w, int *ids);
 
 /**
  * @brief Writes the multipliers of the last solve into @p lam (6 m, indexed by
- *        id; zero for inactive rows). Valid after a solve that returned
- *        SOLVED or MAX_ITER with the same m.
+ *        id; zero for inactive rows). Valid after a solve that returned SOLVED
+ *        (after MAX_ITER: those of the current active set, without the row that
+ *        was being added).
  */
 void mpcg_exact_get_dual(const mpcg_exact_work *w, int m, mpcg_real *lam);
 

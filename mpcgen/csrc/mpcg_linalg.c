@@ -73,6 +73,12 @@ void mpcg_chol_solve(const mpcg_real *l, int n, mpcg_real *b)
 /* even at -O2 (whose cost model never vectorises a loop of unknown length). */
 /* ------------------------------------------------------------------------ */
 
+#ifdef MPCG_USE_FLOAT
+#define MPCG_LINALG_SQRT(x) sqrtf(x)
+#else
+#define MPCG_LINALG_SQRT(x) sqrt(x)
+#endif
+
 /* x[k] -= f0 r0[k] + f1 r1[k] + f2 r2[k] + f3 r3[k], k in [k0, n). */
 static void mpcg_linalg_axpy4(mpcg_real *x, const mpcg_real *r0, const mpcg_real *r1,
                               const mpcg_real *r2, const mpcg_real *r3, mpcg_real f0,
@@ -171,7 +177,7 @@ static int mpcg_linalg_panel4(mpcg_real *a, int n, int j, int nb, int last, mpcg
         if (!(d > (mpcg_real)0) || !(d - d == (mpcg_real)0)) {
             return 1 + p; /* not positive, NaN or +inf */
         }
-        d = (mpcg_real)sqrt((double)d);
+        d = MPCG_LINALG_SQRT(d);
         rp[p] = d;
         dinv[p] = (mpcg_real)1 / d;
         mpcg_linalg_scal(rp, dinv[p], p + 1, n);

@@ -21,6 +21,7 @@ int mpcg_init(mpcg_workspace *ws)
     mpcg_exact_init(&ws->solver);
 #endif
     ws->prev_m = 0;
+    ws->export_full = 0;
     return 0;
 }
 
@@ -162,6 +163,11 @@ static int build(mpcg_workspace *ws, const double *p, int *bad)
     in.contacts = p + MPCG_P_CONTACTS;
     in.alpha = p[MPCG_P_ALPHA];
     in.f_max = p[MPCG_P_F_MAX];
+#ifdef MPCG_SOLVER_ADMM
+    in.full = 1; /* the ADMM solver reads all of H */
+#else
+    in.full = ws->export_full; /* the active-set solver reads the upper triangle */
+#endif
     if (mpcg_condense(&in, &ws->qp) != 0) {
         return MPCG_INVALID_INPUT;
     }
@@ -170,12 +176,15 @@ static int build(mpcg_workspace *ws, const double *p, int *bad)
 
 int mpcg_build_qp(mpcg_workspace *ws, const double *p)
 {
-    int bad;
+    int bad, status;
     if (!ws || !p) {
         return MPCG_INVALID_INPUT;
     }
     ws->qp.m = 0;
-    return build(ws, p, &bad);
+    ws->export_full = 1;
+    status = build(ws, p, &bad);
+    ws->export_full = 0;
+    return status;
 }
 
 int mpcg_get_reduced_qp(const mpcg_workspace *ws, int *foot, double *h, double *g)

@@ -66,6 +66,7 @@ typedef struct mpcg_workspace {
     int act[MPCG_NV_MAX];                       /**< scratch: active ids */
 #endif
     int prev_m;                                 /**< stance feet of the previous update, 0 none */
+    int export_full;                            /**< build both triangles of H (mpcg_build_qp) */
     int prev_foot[MPCG_NFEET_MAX];              /**< their 4 i + leg */
 } mpcg_workspace;
 

@@ -676,7 +676,7 @@ static void bench_one(const char *name, int warm, int early)
     const int reps = 5;
     mpcg_admm_default_settings(&s);
     s.warm_start = warm;
-    s.polish_early = early;
+    s.polish_early = early ? 10 : 0;
     for (t = 0; t < BENCH_TICKS; ++t) {
         double best = 1e30;
         to_real(&g_seq[t]);

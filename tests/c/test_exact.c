@@ -476,10 +476,7 @@ static void test_vertex(void)
     for (k = 0; k < 6 * p.m; ++k) {
         all[k] = k;
     }
-    CHECK(mpcg_exact_set_active(&g_work, all, 6 * p.m) == (6 * p.m < MPCG_EXACT_NACT_MAX
-                                                                ? 6 * p.m
-                                                                : MPCG_EXACT_NACT_MAX),
-          "set_active count");
+    CHECK(mpcg_exact_set_active(&g_work, all, 6 * p.m) == 6 * p.m, "set_active count");
     st = solve(&p, &g_work, 1, &info);
     CHECK(st == MPCG_EXACT_SOLVED, "warm status %d", st);
     kkt(&p, &g_work, &stat, &dual, &comp, &feas);

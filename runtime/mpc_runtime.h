@@ -1,0 +1,178 @@
+/**
+ * @file mpc_runtime.h
+ * @brief The mpcgen runtime: a stable C API around one generated MPC problem.
+ *
+ * Build: compile mpc_runtime.c, mpc_gait.c, mpc_reference.c and the problem folder's
+ * .c files with -DMPC_PROBLEM=<name> -DMPC_PROBLEM_UPPER=<NAME> -I<problem folder>.
+ * The runtime knows the problem only through its header. Nothing allocates or prints;
+ * declare `static mpc_runtime mpc;` and call mpc_init() once.
+ *
+ * Frames and layouts (all arrays row-major, doubles):
+ *  - legs FR, FL, HR, HL (0..3); forces world frame, ground on robot, [leg][axis];
+ *  - feet: foot contact point minus CoM, world frame, [leg][axis] (4 x 3), or
+ *    [step][leg][axis] (N x 4 x 3) for problems generated with per-step feet;
+ *  - state: position and velocity of the CoM (world), quaternion w, x, y, z (body to
+ *    world), angular velocity in the world frame;
+ *  - reference: N x 12 targets of steps 1..N, [roll, pitch, yaw, p, w, v];
+ *  - contacts: N x 4 ints, 1 = stance; U: N x 4 x 3.
+ *
+ * Every setter validates its input (finite, in range) and on failure returns an error
+ * code and keeps the previous valid data.
+ */
+#ifndef MPC_RUNTIME_H
+#define MPC_RUNTIME_H
+
+#ifndef MPC_PROBLEM
+#error "define MPC_PROBLEM (the generated problem's name) and MPC_PROBLEM_UPPER"
+#endif
+
+#define MPC_STR2_(x) #x
+#define MPC_STR_(x) MPC_STR2_(x)
+#include MPC_STR_(MPC_PROBLEM.h)
+
+#include "mpc_gait.h"
+#include "mpc_reference.h"
+
+#define MPC_CAT2_(a, b) a##b
+#define MPC_CAT_(a, b) MPC_CAT2_(a, b)
+#define MPC_P_(x) MPC_CAT_(MPC_PROBLEM, MPC_CAT_(_, x))      /**< problem symbol */
+#define MPC_M_(x) MPC_CAT_(MPC_PROBLEM_UPPER, MPC_CAT_(_, x)) /**< problem macro */
+
+#define MPC_N MPC_M_(N)                      /**< horizon */
+#define MPC_NP MPC_M_(NP)                    /**< runtime parameters */
+#define MPC_NU MPC_M_(NU)                    /**< forces over the horizon (12 N) */
+#define MPC_N_FEET_SETS MPC_M_(N_FEET_SETS)  /**< 1, or N with per-step feet */
+
+/** @brief Error codes of the setters and getters (0 = no error). */
+typedef enum mpc_error {
+    MPC_OK = 0,
+    MPC_ERR_NULL = -1,      /**< a NULL pointer */
+    MPC_ERR_NONFINITE = -2, /**< NaN or infinity */
+    MPC_ERR_RANGE = -3,     /**< out of range (mass <= 0, mu <= 0, inertia not SPD, ...) */
+    MPC_ERR_NOT_READY = -4, /**< solve before state and feet were set */
+    MPC_ERR_SIZE = -5       /**< wrong size for this problem (e.g. per-step feet) */
+} mpc_error;
+
+/** @brief Outcome of mpc_solve (its return value; same values as the problem's status). */
+typedef enum mpc_status {
+    MPC_SOLVED = 0,
+    MPC_MAX_ITER = 1,
+    MPC_NUMERICAL_ERROR = 2,
+    MPC_INVALID_INPUT = 3
+} mpc_status;
+
+/** @brief Where the reference and the contact table come from. */
+typedef enum mpc_source { MPC_FROM_USER = 0, MPC_FROM_GENERATOR = 1 } mpc_source;
+
+/** @brief What the last solve did. */
+typedef struct mpc_info {
+    int status;             /**< ::mpc_status, or -1 before the first solve */
+    int iterations;         /**< QP solver iterations */
+    int n_stance;           /**< stance feet over the horizon */
+    int n_active;           /**< active constraints */
+    int bad_param;          /**< offset of a rejected parameter, -1 */
+    double solve_time_us;   /**< whole update (reference, QP build, solve) on a monotonic clock */
+    double primal_residual; /**< [N] */
+    double dual_residual;   /**< stationarity residual */
+    double objective;       /**< reduced QP objective */
+} mpc_info;
+
+/** @brief Runtime state; declare one (static is fine). Fields are private. */
+typedef struct mpc_runtime {
+    double p[MPC_NP];               /**< the problem's parameter vector (valid data) */
+    double u[MPC_NU];               /**< last solution, N x 4 x 3 */
+    int table[4 * MPC_N];           /**< contact table used by the last solve */
+    MPC_P_(workspace) ws;           /**< problem workspace */
+    MPC_P_(settings) settings;      /**< solver settings */
+    mpc_gait gait;                  /**< gait scheduler */
+    mpc_command command;            /**< velocity command */
+    mpc_reference_state ref_state;  /**< reference generator memory */
+    int reference_source;           /**< ::mpc_source */
+    int contact_source;             /**< ::mpc_source */
+    int have_state, have_feet;      /**< set once each */
+    int solved_once;                /**< a previous solve exists (warm start) */
+    long last_segment_tick;         /**< gait iteration at the last solve */
+    mpc_info info;                  /**< of the last solve */
+} mpc_runtime;
+
+/**
+ * @brief Initialises @p m with MIT's Mini Cheetah defaults: mass 9, inertia
+ *        diag(0.07, 0.26, 0.242), mu 0.4, f_max 120, MIT weights, alpha 4e-5,
+ *        gravity 9.81, dt 0.026, standing gait with 13 ticks per MPC step, reference
+ *        from the command (zero velocity, height 0.29). State and feet must be set.
+ */
+int mpc_init(mpc_runtime *m);
+
+/** @brief Mass [kg] (> 0) and body inertia about the CoM (3 x 3, symmetric positive definite). */
+int mpc_set_robot(mpc_runtime *m, double mass, const double inertia[9]);
+/** @brief Friction coefficient mu > 0. */
+int mpc_set_friction(mpc_runtime *m, double mu);
+/** @brief Force limit f_max > 0 [N] on fz of a stance foot. */
+int mpc_set_force_limit(mpc_runtime *m, double f_max);
+/** @brief State weights (12, >= 0) and input weight alpha (> 0). */
+int mpc_set_weights(mpc_runtime *m, const double weights[12], double alpha);
+/** @brief MPC step dt > 0 [s] (one gait segment). */
+int mpc_set_dt(mpc_runtime *m, double dt);
+/** @brief Gravity magnitude > 0 [m/s^2]. */
+int mpc_set_gravity(mpc_runtime *m, double gravity);
+
+/**
+ * @brief Measured state: CoM position (3) and velocity (3) in world, quaternion
+ *        (w, x, y, z, norm within 1e-2 of 1) and angular velocity in world (3).
+ */
+int mpc_set_state(mpc_runtime *m, const double position[3], const double velocity[3], const double quat_wxyz[4],
+                  const double omega_world[3]);
+
+/** @brief Foot vectors (4 x 3): used at every step (or copied to every step of a per-step problem). */
+int mpc_set_feet(mpc_runtime *m, const double feet[12]);
+/** @brief Per-step foot vectors (N x 4 x 3); MPC_ERR_SIZE unless generated with per-step feet. */
+int mpc_set_feet_horizon(mpc_runtime *m, const double *feet);
+
+/** @brief Explicit reference (N x 12); switches the reference source to the user. */
+int mpc_set_reference(mpc_runtime *m, const double *reference);
+/**
+ * @brief Velocity command (body-frame vx, vy [m/s], yaw rate [rad/s], height > 0 [m]);
+ *        switches the reference source to the generator (see mpc_reference.h).
+ */
+int mpc_set_command(mpc_runtime *m, double vx, double vy, double yaw_rate, double height);
+
+/** @brief Explicit contact table (N x 4, 0 or 1); switches the contact source to the user. */
+int mpc_set_contacts(mpc_runtime *m, const int *table);
+/** @brief Named gait (::mpc_gait_id), restarting the scheduler; contacts from the gait. */
+int mpc_set_gait(mpc_runtime *m, int gait_id);
+/** @brief Custom gait (see mpc_gait_custom); contacts from the gait. */
+int mpc_set_custom_gait(mpc_runtime *m, int segments, const int offsets[4], const int durations[4]);
+/** @brief Control ticks per MPC step (> 0, MIT 13); restarts the scheduler. */
+int mpc_set_iterations_per_step(mpc_runtime *m, int iterations);
+
+/** @brief Advances the gait scheduler by one control tick. */
+int mpc_advance(mpc_runtime *m);
+/** @brief Per-leg gait timing at the current tick. */
+int mpc_get_gait_state(const mpc_runtime *m, mpc_gait_state *s);
+
+/** @brief Solver settings: iteration budget (0 = default) and warm start on/off. */
+int mpc_set_solver(mpc_runtime *m, int max_iter, int warm_start);
+
+/**
+ * @brief One MPC update: reference (from the command) and contacts (from the gait)
+ *        if so configured, then the generated problem's build and solve.
+ * @return ::mpc_status (0 = solved), or MPC_ERR_NOT_READY / MPC_ERR_NULL. On anything
+ *         but solved or max_iter the forces are all zero.
+ */
+int mpc_solve(mpc_runtime *m);
+
+/** @brief First-step forces (4 x 3, world, ground on robot). */
+int mpc_get_forces(const mpc_runtime *m, double forces[12]);
+/** @brief Whole solution U (N x 4 x 3). */
+int mpc_get_solution(const mpc_runtime *m, double *u);
+/** @brief The reference (N x 12) and contact table (N x 4) of the last solve. */
+int mpc_get_reference(const mpc_runtime *m, double *reference, int *contacts);
+/** @brief Info of the last solve. */
+int mpc_get_info(const mpc_runtime *m, mpc_info *info);
+
+/** @brief Horizon N of the problem this runtime was built for. */
+int mpc_horizon(void);
+/** @brief sizeof(mpc_runtime), for bindings that allocate it. */
+unsigned long mpc_runtime_size(void);
+
+#endif /* MPC_RUNTIME_H */

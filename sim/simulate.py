@@ -1,0 +1,498 @@
+"""The simulation loop: MuJoCo physics, ground-truth state, the C MPC runtime, leg control.
+
+One run (:func:`simulate`) goes through three phases on a 0.002 s tick:
+
+0. stand-up (``Scenario.standup_time``): joint PD from a crouch to the standing pose;
+1. MPC standing (``Scenario.settle_time``): the runtime's standing gait;
+2. the scenario's gait for ``Scenario.duration`` seconds, the command ramping up with
+   bounded acceleration. The log's clock ``t`` is 0 when this phase starts
+   (negative before); pushes are timed on that clock.
+
+The MPC (``MpcStage``: the C runtime) is solved every 13 ticks at the last tick of each
+gait segment, and once when a gait starts; its forces are held in between.
+
+The log (:func:`simulate` return value, saved by :func:`save_log` as ``.npz``) holds, per
+tick (T rows), with frames in the names (``_w`` world, ``_b`` base):
+
+=====================  ===========  ==================================================
+t                      (T,)         s, 0 at the start of the gait phase
+phase                  (T,) int     0 stand-up, 1 MPC standing, 2 gait
+base_position_w        (T, 3)       m, base origin
+base_quat_wxyz         (T, 4)       base orientation, w x y z (base to world)
+base_velocity_w        (T, 3)       m/s, base origin linear velocity, world frame
+base_velocity_h        (T, 3)       m/s, the same in the heading frame (yaw only)
+omega_b / omega_w      (T, 3)       rad/s, angular velocity, base / world frame
+rpy                    (T, 3)       rad, roll pitch yaw (Z-Y-X)
+command                (T, 3)       commanded (ramped) vx, vy [m/s] heading frame, yaw rate
+contact_plan           (T, 4) bool  gait stance flags, FR FL HR HL
+contact_actual         (T, 4) bool  foot sphere touching the floor
+body_contact           (T,) bool    a geom of the base body (trunk) touching the floor
+mpc_forces_w           (T, 4, 3)    N, MPC first-step forces being applied (held)
+grf_w                  (T, 4, 3)    N, simulated contact forces on the feet
+tau                    (T, 4, 3)    N m, joint torques sent (after clipping)
+q_legs / qd_legs       (T, 4, 3)    rad, rad/s, leg joints (legs x joints from body)
+p_foot_w / p_foot_des_w (T, 4, 3)   m, foot contact points and their targets
+push_force_w           (T, 3)       N, external force on the base
+=====================  ===========  ==================================================
+
+and per MPC solve (M rows): ``solve_t`` (s), ``solve_status`` (0 solved, 1 max_iter,
+2 numerical error, 3 invalid input), ``solve_iterations``, ``solve_time_us`` (the C
+runtime's own timing of the whole update), ``solve_wall_us`` (Python call, ctypes
+included); and scalars: ``robot``, ``gait``, ``scenario``, ``target`` (vx, vy, yaw
+rate), ``base_height_nominal``, ``dt``, ``wall_time`` (s, loop only), ``sim_time``.
+"""
+from __future__ import annotations
+
+import dataclasses
+import sys
+import time
+from pathlib import Path
+from typing import Callable, Sequence
+
+import mujoco
+import numpy as np
+
+from mpcgen.cli import spec_for_robot
+
+from .controller import Controller, ControllerConfig, default_config
+from .kinematics import LegKinematics, quat_to_rotation
+from .models import TIMESTEP, SimModel, build_sim_model
+from .mpc_stage import MpcStage, gait_name
+
+__all__ = ["Push", "Scenario", "SCENARIOS", "load_log", "save_log", "simulate", "summarize"]
+
+STATUS_CODES = {"solved": 0, "max_iter": 1, "numerical_error": 2, "invalid_input": 3}
+
+
+@dataclasses.dataclass(frozen=True)
+class Push:
+    """An external force on the base (at its CoM, world frame) from ``t`` for ``duration`` s."""
+
+    t: float
+    force_w: tuple[float, float, float]
+    duration: float
+
+    @classmethod
+    def parse(cls, text: str) -> Push:
+        """``T:FX,FY,FZ:DURATION``, e.g. ``3:0,30,0:0.1``."""
+        try:
+            t, f, d = text.split(":")
+            fx, fy, fz = (float(v) for v in f.split(","))
+            return cls(t=float(t), force_w=(fx, fy, fz), duration=float(d))
+        except ValueError as exc:
+            raise ValueError(f"push must be T:FX,FY,FZ:DURATION, got {text!r}") from exc
+
+
+@dataclasses.dataclass(frozen=True)
+class Scenario:
+    """What to simulate. Commands are body (heading) frame, reached with bounded
+    acceleration after the gait starts."""
+
+    name: str = "custom"
+    robot: str = "mini_cheetah"
+    gait: str = "trotting"
+    vx: float = 0.0  # m/s
+    vy: float = 0.0  # m/s
+    yaw_rate: float = 0.0  # rad/s
+    duration: float = 10.0  # s of gait
+    pushes: tuple[Push, ...] = ()
+    noise: float = 0.0  # scale of the measurement noise (1 = NOISE_STD)
+    seed: int = 0
+    horizon: int = 10
+    dt_mpc: float = 0.026
+    standup_time: float = 1.2  # s
+    settle_time: float = 0.5  # s
+    accel: float = 1.0  # m/s^2, command ramp
+    yaw_accel: float = 2.0  # rad/s^2
+    weights: tuple[float, ...] | None = None  # MPC state weights (default MIT)
+    alpha: float | None = None
+    f_max: float | None = None
+    mu: float = 0.4
+    controller: ControllerConfig | None = None
+    foot_friction: float = 0.9
+
+    def with_(self, **changes) -> Scenario:
+        return dataclasses.replace(self, **changes)
+
+
+# Standard deviations at noise = 1: base position m, attitude rad, linear velocity m/s,
+# angular velocity rad/s, joint angle rad, joint velocity rad/s.
+NOISE_STD = {"position": 0.003, "attitude": 0.005, "velocity": 0.03, "omega": 0.03,
+             "joint": 0.001, "joint_velocity": 0.03}
+
+SCENARIOS: dict[str, Scenario] = {
+    "stand": Scenario(name="stand", gait="standing", duration=3.0),
+    "trot": Scenario(name="trot", gait="trotting", vx=1.0, duration=10.0),
+    "turn": Scenario(name="turn", gait="trotting", yaw_rate=1.0, duration=10.0),
+    "lateral": Scenario(name="lateral", gait="trotting", vy=0.4, duration=10.0),
+    "bound": Scenario(name="bound", gait="bounding", duration=5.0),
+    "pronk": Scenario(name="pronk", gait="pronking", duration=5.0),
+    "push": Scenario(name="push", gait="trotting", vx=1.0, duration=10.0,
+                     pushes=(Push(t=5.0, force_w=(0.0, 30.0, 0.0), duration=0.1),)),
+}
+
+
+def _rotation_from_small_angle(theta: np.ndarray) -> np.ndarray:
+    """Quaternion (w, x, y, z) of a small rotation vector."""
+    angle = float(np.linalg.norm(theta))
+    if angle < 1e-12:
+        return np.array([1.0, 0.0, 0.0, 0.0])
+    axis = theta / angle
+    return np.r_[np.cos(angle / 2), np.sin(angle / 2) * axis]
+
+
+def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+
+
+class _Measurement:
+    """Ground truth plus optional Gaussian noise (``noise`` x NOISE_STD)."""
+
+    def __init__(self, sim: SimModel, noise: float, seed: int) -> None:
+        self.noise = float(noise)
+        self.rng = np.random.default_rng(seed)
+        self.q_idx = sim.qpos_adr.ravel()
+        self.v_idx = sim.dof_adr.ravel()
+
+    def __call__(self, qpos: np.ndarray, qvel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if self.noise <= 0.0:
+            return qpos, qvel
+        s, rng = self.noise, self.rng
+        qpos = qpos.copy()
+        qvel = qvel.copy()
+        qpos[0:3] += s * NOISE_STD["position"] * rng.standard_normal(3)
+        qpos[3:7] = _quat_mul(qpos[3:7], _rotation_from_small_angle(s * NOISE_STD["attitude"] * rng.standard_normal(3)))
+        qvel[0:3] += s * NOISE_STD["velocity"] * rng.standard_normal(3)
+        qvel[3:6] += s * NOISE_STD["omega"] * rng.standard_normal(3)
+        qpos[self.q_idx] += s * NOISE_STD["joint"] * rng.standard_normal(self.q_idx.size)
+        qvel[self.v_idx] += s * NOISE_STD["joint_velocity"] * rng.standard_normal(self.v_idx.size)
+        return qpos, qvel
+
+
+def crouch_qpos(sim: SimModel, q_legs: np.ndarray, clearance: float = 0.002) -> np.ndarray:
+    """qpos (nq,) with a level base and the lowest foot ``clearance`` above the floor."""
+    data = mujoco.MjData(sim.model)
+    data.qpos[:] = sim.qpos_for(base_position=np.zeros(3), base_quat_wxyz=np.array([1.0, 0, 0, 0]), q_legs=q_legs)
+    mujoco.mj_kinematics(sim.model, data)
+    lowest = float(np.min(data.site_xpos[sim.foot_site_ids, 2])) - sim.robot.foot_radius
+    qpos = data.qpos.copy()
+    qpos[2] = -lowest + clearance
+    return qpos
+
+
+def _ramp(current: float, target: float, rate: float, dt: float) -> float:
+    step = rate * dt
+    return current + min(max(target - current, -step), step)
+
+
+def _robot_mpc_params(scenario: Scenario, spec) -> dict:
+    """MPC robot/cost parameters: the spec's mass and inertia (MIT's for the Mini
+    Cheetah, Pinocchio's otherwise), MIT's weights, alpha, mu; f_max scaled with mass."""
+    f_max = scenario.f_max if scenario.f_max is not None else 120.0 * max(1.0, spec.mass / 9.0)
+    return {
+        "mass": spec.mass, "inertia": np.array(spec.inertia), "mu": scenario.mu, "f_max": f_max,
+        "weights": np.array(scenario.weights if scenario.weights is not None else spec.weights),
+        "alpha": scenario.alpha if scenario.alpha is not None else spec.alpha, "dt": scenario.dt_mpc,
+    }
+
+
+class _Contacts:
+    """Foot / body contacts with the floor, and contact forces on the feet."""
+
+    def __init__(self, sim: SimModel) -> None:
+        self.sim = sim
+        self.foot_of_geom = {int(g): leg for leg, g in enumerate(sim.foot_geom_ids)}
+        self.floor = sim.floor_geom_id
+        # a fall: the trunk touches the floor (shanks may brush it at touchdown)
+        self.body_geoms = set(int(g) for g in np.flatnonzero(sim.model.geom_bodyid == sim.base_body_id))
+        self._wrench = np.zeros(6)
+
+    def read(self, model: mujoco.MjModel, data: mujoco.MjData) -> tuple[np.ndarray, bool, np.ndarray]:
+        touching = np.zeros(4, dtype=bool)
+        grf = np.zeros((4, 3))
+        body = False
+        for i in range(data.ncon):
+            con = data.contact[i]
+            g1, g2 = int(con.geom1), int(con.geom2)
+            if g1 != self.floor and g2 != self.floor:
+                continue
+            other = g2 if g1 == self.floor else g1
+            leg = self.foot_of_geom.get(other)
+            if leg is None:
+                body = body or other in self.body_geoms
+                continue
+            touching[leg] = True
+            mujoco.mj_contactForce(model, data, i, self._wrench)
+            frame = con.frame.reshape(3, 3)  # rows: contact normal, tangents (world)
+            # the normal points from geom1 to geom2: this is the force on geom2
+            f_w = frame.T @ self._wrench[0:3]
+            grf[leg] += f_w if other == g2 else -f_w
+        return touching, body, grf
+
+
+def simulate(scenario: Scenario, *, progress: Callable[[str], None] | None = None,
+             frame_hook: Callable[[mujoco.MjModel, mujoco.MjData, float], None] | None = None) -> dict:
+    """Run ``scenario``; returns the log (see the module docstring). ``progress`` gets a
+    status line about once per simulated second; ``frame_hook(model, data, t)`` is
+    called after every physics step (video, viewer)."""
+    sim = build_sim_model(scenario.robot, foot_friction=scenario.foot_friction)
+    model = sim.model
+    data = mujoco.MjData(model)
+    robot = sim.robot
+    spec = spec_for_robot(scenario.robot, horizon=scenario.horizon, dt=scenario.dt_mpc)
+    stage = MpcStage(spec)
+    stage.set_robot(**_robot_mpc_params(scenario, spec))
+    kin = LegKinematics(sim)
+    config = scenario.controller or default_config(scenario.robot, robot.base_height)
+    ctrl = Controller(sim, config, mass_total=robot.mass)
+    measure = _Measurement(sim, scenario.noise, scenario.seed)
+    contacts = _Contacts(sim)
+    com_height = config.base_height + float(robot.com_b[2])  # MPC height reference (CoM)
+
+    data.qpos[:] = crouch_qpos(sim, ctrl.q_crouch)
+    mujoco.mj_forward(model, data)
+
+    dt = TIMESTEP
+    n_standup = int(round(scenario.standup_time / dt))
+    n_pre = n_standup + int(round(scenario.settle_time / dt))
+    n_total = n_pre + int(round(scenario.duration / dt))
+    t0_pre = -n_pre * dt
+    hold = 0.25 * scenario.standup_time  # first quarter: settle in the crouch, take the load
+    rise = 0.6 * scenario.standup_time
+
+    T = n_total
+    log = {
+        "t": np.zeros(T), "phase": np.zeros(T, dtype=np.int8),
+        "base_position_w": np.zeros((T, 3)), "base_quat_wxyz": np.zeros((T, 4)),
+        "base_velocity_w": np.zeros((T, 3)), "base_velocity_h": np.zeros((T, 3)),
+        "omega_b": np.zeros((T, 3)), "omega_w": np.zeros((T, 3)), "rpy": np.zeros((T, 3)),
+        "command": np.zeros((T, 3)), "contact_plan": np.zeros((T, 4), dtype=bool),
+        "contact_actual": np.zeros((T, 4), dtype=bool), "body_contact": np.zeros(T, dtype=bool),
+        "mpc_forces_w": np.zeros((T, 4, 3)), "grf_w": np.zeros((T, 4, 3)), "tau": np.zeros((T, 4, 3)),
+        "q_legs": np.zeros((T, 4, 3)), "qd_legs": np.zeros((T, 4, 3)),
+        "p_foot_w": np.zeros((T, 4, 3)), "p_foot_des_w": np.zeros((T, 4, 3)),
+        "push_force_w": np.zeros((T, 3)),
+    }
+    solves: dict[str, list] = {"solve_t": [], "solve_status": [], "solve_iterations": [],
+                               "solve_time_us": [], "solve_wall_us": []}
+
+    f_mpc = np.zeros((4, 3))
+    cmd = np.zeros(3)  # ramped vx, vy, yaw rate
+    target = np.array([scenario.vx, scenario.vy, scenario.yaw_rate])
+    loco_gait = gait_name(scenario.gait)
+    act = sim.actuator_ids.ravel()
+    base = sim.base_body_id
+    wall0 = time.perf_counter()
+    next_report = 0
+    for i in range(T):
+        t = t0_pre + i * dt
+        qpos_m, qvel_m = measure(data.qpos, data.qvel)
+        ks = kin.update(qpos_m, qvel_m)
+        if i < n_standup:
+            phase = 0
+            s_time = i * dt
+            leg_cmd = ctrl.standup_torques(ks, progress=(s_time - hold) / rise, load=min(1.0, s_time / hold))
+            contact_plan = np.ones(4, dtype=bool)
+        else:
+            force_solve = False
+            if i == n_standup:
+                stage.set_gait("standing")
+                force_solve = True
+            if i == n_pre:
+                stage.set_gait(loco_gait)
+                ctrl.reset_swing()
+                force_solve = True
+            phase = 1 if i < n_pre else 2
+            if phase == 2:
+                cmd[0] = _ramp(cmd[0], target[0], scenario.accel, dt)
+                cmd[1] = _ramp(cmd[1], target[1], scenario.accel, dt)
+                cmd[2] = _ramp(cmd[2], target[2], scenario.yaw_accel, dt)
+            gs = stage.gait_state()
+            if force_solve or stage.solve_due():
+                stage.set_state(ks.p_com_w, ks.v_com_w, ks.quat_wxyz, ks.omega_w)
+                stage.set_feet(ks.p_foot_w - ks.p_com_w)
+                stage.set_command(cmd[0], cmd[1], cmd[2], com_height)
+                status = stage.solve()
+                info = stage.info()
+                f_mpc = stage.forces() if status in ("solved", "max_iter") else np.zeros((4, 3))
+                solves["solve_t"].append(t)
+                solves["solve_status"].append(STATUS_CODES.get(status, -1))
+                solves["solve_iterations"].append(info.iterations)
+                solves["solve_time_us"].append(info.solve_time_us)
+                solves["solve_wall_us"].append(stage.last_wall_time_us)
+            v_cmd_b = np.array([cmd[0], cmd[1], 0.0])
+            leg_cmd = ctrl.locomotion_torques(ks, gs, f_mpc, v_cmd_b, cmd[2])
+            contact_plan = gs.contact
+            stage.advance_gait()
+
+        data.ctrl[act] = leg_cmd.tau.ravel()
+        push = np.zeros(3)
+        for p in scenario.pushes:
+            if p.t <= t < p.t + p.duration:
+                push += np.asarray(p.force_w)
+        data.xfrc_applied[base, 0:3] = push
+        mujoco.mj_step(model, data)
+        if frame_hook is not None:
+            frame_hook(model, data, t)
+
+        # log the state after the step together with the command that produced it
+        R_wb = quat_to_rotation(data.qpos[3:7])
+        yaw = float(np.arctan2(R_wb[1, 0], R_wb[0, 0]))
+        c, s = np.cos(yaw), np.sin(yaw)
+        v_w = data.qvel[0:3]
+        touching, body_contact, grf = contacts.read(model, data)
+        log["t"][i] = t + dt
+        log["phase"][i] = phase
+        log["base_position_w"][i] = data.qpos[0:3]
+        log["base_quat_wxyz"][i] = data.qpos[3:7]
+        log["base_velocity_w"][i] = v_w
+        log["base_velocity_h"][i] = (c * v_w[0] + s * v_w[1], -s * v_w[0] + c * v_w[1], v_w[2])
+        log["omega_b"][i] = data.qvel[3:6]
+        log["omega_w"][i] = R_wb @ data.qvel[3:6]
+        log["rpy"][i] = (np.arctan2(R_wb[2, 1], R_wb[2, 2]), np.arcsin(min(max(-R_wb[2, 0], -1.0), 1.0)), yaw)
+        log["command"][i] = cmd
+        log["contact_plan"][i] = contact_plan
+        log["contact_actual"][i] = touching
+        log["body_contact"][i] = body_contact
+        log["mpc_forces_w"][i] = f_mpc if phase > 0 else 0.0
+        log["grf_w"][i] = grf
+        log["tau"][i] = leg_cmd.tau
+        log["q_legs"][i] = data.qpos[sim.qpos_adr]
+        log["qd_legs"][i] = data.qvel[sim.dof_adr]
+        log["p_foot_w"][i] = ks.p_foot_w
+        log["p_foot_des_w"][i] = leg_cmd.p_des_w
+        log["push_force_w"][i] = push
+        if progress is not None and i >= next_report:
+            next_report += int(round(1.0 / dt))
+            elapsed = time.perf_counter() - wall0
+            rtf = (i + 1) * dt / max(elapsed, 1e-9)
+            progress(f"t {t + dt:6.2f} / {scenario.duration:.1f} s  vx {log['base_velocity_h'][i, 0]:+.2f} "
+                     f"vy {log['base_velocity_h'][i, 1]:+.2f} wz {log['omega_w'][i, 2]:+.2f}  "
+                     f"h {data.qpos[2]:.3f}  [{rtf:.1f}x real time]")
+        if not np.all(np.isfinite(data.qpos)):
+            raise FloatingPointError(f"simulation diverged at t = {t:.3f} s")
+    wall = time.perf_counter() - wall0
+
+    out = dict(log)
+    for key, values in solves.items():
+        out[key] = np.array(values)
+    out.update({
+        "robot": np.array(scenario.robot), "gait": np.array(loco_gait), "scenario": np.array(scenario.name),
+        "target": target, "base_height_nominal": np.array(config.base_height), "dt": np.array(dt),
+        "wall_time": np.array(wall), "sim_time": np.array(T * dt),
+    })
+    return out
+
+
+def save_log(log: dict, path: str | Path) -> Path:
+    path = Path(path)
+    np.savez_compressed(path, **log)
+    return path
+
+
+def load_log(path: str | Path) -> dict:
+    with np.load(path, allow_pickle=False) as f:
+        return {k: f[k] for k in f.files}
+
+
+def summarize(log: dict, *, window: float | None = None) -> dict:
+    """Scenario figures computed from a log alone (so a saved ``.npz`` reproduces them).
+
+    ``window``: seconds at the end of the gait phase over which tracking is averaged
+    (default: the last 5 s, or the last half of a shorter run). Velocity errors compare
+    the heading-frame base velocity with the target command: ``*_error_mean`` is
+    |mean(v) - target| (the average speed), ``*_error_abs_mean`` / ``_max`` the mean / max
+    of |v - commanded| sample by sample. Attitude extremes and the fall check cover the
+    MPC phases (standing and gait).
+    """
+    t = log["t"]
+    phase = log["phase"]
+    mpc = phase >= 1
+    gait = phase == 2
+    t_end = float(t[gait][-1]) if gait.any() else float(t[-1])
+    duration = t_end - float(t[gait][0]) if gait.any() else 0.0
+    if window is None:
+        window = min(5.0, 0.5 * duration) if duration > 0 else 0.0
+    win = gait & (t > t_end - window)
+    if not win.any():
+        win = mpc
+    target = np.asarray(log["target"], dtype=float)
+    v_h = log["base_velocity_h"]
+    wz = log["omega_w"][:, 2]
+    cmd = log["command"]
+    h_nom = float(log["base_height_nominal"])
+    height = log["base_position_w"][:, 2]
+    rpy = log["rpy"]
+
+    def rel(err: float, ref: float) -> float:
+        return err / abs(ref) if abs(ref) > 1e-9 else float("nan")
+
+    vx_err = abs(float(v_h[win, 0].mean()) - target[0])
+    vy_err = abs(float(v_h[win, 1].mean()) - target[1])
+    wz_err = abs(float(wz[win].mean()) - target[2])
+    v_sample_err = np.linalg.norm(v_h[win, 0:2] - cmd[win, 0:2], axis=1)
+    fell = bool(mpc.any() and (np.min(height[mpc]) < 0.5 * h_nom or np.max(np.abs(rpy[mpc, 0:2])) > 1.0
+                               or np.any(log["body_contact"][mpc])))
+    solve_us = np.asarray(log["solve_time_us"], dtype=float)
+    iters = np.asarray(log["solve_iterations"], dtype=float)
+    status = np.asarray(log["solve_status"])
+    sim_time = float(log["sim_time"])
+    wall = float(log["wall_time"])
+    return {
+        "robot": str(log["robot"]), "scenario": str(log["scenario"]), "gait": str(log["gait"]),
+        "target_vx": target[0], "target_vy": target[1], "target_yaw_rate": target[2],
+        "window_s": float(window),
+        "vx_mean": float(v_h[win, 0].mean()), "vy_mean": float(v_h[win, 1].mean()),
+        "yaw_rate_mean": float(wz[win].mean()),
+        "vx_error_mean": vx_err, "vx_error_rel": rel(vx_err, target[0]),
+        "vy_error_mean": vy_err, "vy_error_rel": rel(vy_err, target[1]),
+        "yaw_rate_error_mean": wz_err, "yaw_rate_error_rel": rel(wz_err, target[2]),
+        "velocity_error_abs_mean": float(v_sample_err.mean()), "velocity_error_abs_max": float(v_sample_err.max()),
+        "height_error_mean": float(np.abs(height[win] - h_nom).mean()),
+        "height_error_max": float(np.abs(height[win] - h_nom).max()),
+        "roll_max_deg": float(np.degrees(np.abs(rpy[mpc, 0]).max())) if mpc.any() else 0.0,
+        "pitch_max_deg": float(np.degrees(np.abs(rpy[mpc, 1]).max())) if mpc.any() else 0.0,
+        "fell": fell,
+        "solves": int(solve_us.size),
+        "solve_failures": int(np.count_nonzero(status != 0)),
+        "solve_us_median": float(np.median(solve_us)) if solve_us.size else float("nan"),
+        "solve_us_max": float(solve_us.max()) if solve_us.size else float("nan"),
+        "iterations_median": float(np.median(iters)) if iters.size else float("nan"),
+        "iterations_max": int(iters.max()) if iters.size else 0,
+        "sim_time_s": sim_time, "wall_time_s": wall,
+        "real_time_factor": sim_time / wall if wall > 0 else float("inf"),
+    }
+
+
+def format_summary(summary: dict) -> str:
+    """A few human-readable lines of a :func:`summarize` result."""
+    s = summary
+    lines = [
+        f"{s['robot']} {s['scenario']} ({s['gait']}): {'FELL' if s['fell'] else 'did not fall'}",
+        f"  command vx {s['target_vx']:+.2f} vy {s['target_vy']:+.2f} m/s, yaw rate {s['target_yaw_rate']:+.2f} rad/s;"
+        f" over the last {s['window_s']:.1f} s: vx {s['vx_mean']:+.3f} vy {s['vy_mean']:+.3f} m/s,"
+        f" yaw rate {s['yaw_rate_mean']:+.3f} rad/s",
+        f"  mean velocity error |mean v - cmd|: vx {s['vx_error_mean']:.3f} vy {s['vy_error_mean']:.3f} m/s,"
+        f" yaw rate {s['yaw_rate_error_mean']:.3f} rad/s; sample |v - cmd| mean {s['velocity_error_abs_mean']:.3f}"
+        f" max {s['velocity_error_abs_max']:.3f} m/s",
+        f"  height error mean {1000 * s['height_error_mean']:.1f} mm, max {1000 * s['height_error_max']:.1f} mm;"
+        f" |roll| max {s['roll_max_deg']:.2f} deg, |pitch| max {s['pitch_max_deg']:.2f} deg",
+        f"  MPC: {s['solves']} solves ({s['solve_failures']} not solved), C time median {s['solve_us_median']:.0f} us,"
+        f" max {s['solve_us_max']:.0f} us; iterations median {s['iterations_median']:.0f}, max {s['iterations_max']}",
+        f"  {s['sim_time_s']:.1f} s simulated in {s['wall_time_s']:.1f} s: {s['real_time_factor']:.1f}x real time",
+    ]
+    return "\n".join(lines)
+
+
+def print_progress(line: str) -> None:
+    """A progress line rewritten in place on a terminal."""
+    end = "\r" if sys.stderr.isatty() else "\n"
+    print(line, end=end, file=sys.stderr, flush=True)
+
+
+def run_many(scenarios: Sequence[Scenario]) -> list[dict]:
+    """Simulate and summarise several scenarios."""
+    return [summarize(simulate(s)) for s in scenarios]
