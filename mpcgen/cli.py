@@ -16,13 +16,16 @@ def spec_for_robot(robot: str, *, horizon: int, dt: float, name: str | None = No
                    urdf: str | None = None, srdf: str | None = None,
                    discretization: str = "zoh", feet: str = "fixed", scalar: str = "double",
                    solver: str = "exact", mass: float | None = None,
-                   inertia: Sequence[float] | None = None) -> ProblemSpec:
+                   inertia: Sequence[float] | None = None,
+                   q_standing: Sequence[float] | None = None) -> ProblemSpec:
     """The problem spec of a robot: MIT's numbers for the Mini Cheetah, Pinocchio's
     mass and inertia for every other robot (both overridable)."""
     from . import model
 
     if urdf:
-        rm = model.load_urdf(urdf, srdf=srdf)
+        import numpy as np
+
+        rm = model.load_urdf(urdf, srdf=srdf, q_standing=None if q_standing is None else np.asarray(q_standing))
         robot = rm.name
     elif robot == "mini_cheetah":
         rm = model.load_robot(robot, mass=model.MIT_MINI_CHEETAH_MASS,
@@ -43,7 +46,9 @@ def spec_for_robot(robot: str, *, horizon: int, dt: float, name: str | None = No
 def _add_problem_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--robot", default=DEFAULT_ROBOT, help="built-in robot (mini_cheetah, go1, a1, solo12)")
     p.add_argument("--urdf", help="any other quadruped URDF (with --srdf holding a 'standing' state)")
-    p.add_argument("--srdf")
+    p.add_argument("--srdf", help="SRDF with a 'standing' group_state")
+    p.add_argument("--q-standing", type=float, nargs="+", metavar="Q",
+                   help="explicit standing configuration (Pinocchio order, free-flyer first)")
     p.add_argument("--horizon", type=int, default=10)
     p.add_argument("--dt", type=float, default=0.026)
     p.add_argument("--discretization", choices=[d.value for d in Discretization], default="zoh")
@@ -59,7 +64,7 @@ def _add_problem_args(p: argparse.ArgumentParser) -> None:
 def _spec_from_args(a: argparse.Namespace) -> ProblemSpec:
     return spec_for_robot(a.robot, horizon=a.horizon, dt=a.dt, name=a.name, urdf=a.urdf, srdf=a.srdf,
                           discretization=a.discretization, feet=a.feet, scalar=a.scalar, solver=a.solver,
-                          mass=a.mass, inertia=a.inertia)
+                          mass=a.mass, inertia=a.inertia, q_standing=a.q_standing)
 
 
 def cmd_generate(a: argparse.Namespace) -> int:
@@ -252,7 +257,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     a = parser.parse_args(argv)
     try:
         return int(a.func(a))
-    except (ValueError, FileNotFoundError) as exc:
+    except (ValueError, FileNotFoundError, OSError) as exc:
         print(f"mpcgen: error: {exc}", file=sys.stderr)
         return 2
 

@@ -213,6 +213,12 @@ class Runtime:
         self._call("mpc_get_reference", self._ref.ctypes.data_as(_DP), self._table.ctypes.data_as(_IP))
         return self._ref.reshape(self.horizon, 12).copy(), self._table.reshape(self.horizon, 4).copy()
 
+    def params(self) -> np.ndarray:
+        """The problem's parameter vector of the last solve (spec.layout)."""
+        p = np.zeros(self.spec.layout.size)
+        self._call("mpc_get_params", p.ctypes.data_as(_DP))
+        return p
+
     def info(self) -> Info:
         i = _Info()
         self._call("mpc_get_info", ctypes.byref(i))

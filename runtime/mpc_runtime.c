@@ -319,6 +319,14 @@ int mpc_get_reference(const mpc_runtime *m, double *reference, int *contacts)
     return MPC_OK;
 }
 
+int mpc_get_params(const mpc_runtime *m, double *params)
+{
+    int i;
+    if (!m || !params) return MPC_ERR_NULL;
+    for (i = 0; i < MPC_NP; ++i) params[i] = m->p[i];
+    return MPC_OK;
+}
+
 int mpc_get_info(const mpc_runtime *m, mpc_info *info)
 {
     if (!m || !info) return MPC_ERR_NULL;

@@ -167,6 +167,9 @@ int mpc_get_forces(const mpc_runtime *m, double forces[12]);
 int mpc_get_solution(const mpc_runtime *m, double *u);
 /** @brief The reference (N x 12) and contact table (N x 4) of the last solve. */
 int mpc_get_reference(const mpc_runtime *m, double *reference, int *contacts);
+/** @brief The problem's parameter vector of the last solve (MPC_NP doubles, layout of the
+ *         problem header): to record MPC problems, e.g. for benchmarks. */
+int mpc_get_params(const mpc_runtime *m, double *params);
 /** @brief Info of the last solve. */
 int mpc_get_info(const mpc_runtime *m, mpc_info *info);
 

@@ -18,6 +18,12 @@ commands with the frames written out. Notation: ``R = R_wb`` (base to world; MIT
 * Swing: ``F_b = Kp (p_des_b - p_b) + Kd (v_des_b - v_b)``, ``p`` and ``v`` relative
   to the base in the base frame, ``tau = J_b^T F_b``; the target comes from
   :mod:`.swing` (MIT foothold heuristic, Bezier swing with apex ``swing_height``).
+  With ``swing_feedforward`` (not in MIT's controller) the swing force also gets the
+  operational-space term ``Lambda a_des`` (``Lambda = (J M^-1 J^T)^-1``, the leg's
+  apparent mass at the foot, base fixed) and the torque the leg links' gravity
+  ``g_leg``: with the Mini Cheetah's rotor inertia (about 0.3 kg apparent mass at the
+  foot) MIT's gains alone lag the 0.13 s swing by ~20 ms, the feet land late and the
+  impacts pitch the body forward.
 
 Torques are clipped to the joint limits.
 """
@@ -51,6 +57,7 @@ class ControllerConfig:
     kd_swing: tuple[float, float, float] = (7.0, 7.0, 7.0)  # N s/m
     kd_stance: tuple[float, float, float] = (7.0, 7.0, 7.0)  # N s/m (MIT Kp_stance = 0)
     kd_joint: float = 0.2  # N m s/rad, joint damping on stance legs
+    swing_feedforward: bool = True  # add Lambda a_des + leg gravity in swing
     swing_height: float = 0.06  # m, Bezier apex above lift-off
     base_height: float = 0.29  # m, target base height
     # stand-up joint PD
@@ -129,9 +136,12 @@ class Controller:
         return LegCommand(tau=self._clip(tau), p_des_w=ks.p_foot_w.copy())
 
     def locomotion_torques(self, ks: KinematicState, gs: GaitState, f_mpc_w: np.ndarray,
-                           v_cmd_b: np.ndarray, yaw_rate_cmd: float) -> LegCommand:
+                           v_cmd_b: np.ndarray, yaw_rate_cmd: float,
+                           leg_dynamics: tuple[np.ndarray, np.ndarray] | None = None) -> LegCommand:
         """MIT's leg commands (see the module docstring). ``v_cmd_b`` (3,): commanded
-        velocity in the base (heading) frame."""
+        velocity in the base (heading) frame; ``leg_dynamics``: (M_legs (4, 3, 3),
+        g_legs (4, 3)) from :meth:`LegKinematics.leg_dynamics`, needed for the swing
+        feed-forward."""
         c = self.config
         R = ks.R_wb
         Rt = R.T
@@ -159,10 +169,16 @@ class Controller:
                 p_base_w=ks.p_base_w, R_wb=R, v_base_w=ks.v_base_w, p_nominal_b=self.p_nominal_b[leg],
                 v_cmd_b=v_cmd_b, v_cmd_w=v_cmd_w, yaw_rate_cmd=yaw_rate_cmd,
                 stance_time=float(gs.stance_duration[leg]), swing_time_remaining=float(gs.time_remaining[leg]))
-            p_w, v_w = traj.evaluate(float(gs.swing_phase[leg]), swing_time)
+            p_w, v_w, a_w = traj.evaluate(float(gs.swing_phase[leg]), swing_time)
             p_des_w[leg] = p_w
             p_des_b = Rt @ (p_w - ks.p_base_w)
             v_des_b = Rt @ (v_w - ks.v_base_w) - cross3(ks.omega_b, r_b)
             F_b = self.kp_swing @ (p_des_b - r_b) + self.kd_swing @ (v_des_b - v_b)
             tau[leg] = J_b.T @ F_b
+            if c.swing_feedforward and leg_dynamics is not None:
+                M_leg, g_leg = leg_dynamics[0][leg], leg_dynamics[1][leg]
+                J_w = ks.J_foot_w[leg]
+                # Lambda = (J M^-1 J^T)^-1, lightly regularised near a straight leg
+                Lambda_w = np.linalg.inv(J_w @ np.linalg.solve(M_leg, J_w.T) + 1e-3 * np.eye(3))
+                tau[leg] += J_w.T @ (Lambda_w @ a_w) + g_leg
         return LegCommand(tau=self._clip(tau), p_des_w=p_des_w)

@@ -85,6 +85,10 @@ class LegKinematics:
         self._pin_v = np.array([[self.model.joints[i].idx_v for i in leg] for leg in ids], dtype=int)  # (4,3)
         self._mj_q = sim.qpos_adr
         self._mj_v = sim.dof_adr
+        # rotor inertia (joint armature) is not in the URDF: copy MuJoCo's, by joint name
+        armature = np.array(self.model.armature)
+        armature[self._pin_v.ravel()] = sim.model.dof_armature[self._mj_v.ravel()]
+        self.model.armature = armature
         self._q = pin.neutral(self.model)
         self._v = np.zeros(self.model.nv)
         self._J = np.zeros((6, self.model.nv))
@@ -104,6 +108,20 @@ class LegKinematics:
         q[self._pin_q.ravel()] = qpos[self._mj_q.ravel()]
         v[self._pin_v.ravel()] = qvel[self._mj_v.ravel()]
         return q, v
+
+    def leg_dynamics(self) -> tuple[np.ndarray, np.ndarray]:
+        """At the configuration of the last :meth:`update`: per-leg joint-space inertia
+        (4, 3, 3) with the base held fixed, and the gravity torques of the leg links
+        (4, 3) (``M qdd + g = tau`` for a fixed base)."""
+        model, data = self.model, self.data
+        M = pin.crba(model, data, self._q)  # (nv, nv), upper triangle filled
+        g = pin.computeGeneralizedGravity(model, data, self._q)  # (nv,)
+        M_legs = np.empty((4, 3, 3))
+        for leg in range(4):
+            idx = self._pin_v[leg]
+            block = M[np.ix_(idx, idx)]
+            M_legs[leg] = np.triu(block) + np.triu(block, 1).T
+        return M_legs, g[self._pin_v]
 
     def update(self, qpos: np.ndarray, qvel: np.ndarray) -> KinematicState:
         """Kinematics at the MuJoCo state (qpos (nq,), qvel (nv,))."""

@@ -324,7 +324,8 @@ def simulate(scenario: Scenario, *, progress: Callable[[str], None] | None = Non
                 solves["solve_time_us"].append(info.solve_time_us)
                 solves["solve_wall_us"].append(stage.last_wall_time_us)
             v_cmd_b = np.array([cmd[0], cmd[1], 0.0])
-            leg_cmd = ctrl.locomotion_torques(ks, gs, f_mpc, v_cmd_b, cmd[2])
+            dyn = kin.leg_dynamics() if config.swing_feedforward else None
+            leg_cmd = ctrl.locomotion_torques(ks, gs, f_mpc, v_cmd_b, cmd[2], dyn)
             contact_plan = gs.contact
             stage.advance_gait()
 

@@ -30,12 +30,13 @@ def rot_z(angle: float) -> np.ndarray:
 
 
 def cubic_bezier(y0: np.ndarray | float, yf: np.ndarray | float, x: float):
-    """MIT's ``Interpolate::cubicBezier`` and its derivative in x (x in [0, 1]):
-    ``y0 + (yf - y0) (x^3 + 3 x^2 (1 - x))``."""
+    """MIT's ``Interpolate::cubicBezier`` with its first and second derivatives in x
+    (x in [0, 1]): ``y0 + (yf - y0) (x^3 + 3 x^2 (1 - x))``."""
     diff = np.asarray(yf) - np.asarray(y0)
     value = np.asarray(y0) + diff * (x**3 + 3.0 * x**2 * (1.0 - x))
-    derivative = diff * (6.0 * x * (1.0 - x))
-    return value, derivative
+    first = diff * (6.0 * x * (1.0 - x))
+    second = diff * (6.0 - 12.0 * x)
+    return value, first, second
 
 
 @dataclasses.dataclass
@@ -46,21 +47,23 @@ class SwingTrajectory:
     pf_w: np.ndarray  # (3,)
     height: float  # m, apex above the lift-off point
 
-    def evaluate(self, phase: float, swing_time: float) -> tuple[np.ndarray, np.ndarray]:
-        """(position (3,), velocity (3,)) at swing ``phase`` in [0, 1] of a swing lasting
-        ``swing_time`` seconds."""
+    def evaluate(self, phase: float, swing_time: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(position, velocity, acceleration), each (3,), at swing ``phase`` in [0, 1] of a
+        swing lasting ``swing_time`` seconds."""
         phase = min(max(phase, 0.0), 1.0)
-        p, dp = cubic_bezier(self.p0_w, self.pf_w, phase)
+        p, dp, ddp = cubic_bezier(self.p0_w, self.pf_w, phase)
         p = np.array(p, dtype=float)
         v = np.array(dp, dtype=float) / swing_time
+        a = np.array(ddp, dtype=float) / swing_time**2
         z_top = self.p0_w[2] + self.height
         if phase < 0.5:
-            z, dz = cubic_bezier(self.p0_w[2], z_top, 2.0 * phase)
+            z, dz, ddz = cubic_bezier(self.p0_w[2], z_top, 2.0 * phase)
         else:
-            z, dz = cubic_bezier(z_top, self.pf_w[2], 2.0 * phase - 1.0)
+            z, dz, ddz = cubic_bezier(z_top, self.pf_w[2], 2.0 * phase - 1.0)
         p[2] = float(z)
         v[2] = float(dz) * 2.0 / swing_time
-        return p, v
+        a[2] = float(ddz) * 4.0 / swing_time**2
+        return p, v, a
 
 
 def foothold_w(*, p_base_w: np.ndarray, R_wb: np.ndarray, v_base_w: np.ndarray, p_nominal_b: np.ndarray,

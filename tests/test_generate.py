@@ -52,3 +52,32 @@ def test_manifest_describes_the_problem(tmp_path):
         assert f"#define {spec.name.upper()}_P_{name.upper()} {off} " in header
     # every file is listed with its hash, and nothing else lies in the folder
     assert set(man["files"]) | {"manifest.json", "README.md"} == {p.name for p in folder.iterdir()}
+
+
+def test_generate_from_any_urdf(tmp_path):
+    """--urdf with an SRDF, and with an explicit standing configuration."""
+    from mpcgen import model
+
+    erd = model.example_robot_data_dir()
+    urdf = erd / "go1_description" / "urdf" / "go1.urdf"
+    srdf = erd / "go1_description" / "srdf" / "go1.srdf"
+    out = tmp_path / "go1_custom"
+    res = subprocess.run([sys.executable, "-m", "mpcgen.cli", "generate", "--urdf", str(urdf), "--srdf", str(srdf),
+                          "--horizon", "12", "--name", "go1_custom", "--out", str(out)], cwd=REPO,
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    man = json.loads((out / "manifest.json").read_text())
+    assert man["dimensions"]["N"] == 12
+    assert abs(man["defaults"]["mass"] - model.load_robot("go1").mass) < 1e-9
+    q = model.load_robot("go1").q_standing
+    spec = spec_for_robot("go1", horizon=5, dt=0.02, urdf=str(urdf), q_standing=list(q), name="go1_q")
+    assert abs(spec.mass - model.load_robot("go1").mass) < 1e-9
+    # a URDF without four feet is a clear error, not a crash
+    bad = tmp_path / "arm.urdf"
+    bad.write_text('<robot name="arm"><link name="base"><inertial><mass value="1"/><inertia ixx="1" ixy="0" '
+                   'ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>')
+    res = subprocess.run([sys.executable, "-m", "mpcgen.cli", "generate", "--urdf", str(bad), "--q-standing", "0", "0",
+                          "0", "0", "0", "0", "1", "--out", str(tmp_path / "x")], cwd=REPO, capture_output=True,
+                         text=True)
+    assert res.returncode == 2, res.stderr
+    assert "found" in res.stderr.lower() and ("feet" in res.stderr.lower() or "foot" in res.stderr.lower()), res.stderr

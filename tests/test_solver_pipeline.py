@@ -117,3 +117,52 @@ def test_generated_objects_need_no_allocator(problem_builder, tmp_path):
             names = {line.split()[-1] for line in undefined.splitlines() if line.strip()}
             assert not names & {"malloc", "calloc", "realloc", "free", "printf", "fprintf", "puts", "exit",
                                 "abort"}, (src.name, names)
+
+
+def test_warm_start_along_a_closed_loop_trot(problem_builder):
+    """Warm-started consecutive solves give the cold answers with fewer iterations."""
+    from mpcgen.runtime import Runtime
+
+    import srb_loop
+
+    spec = ProblemSpec(name="ws_n10", horizon=10)
+    rt = Runtime(spec)
+    params = srb_loop.run_trot(rt, steps=150, vx=1.5, yaw_rate=0.5, kick=0.1)
+    warm = Solver(problem_builder(spec)[1], spec)
+    cold = Solver(problem_builder(spec)[1], spec)
+    it_warm = it_cold = 0
+    worst = 0.0
+    for p in params:
+        rw = warm.solve(p, warm_start=True, warm_shift=1)
+        rc = cold.solve(p, warm_start=False)
+        assert rw.status == rc.status == "solved"
+        worst = max(worst, _rel(rw.u, rc.u))
+        it_warm += rw.iterations
+        it_cold += rc.iterations
+    print(f"closed-loop trot, {len(params)} updates: iterations warm {it_warm} vs cold {it_cold}, "
+          f"max rel difference {worst:.1e}")
+    assert worst <= 1e-9
+    assert it_warm < it_cold
+
+
+@pytest.mark.parametrize("horizon,n_cases", [(5, 100), (10, 150), (16, 80), (30, 40)])
+def test_admm_within_documented_tolerance(horizon, n_cases, problem_builder):
+    spec = ProblemSpec(name=f"ad_n{horizon}", horizon=horizon, solver=SolverKind.ADMM)
+    solver = Solver(problem_builder(spec)[1], spec)
+    qp = condense.condensed_qp(spec)
+    rng = np.random.default_rng(200 + horizon)
+    worst = 0.0
+    n_solved = 0
+    for i in range(n_cases):
+        case = cases.random_case(rng, horizon=horizon, kind=KINDS[i % len(KINDS)])
+        p = case.params(spec)
+        res = solver.solve(p, warm_start=False)
+        if res.status != "solved":
+            continue
+        n_solved += 1
+        h, g, a, lba, uba = (np.array(o.full()) for o in qp(p))
+        ref = reference.solve(h, g.ravel(), a, lba.ravel(), uba.ravel(), "daqp")
+        worst = max(worst, _rel(res.u.reshape(-1), ref.x))
+    print(f"ADMM N={horizon}: {n_solved}/{n_cases} solved, max rel U error {worst:.2e}")
+    assert n_solved >= 0.95 * n_cases
+    assert worst <= 1e-3
