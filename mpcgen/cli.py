@@ -223,8 +223,7 @@ def cmd_solve(a: argparse.Namespace) -> int:
     raw = load_cases_file(a.cases)
     print(f"mpcgen solve: {len(raw)} case(s) from {a.cases}, {a.solver} solver", file=sys.stderr)
     results = solve_cases(raw, solver=a.solver, progress=True)
-    text = json.dumps(results if len(results) != 1 or isinstance(json.loads(Path(a.cases).read_text()
-                      if a.cases != "-" else "[]"), list) else results, indent=1)
+    text = json.dumps(results, indent=1)
     if a.out:
         Path(a.out).write_text(text + "\n")
     else:

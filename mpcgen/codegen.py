@@ -166,7 +166,12 @@ def _macro_block(spec: ProblemSpec, prefix: str) -> str:
         lines.insert(0, f"#define {up}_USE_FLOAT 1 /**< solver arithmetic in float */")
     if spec.solver is SolverKind.ADMM:
         lines.insert(0, f"#define {up}_SOLVER_ADMM 1 /**< QP solver: ADMM (else exact active set) */")
+    ad_nz = condense.a_d_nonzeros(spec)
     tables = [
+        f"/** Structurally non-zero entries of A_d (rows, then columns). */",
+        f"#define {up}_AD_NNZ {len(ad_nz)}",
+        f"#define {up}_AD_ROWS {{{', '.join(str(r) for r, _ in ad_nz)}}}",
+        f"#define {up}_AD_COLS {{{', '.join(str(c) for _, c in ad_nz)}}}",
         f"/** Non-zero rows of P1 (structure of the generated model). */",
         f"#define {up}_P1_ROWS {{{', '.join(map(str, p1_rows))}}}",
         f"/** Non-zero rows of P2. */",

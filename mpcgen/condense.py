@@ -130,6 +130,14 @@ def model_function(spec: ProblemSpec, name: str = "model") -> ca.Function:
     return ca.Function(name, [sp.p], [ca.densify(o) for o in outs], ["p"], list(MODEL_OUTPUTS))
 
 
+def a_d_nonzeros(spec: ProblemSpec) -> list[tuple[int, int]]:
+    """Structurally non-zero (row, col) entries of A_d, column-major order."""
+    sp = SymbolicParams.of(spec)
+    a_d = build_model(spec, sp).a_d
+    sparsity = a_d.sparsity()
+    return list(zip(sparsity.row(), sparsity.get_col()))
+
+
 def power_factor_rows(spec: ProblemSpec) -> tuple[list[int], list[int]]:
     """Structurally non-zero rows of P1 and of P2 (union over columns and steps)."""
     sp = SymbolicParams.of(spec)

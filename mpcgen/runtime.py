@@ -96,6 +96,7 @@ class Runtime:
         self.lib = ctypes.CDLL(str(lib_path or build_runtime(spec)))
         self.lib.mpc_runtime_size.restype = ctypes.c_ulong
         self._mem = (ctypes.c_char * int(self.lib.mpc_runtime_size()))()
+        self._fns: dict[str, ctypes._CFuncPtr] = {}
         self._call("mpc_init")
         n = spec.horizon
         self.horizon = n
@@ -105,19 +106,22 @@ class Runtime:
 
     # plumbing ------------------------------------------------------------------
     def _call(self, name: str, *args) -> int:
-        fn = getattr(self.lib, name)
-        fn.restype = ctypes.c_int
+        fn = self._fns.get(name)
+        if fn is None:
+            fn = getattr(self.lib, name)
+            fn.restype = ctypes.c_int
+            self._fns[name] = fn
         rc = fn(self._mem, *args)
         if rc < 0:
             raise RuntimeError_(f"{name}: {ERRORS.get(rc, rc)}")
         return rc
 
     @staticmethod
-    def _vec(a, n: int, name: str) -> ctypes.Array:
-        arr = np.asarray(a, dtype=float).reshape(-1)
+    def _vec(a, n: int, name: str):
+        arr = np.ascontiguousarray(a, dtype=float).reshape(-1)
         if arr.size != n:
             raise ValueError(f"{name} needs {n} numbers, got {arr.size}")
-        return (ctypes.c_double * n)(*arr)
+        return arr.ctypes.data_as(_DP)  # keeps a reference to arr
 
     # setters -------------------------------------------------------------------
     def set_robot(self, *, mass: float | None = None, inertia=None, mu: float | None = None,
@@ -201,7 +205,9 @@ class Runtime:
 
     def forces(self) -> np.ndarray:
         """First-step forces (4 x 3, world, ground on robot)."""
-        return self.solution()[0]
+        f = np.empty(12)
+        self._call("mpc_get_forces", f.ctypes.data_as(_DP))
+        return f.reshape(4, 3)
 
     def solution(self) -> np.ndarray:
         """Whole U (N x 4 x 3)."""

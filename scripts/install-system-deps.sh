@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # System packages mpcgen needs beyond Python: a C compiler, make, valgrind (memcheck in
-# the tests) and an offscreen GL for MuJoCo videos. Installs only what is missing; needs
-# root (or sudo) for apt-get. Safe to run repeatedly.
+# the tests), cmocka (the C unit-test framework of tests/c) and an offscreen GL for
+# MuJoCo videos. Installs only what is missing; needs root (or sudo) for apt-get.
+# Safe to run repeatedly.
 set -euo pipefail
 need=()
 command -v cc >/dev/null 2>&1 || need+=(gcc)
 command -v make >/dev/null 2>&1 || need+=(make)
 command -v valgrind >/dev/null 2>&1 || need+=(valgrind)
+[ -e /usr/include/cmocka.h ] || need+=(libcmocka-dev)
 [ -e /usr/lib/x86_64-linux-gnu/libOSMesa.so.8 ] || [ -e /usr/lib/aarch64-linux-gnu/libOSMesa.so.8 ] || need+=(libosmesa6)
 python3 -c 'import venv, ensurepip' >/dev/null 2>&1 || need+=(python3-venv)
 if [ ${#need[@]} -eq 0 ]; then

@@ -13,17 +13,28 @@ commands with the frames written out. Notation: ``R = R_wb`` (base to world; MIT
   contact wrench ``J_w^T f`` (MIT: ``f_ff = -rBody * f``, ``tau = J^T f_ff``).
 * Stance: ``F_b = -R^T f + Kd_stance (v_des_b - v_b)`` with ``v_des_b`` the foot
   velocity relative to the base that keeps the foot still in the world
-  (``-R^T v_base - omega_b x r_b``; MIT drops the omega term), ``tau = J_b^T F_b -
-  kd_joint qd``.
+  (``-R^T v_base - omega_b x r_b``; MIT drops the omega term), ``tau = J_b^T F_b +
+  kd_joint (qd_des - qd)`` with ``qd_des = J_b^-1 v_des_b``. MIT damps towards
+  ``qd_des = 0`` (kdJoint 0.2): a stance leg sweeps at ~5 rad/s at 1 m/s, so that
+  damping (like the joints' dry friction) brakes the body and its reaction pitches the
+  nose down by several degrees, which the MPC only fights through its small attitude
+  weight.
 * Swing: ``F_b = Kp (p_des_b - p_b) + Kd (v_des_b - v_b)``, ``p`` and ``v`` relative
   to the base in the base frame, ``tau = J_b^T F_b``; the target comes from
   :mod:`.swing` (MIT foothold heuristic, Bezier swing with apex ``swing_height``).
-  With ``swing_feedforward`` (not in MIT's controller) the swing force also gets the
-  operational-space term ``Lambda a_des`` (``Lambda = (J M^-1 J^T)^-1``, the leg's
-  apparent mass at the foot, base fixed) and the torque the leg links' gravity
-  ``g_leg``: with the Mini Cheetah's rotor inertia (about 0.3 kg apparent mass at the
-  foot) MIT's gains alone lag the 0.13 s swing by ~20 ms, the feet land late and the
-  impacts pitch the body forward.
+  With ``swing_feedforward`` (not in MIT's controller) the swing torque also gets the
+  operational-space feed-forward ``J^T Lambda (a_des - Jdot qd) + C qd + g`` of the leg
+  with its base held fixed (``Lambda = (J M^-1 J^T)^-1``, the leg's apparent mass at the
+  foot): with the Mini Cheetah's rotor inertia (about 0.3 kg apparent mass at the foot)
+  and a foot moving 2-3 m/s relative to the hip, MIT's PD gains alone lag the 0.13 s
+  swing by 20 ms and more; the feet land late, the MPC's planned support is missing
+  for the first ticks of every stance and the touchdown impacts brake and pitch the
+  body.
+
+* Friction (not in MIT's controller): the joints' dry friction (0.2 N m in both URDFs)
+  is fed forward, ``friction_compensation tanh(qd / 0.5 rad/s)``: a stance hip
+  turns continuously, and its friction brakes the body and pitches it nose-down by
+  about 2 degrees at 1 m/s.
 
 Torques are clipped to the joint limits.
 """
@@ -33,7 +44,7 @@ import dataclasses
 
 import numpy as np
 
-from .kinematics import KinematicState, cross3
+from .kinematics import KinematicState
 from .models import SimModel
 from .mpc_stage import GaitState
 from .swing import SwingTrajectory, foothold_w, rot_z
@@ -41,6 +52,7 @@ from .swing import SwingTrajectory, foothold_w, rot_z
 __all__ = ["Controller", "ControllerConfig", "LegCommand", "smoothstep"]
 
 GRAVITY = 9.81
+FRICTION_VELOCITY = 0.5  # rad/s, smoothing of the friction feed-forward sign(qd) ~ tanh(qd / this)
 
 
 def smoothstep(s: float) -> float:
@@ -57,7 +69,10 @@ class ControllerConfig:
     kd_swing: tuple[float, float, float] = (7.0, 7.0, 7.0)  # N s/m
     kd_stance: tuple[float, float, float] = (7.0, 7.0, 7.0)  # N s/m (MIT Kp_stance = 0)
     kd_joint: float = 0.2  # N m s/rad, joint damping on stance legs
-    swing_feedforward: bool = True  # add Lambda a_des + leg gravity in swing
+    damp_to_stance_motion: bool = True  # damp towards the foot-still joint velocity (MIT: 0)
+    swing_feedforward: bool = True  # add the leg's operational-space feed-forward in swing
+    predict_yaw: bool = True  # foothold turned by the yaw to come before touchdown
+    friction_compensation: float | None = None  # N m, joint dry friction fed forward (None: the model's)
     swing_height: float = 0.06  # m, Bezier apex above lift-off
     base_height: float = 0.29  # m, target base height
     # stand-up joint PD
@@ -103,9 +118,11 @@ class Controller:
         hips_b = robot.hip_positions_b + robot.com_b  # (4, 3) rel. base origin
         feet_b = robot.foot_positions_b + robot.com_b  # (4, 3)
         self.p_nominal_b = np.column_stack([hips_b[:, 0], feet_b[:, 1], np.zeros(4)])  # (4, 3)
-        self.kp_swing = np.diag(config.kp_swing)
-        self.kd_swing = np.diag(config.kd_swing)
-        self.kd_stance = np.diag(config.kd_stance)
+        self.kp_swing_diag = np.array(config.kp_swing)  # (3,) diagonal gains, base frame
+        self.kd_swing_diag = np.array(config.kd_swing)
+        self.kd_stance_diag = np.array(config.kd_stance)
+        fc = config.friction_compensation
+        self.friction_comp = float(np.mean(sim.model.dof_frictionloss[sim.dof_adr])) if fc is None else float(fc)
         self._swing: list[SwingTrajectory | None] = [None] * 4
         self._first_swing = [True] * 4
 
@@ -137,48 +154,69 @@ class Controller:
 
     def locomotion_torques(self, ks: KinematicState, gs: GaitState, f_mpc_w: np.ndarray,
                            v_cmd_b: np.ndarray, yaw_rate_cmd: float,
-                           leg_dynamics: tuple[np.ndarray, np.ndarray] | None = None) -> LegCommand:
+                           leg_dynamics: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> LegCommand:
         """MIT's leg commands (see the module docstring). ``v_cmd_b`` (3,): commanded
-        velocity in the base (heading) frame; ``leg_dynamics``: (M_legs (4, 3, 3),
-        g_legs (4, 3)) from :meth:`LegKinematics.leg_dynamics`, needed for the swing
-        feed-forward."""
+        velocity in the base (heading) frame; ``leg_dynamics``: (M_legs, h_legs,
+        jdot_qd_w) from :meth:`LegKinematics.leg_dynamics`, needed for the swing
+        feed-forward. All legs are computed at once (arrays are [leg][axis])."""
         c = self.config
         R = ks.R_wb
-        Rt = R.T
-        yaw_R = rot_z(ks.rpy[2])
-        v_cmd_w = yaw_R @ v_cmd_b
-        tau = np.zeros((4, 3))
+        J_w = ks.J_foot_w  # (4, 3, 3)
+        J_b = np.matmul(R.T, J_w)  # (4, 3, 3) R^T J_w
+        r_b = (ks.p_foot_w - ks.p_base_w) @ R  # (4, 3) foot rel. base, base frame (rows: R^T x)
+        v_b = np.einsum("lij,lj->li", J_b, ks.qd_legs)  # (4, 3) foot velocity rel. base, base frame
+        v_base_b = ks.v_base_w @ R  # (3,)
+        omega_x_r = _cross_rows(ks.omega_b, r_b)  # (4, 3)
+        stance = np.asarray(gs.contact, dtype=bool)  # (4,)
+
+        # stance: F_b = -R^T f + Kd (v_des - v), v_des keeps the foot still in the world
+        v_still_b = -v_base_b - omega_x_r  # (4, 3)
+        F_b = -(f_mpc_w @ R) + self.kd_stance_diag * (v_still_b - v_b)  # (4, 3)
         p_des_w = ks.p_foot_w.copy()
-        for leg in range(4):
-            J_b = Rt @ ks.J_foot_w[leg]  # (3, 3)
-            r_b = Rt @ (ks.p_foot_w[leg] - ks.p_base_w)  # foot rel. base, base frame
-            v_b = J_b @ ks.qd_legs[leg]  # foot velocity rel. base, base frame
-            if gs.contact[leg]:
-                self._first_swing[leg] = True
-                v_des_b = -Rt @ ks.v_base_w - cross3(ks.omega_b, r_b)
-                F_b = -Rt @ f_mpc_w[leg] + self.kd_stance @ (v_des_b - v_b)
-                tau[leg] = J_b.T @ F_b - c.kd_joint * ks.qd_legs[leg]
-                continue
-            swing_time = float(gs.swing_duration[leg])
-            if self._first_swing[leg] or self._swing[leg] is None:
-                self._first_swing[leg] = False
-                self._swing[leg] = SwingTrajectory(p0_w=ks.p_foot_w[leg].copy(), pf_w=ks.p_foot_w[leg].copy(),
-                                                   height=c.swing_height)
-            traj = self._swing[leg]
-            traj.pf_w = foothold_w(
-                p_base_w=ks.p_base_w, R_wb=R, v_base_w=ks.v_base_w, p_nominal_b=self.p_nominal_b[leg],
-                v_cmd_b=v_cmd_b, v_cmd_w=v_cmd_w, yaw_rate_cmd=yaw_rate_cmd,
-                stance_time=float(gs.stance_duration[leg]), swing_time_remaining=float(gs.time_remaining[leg]))
-            p_w, v_w, a_w = traj.evaluate(float(gs.swing_phase[leg]), swing_time)
-            p_des_w[leg] = p_w
-            p_des_b = Rt @ (p_w - ks.p_base_w)
-            v_des_b = Rt @ (v_w - ks.v_base_w) - cross3(ks.omega_b, r_b)
-            F_b = self.kp_swing @ (p_des_b - r_b) + self.kd_swing @ (v_des_b - v_b)
-            tau[leg] = J_b.T @ F_b
-            if c.swing_feedforward and leg_dynamics is not None:
-                M_leg, g_leg = leg_dynamics[0][leg], leg_dynamics[1][leg]
-                J_w = ks.J_foot_w[leg]
-                # Lambda = (J M^-1 J^T)^-1, lightly regularised near a straight leg
-                Lambda_w = np.linalg.inv(J_w @ np.linalg.solve(M_leg, J_w.T) + 1e-3 * np.eye(3))
-                tau[leg] += J_w.T @ (Lambda_w @ a_w) + g_leg
+        a_des_w = np.zeros((4, 3))
+        swing_legs = np.flatnonzero(~stance)
+        if swing_legs.size:
+            v_cmd_w = rot_z(ks.rpy[2]) @ v_cmd_b
+            v_des_w = np.zeros((4, 3))
+            for leg in swing_legs:
+                if self._first_swing[leg] or self._swing[leg] is None:
+                    self._first_swing[leg] = False
+                    self._swing[leg] = SwingTrajectory(p0_w=ks.p_foot_w[leg].copy(),
+                                                       pf_w=ks.p_foot_w[leg].copy(), height=c.swing_height)
+                traj = self._swing[leg]
+                traj.pf_w = foothold_w(
+                    p_base_w=ks.p_base_w, R_wb=R, v_base_w=ks.v_base_w, p_nominal_b=self.p_nominal_b[leg],
+                    v_cmd_b=v_cmd_b, v_cmd_w=v_cmd_w, yaw_rate_cmd=yaw_rate_cmd,
+                    stance_time=float(gs.stance_duration[leg]),
+                    swing_time_remaining=float(gs.time_remaining[leg]), predict_yaw=c.predict_yaw)
+                p_des_w[leg], v_des_w[leg], a_des_w[leg] = traj.evaluate(
+                    float(gs.swing_phase[leg]), float(gs.swing_duration[leg]))
+            sw = swing_legs
+            p_des_b = (p_des_w[sw] - ks.p_base_w) @ R
+            v_des_b = v_des_w[sw] @ R - v_base_b - omega_x_r[sw]
+            F_b[sw] = self.kp_swing_diag * (p_des_b - r_b[sw]) + self.kd_swing_diag * (v_des_b - v_b[sw])
+        for leg in np.flatnonzero(stance):
+            self._first_swing[leg] = True
+        tau = np.einsum("lji,lj->li", J_b, F_b)  # (4, 3) J_b^T F_b
+        if c.kd_joint > 0.0 and stance.any():
+            qd_des = (np.linalg.solve(J_b[stance], v_still_b[stance][..., None])[..., 0]
+                      if c.damp_to_stance_motion else 0.0)
+            tau[stance] += c.kd_joint * (qd_des - ks.qd_legs[stance])
+        if c.swing_feedforward and leg_dynamics is not None and swing_legs.size:
+            sw = swing_legs
+            M_legs, h_legs, jdot_qd_w = leg_dynamics
+            Jw = J_w[sw]  # (n, 3, 3)
+            inv_lambda = np.matmul(Jw, np.linalg.solve(M_legs[sw], np.transpose(Jw, (0, 2, 1))))
+            # Lambda = (J M^-1 J^T)^-1, lightly regularised near a straight leg
+            Lambda = np.linalg.inv(inv_lambda + 1e-3 * np.eye(3))
+            F_ff_w = np.einsum("lij,lj->li", Lambda, a_des_w[sw] - jdot_qd_w[sw])
+            tau[sw] += np.einsum("lji,lj->li", Jw, F_ff_w) + h_legs[sw]
+        if self.friction_comp > 0.0:
+            tau += self.friction_comp * np.tanh(ks.qd_legs / FRICTION_VELOCITY)
         return LegCommand(tau=self._clip(tau), p_des_w=p_des_w)
+
+
+def _cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a (3,) x every row of b (n, 3)."""
+    return np.column_stack([a[1] * b[:, 2] - a[2] * b[:, 1], a[2] * b[:, 0] - a[0] * b[:, 2],
+                            a[0] * b[:, 1] - a[1] * b[:, 0]])

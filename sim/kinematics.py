@@ -83,6 +83,12 @@ class LegKinematics:
         ids = [[self.model.getJointId(j) for j in leg] for leg in sim.joint_names]
         self._pin_q = np.array([[self.model.joints[i].idx_q for i in leg] for leg in ids], dtype=int)  # (4,3)
         self._pin_v = np.array([[self.model.joints[i].idx_v for i in leg] for leg in ids], dtype=int)  # (4,3)
+        if not np.all(np.diff(self._pin_v, axis=1) == 1):
+            raise ValueError("expected each leg's three joints to be consecutive in Pinocchio")
+        # (4, 3, 3) indices of each leg's block of the mass matrix, upper triangle only
+        rows = self._pin_v[:, :, None] + 0 * self._pin_v[:, None, :]
+        cols = self._pin_v[:, None, :] + 0 * self._pin_v[:, :, None]
+        self._m_rows, self._m_cols = np.minimum(rows, cols), np.maximum(rows, cols)
         self._mj_q = sim.qpos_adr
         self._mj_v = sim.dof_adr
         # rotor inertia (joint armature) is not in the URDF: copy MuJoCo's, by joint name
@@ -109,19 +115,28 @@ class LegKinematics:
         v[self._pin_v.ravel()] = qvel[self._mj_v.ravel()]
         return q, v
 
-    def leg_dynamics(self) -> tuple[np.ndarray, np.ndarray]:
-        """At the configuration of the last :meth:`update`: per-leg joint-space inertia
-        (4, 3, 3) with the base held fixed, and the gravity torques of the leg links
-        (4, 3) (``M qdd + g = tau`` for a fixed base)."""
+    def leg_dynamics(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Leg dynamics at the state of the last :meth:`update`, the base held fixed
+        (``M qdd + h = tau`` per leg, ``p_foot_dd = J qdd + Jdot qd``):
+
+        * ``M_legs`` (4, 3, 3): joint-space inertia of each leg (rotor armature included);
+        * ``h_legs`` (4, 3): Coriolis, centrifugal and gravity torques ``C qd + g``;
+        * ``jdot_qd_w`` (4, 3): the foot's velocity-product acceleration ``Jdot qd``,
+          world axes.
+
+        Call it after reading the :class:`KinematicState` of the same tick (it reuses
+        Pinocchio's data).
+        """
         model, data = self.model, self.data
+        v_legs = self._v.copy()
+        v_legs[0:6] = 0.0  # base held fixed
         M = pin.crba(model, data, self._q)  # (nv, nv), upper triangle filled
-        g = pin.computeGeneralizedGravity(model, data, self._q)  # (nv,)
-        M_legs = np.empty((4, 3, 3))
-        for leg in range(4):
-            idx = self._pin_v[leg]
-            block = M[np.ix_(idx, idx)]
-            M_legs[leg] = np.triu(block) + np.triu(block, 1).T
-        return M_legs, g[self._pin_v]
+        h = pin.nonLinearEffects(model, data, self._q, v_legs)  # (nv,)
+        pin.forwardKinematics(model, data, self._q, v_legs, np.zeros(model.nv))
+        jdot_qd = np.array([
+            pin.getFrameClassicalAcceleration(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED).linear
+            for fid in self._foot_ids])  # (4, 3)
+        return M[self._m_rows, self._m_cols], h[self._pin_v], jdot_qd
 
     def update(self, qpos: np.ndarray, qvel: np.ndarray) -> KinematicState:
         """Kinematics at the MuJoCo state (qpos (nq,), qvel (nv,))."""

@@ -33,6 +33,8 @@ tau                    (T, 4, 3)    N m, joint torques sent (after clipping)
 q_legs / qd_legs       (T, 4, 3)    rad, rad/s, leg joints (legs x joints from body)
 p_foot_w / p_foot_des_w (T, 4, 3)   m, foot contact points and their targets
 push_force_w           (T, 3)       N, external force on the base
+mpc_reference          (T, 12)      first row of the last solve's reference (MPC state
+                                    order: rpy, CoM position, omega_w, CoM velocity)
 =====================  ===========  ==================================================
 
 and per MPC solve (M rows): ``solve_t`` (s), ``solve_status`` (0 solved, 1 max_iter,
@@ -62,6 +64,15 @@ from .mpc_stage import MpcStage, gait_name
 __all__ = ["Push", "Scenario", "SCENARIOS", "load_log", "save_log", "simulate", "summarize"]
 
 STATUS_CODES = {"solved": 0, "max_iter": 1, "numerical_error": 2, "invalid_input": 3}
+
+# MPC cost used by the simulation: MIT's weights with roll, pitch and yaw-rate raised
+# (MIT: 0.25, 0.25, 0.3) and a smaller alpha (MIT: 4e-5). With MIT's values the robot
+# runs 5-10 degrees nose-down at 1-1.5 m/s (the attitude weight is too weak against the
+# unmodelled leg dynamics), turns 15 % slower than commanded, and alpha's bias on the
+# vertical force (see FORMULATION.md) lifts the body 1-2 cm above the reference.
+# ``Scenario(weights=MIT_WEIGHTS, alpha=MIT_ALPHA)`` (CLI ``--mit-weights``) restores them.
+SIM_WEIGHTS = (2.0, 2.0, 10.0, 2.0, 2.0, 50.0, 0.0, 0.0, 2.0, 0.2, 0.2, 0.1)
+SIM_ALPHA = 1e-5
 
 
 @dataclasses.dataclass(frozen=True)
@@ -104,8 +115,8 @@ class Scenario:
     settle_time: float = 0.5  # s
     accel: float = 1.0  # m/s^2, command ramp
     yaw_accel: float = 2.0  # rad/s^2
-    weights: tuple[float, ...] | None = None  # MPC state weights (default MIT)
-    alpha: float | None = None
+    weights: tuple[float, ...] = SIM_WEIGHTS  # MPC state weights
+    alpha: float = SIM_ALPHA  # MPC force weight
     f_max: float | None = None
     mu: float = 0.4
     controller: ControllerConfig | None = None
@@ -190,12 +201,12 @@ def _ramp(current: float, target: float, rate: float, dt: float) -> float:
 
 def _robot_mpc_params(scenario: Scenario, spec) -> dict:
     """MPC robot/cost parameters: the spec's mass and inertia (MIT's for the Mini
-    Cheetah, Pinocchio's otherwise), MIT's weights, alpha, mu; f_max scaled with mass."""
+    Cheetah, Pinocchio's otherwise), the scenario's weights, alpha and mu; f_max MIT's
+    120 N scaled with mass for heavier robots."""
     f_max = scenario.f_max if scenario.f_max is not None else 120.0 * max(1.0, spec.mass / 9.0)
     return {
         "mass": spec.mass, "inertia": np.array(spec.inertia), "mu": scenario.mu, "f_max": f_max,
-        "weights": np.array(scenario.weights if scenario.weights is not None else spec.weights),
-        "alpha": scenario.alpha if scenario.alpha is not None else spec.alpha, "dt": scenario.dt_mpc,
+        "weights": np.array(scenario.weights), "alpha": scenario.alpha, "dt": scenario.dt_mpc,
     }
 
 
@@ -274,12 +285,13 @@ def simulate(scenario: Scenario, *, progress: Callable[[str], None] | None = Non
         "mpc_forces_w": np.zeros((T, 4, 3)), "grf_w": np.zeros((T, 4, 3)), "tau": np.zeros((T, 4, 3)),
         "q_legs": np.zeros((T, 4, 3)), "qd_legs": np.zeros((T, 4, 3)),
         "p_foot_w": np.zeros((T, 4, 3)), "p_foot_des_w": np.zeros((T, 4, 3)),
-        "push_force_w": np.zeros((T, 3)),
+        "push_force_w": np.zeros((T, 3)), "mpc_reference": np.zeros((T, 12)),
     }
     solves: dict[str, list] = {"solve_t": [], "solve_status": [], "solve_iterations": [],
                                "solve_time_us": [], "solve_wall_us": []}
 
     f_mpc = np.zeros((4, 3))
+    ref0 = np.zeros(12)
     cmd = np.zeros(3)  # ramped vx, vy, yaw rate
     target = np.array([scenario.vx, scenario.vy, scenario.yaw_rate])
     loco_gait = gait_name(scenario.gait)
@@ -318,6 +330,7 @@ def simulate(scenario: Scenario, *, progress: Callable[[str], None] | None = Non
                 status = stage.solve()
                 info = stage.info()
                 f_mpc = stage.forces() if status in ("solved", "max_iter") else np.zeros((4, 3))
+                ref0 = stage.reference()[0][0]
                 solves["solve_t"].append(t)
                 solves["solve_status"].append(STATUS_CODES.get(status, -1))
                 solves["solve_iterations"].append(info.iterations)
@@ -366,6 +379,7 @@ def simulate(scenario: Scenario, *, progress: Callable[[str], None] | None = Non
         log["p_foot_w"][i] = ks.p_foot_w
         log["p_foot_des_w"][i] = leg_cmd.p_des_w
         log["push_force_w"][i] = push
+        log["mpc_reference"][i] = ref0
         if progress is not None and i >= next_report:
             next_report += int(round(1.0 / dt))
             elapsed = time.perf_counter() - wall0

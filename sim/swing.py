@@ -68,15 +68,24 @@ class SwingTrajectory:
 
 def foothold_w(*, p_base_w: np.ndarray, R_wb: np.ndarray, v_base_w: np.ndarray, p_nominal_b: np.ndarray,
                v_cmd_b: np.ndarray, v_cmd_w: np.ndarray, yaw_rate_cmd: float, stance_time: float,
-               swing_time_remaining: float) -> np.ndarray:
+               swing_time_remaining: float, predict_yaw: bool = True) -> np.ndarray:
     """MIT's foothold (3,) in the world frame for one swinging leg.
 
     ``p_nominal_b`` (3,): the nominal foot position in the base frame (MIT: hip location
     plus a lateral offset; z is irrelevant); ``v_cmd_b`` / ``v_cmd_w`` (3,): commanded
     velocity in base and world frames; ``stance_time`` / ``swing_time_remaining`` in s.
+
+    ``predict_yaw`` (not in MIT): turn the hip offset by the yaw still to come before
+    touchdown, ``R_z(yaw_rate t_swing_remaining)``, as MIT's ``v_cmd t_swing_remaining``
+    does for the translation. Without it the foothold is carried round with the turning
+    body until touchdown, so the foot lands with a sideways velocity of about
+    ``yaw_rate x r_hip`` (0.2 m/s at 1 rad/s) that brakes the turn.
     """
     p_yaw_corrected_b = rot_z(yaw_rate_cmd * stance_time / 2.0) @ p_nominal_b
-    p_f = p_base_w + R_wb @ (p_yaw_corrected_b + v_cmd_b * swing_time_remaining)
+    offset_w = R_wb @ p_yaw_corrected_b
+    if predict_yaw:
+        offset_w = rot_z(yaw_rate_cmd * swing_time_remaining) @ offset_w
+    p_f = p_base_w + offset_w + R_wb @ (v_cmd_b * swing_time_remaining)
     h_over_g = 0.5 * p_base_w[2] / GRAVITY
     dx = (v_base_w[0] * 0.5 * stance_time + 0.03 * (v_base_w[0] - v_cmd_w[0])
           + h_over_g * (v_base_w[1] * yaw_rate_cmd))

@@ -60,6 +60,10 @@ extern "C" {
 #define MINI_CHEETAH_N10_SPARSE_QP_SZ_IW 251 /**< int work of mini_cheetah_n10_sparse_qp */
 #define MINI_CHEETAH_N10_SPARSE_QP_SZ_W 13943 /**< real work of mini_cheetah_n10_sparse_qp */
 
+/** Structurally non-zero entries of A_d (rows, then columns). */
+#define MINI_CHEETAH_N10_AD_NNZ 27
+#define MINI_CHEETAH_N10_AD_ROWS {0, 1, 2, 3, 4, 5, 0, 1, 2, 6, 0, 1, 2, 7, 0, 1, 2, 8, 3, 9, 4, 10, 5, 11, 5, 11, 12}
+#define MINI_CHEETAH_N10_AD_COLS {0, 1, 2, 3, 4, 5, 6, 6, 6, 6, 7, 7, 7, 7, 8, 8, 8, 8, 9, 9, 10, 10, 11, 11, 12, 12, 12}
 /** Non-zero rows of P1 (structure of the generated model). */
 #define MINI_CHEETAH_N10_P1_ROWS {6, 7, 8, 9, 10, 11}
 /** Non-zero rows of P2. */
@@ -266,6 +270,10 @@ void mini_cheetah_n10_symv_upper(const mini_cheetah_n10_real *a, int n, const mi
 #define MINI_CHEETAH_N10_P2_NROWS 6
 #define MINI_CHEETAH_N10_P2_ROWS {0, 1, 2, 3, 4, 5}
 #define MINI_CHEETAH_N10_P_CROSS 0
+#endif
+
+#ifndef MINI_CHEETAH_N10_AD_NNZ /* dense fallback when compiled outside a problem folder */
+#define MINI_CHEETAH_N10_AD_DENSE 1
 #endif
 
 #define MINI_CHEETAH_N10_NFEET_MAX (4 * MINI_CHEETAH_N10_N) /**< stance feet in a horizon, at most */

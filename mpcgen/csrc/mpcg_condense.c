@@ -10,6 +10,10 @@
 
 static const int p1_rows[MPCG_P1_NROWS] = MPCG_P1_ROWS;
 static const int p2_rows[MPCG_P2_NROWS] = MPCG_P2_ROWS;
+#ifndef MPCG_AD_DENSE
+static const int ad_rows[MPCG_AD_NNZ] = MPCG_AD_ROWS;
+static const int ad_cols[MPCG_AD_NNZ] = MPCG_AD_COLS;
+#endif
 
 /* Column of P (13 x 12 S, column-major) for foot set s and axis c. */
 static const double *pcol(const double *p, int set, int leg, int axis)
@@ -109,11 +113,12 @@ int mpcg_condense(const mpcg_condense_input *in, mpcg_condensed *out)
             for (fb = fa; fb < m; ++fb) {
                 const int jb = out->foot[fb] / 4, lb = out->foot[fb] % 4;
                 const int sb = MPCG_N_FEET_SETS == 1 ? lb : out->foot[fb];
-                const int cnt = n - jb;
-                const double e = (double)(jb - ia) + c0;
+                const int cnt = n - jb, d = jb - ia;
+                /* sums over s < cnt of 1, s, s^2 (integers) */
                 const double nn = (double)cnt;
-                const double s_sq = (nn - 1.0) * nn * (2.0 * nn - 1.0) / 6.0;
-                const double s_lin = (nn - 1.0) * nn / 2.0;
+                const double s_lin = (double)((cnt - 1) * cnt / 2);
+                const double s_sq = (double)((cnt - 1) * cnt * (2 * cnt - 1) / 6);
+                const double e = (double)d + c0;
                 const mpcg_real s11 = (mpcg_real)(2.0 * nn);
                 const mpcg_real s22 = (mpcg_real)(2.0 * (s_sq + (e + c0) * s_lin + nn * e * c0));
                 mpcg_real b11[9], b22[9];
@@ -167,18 +172,22 @@ int mpcg_condense(const mpcg_condense_input *in, mpcg_condensed *out)
             out->f_sum[n][k] = 0;
         }
         for (i = 0; i < n; ++i) { /* e_sum[i] temporarily holds Q e_i */
+#ifdef MPCG_AD_DENSE
+            for (r = 0; r < NXS; ++r) {
+                double s = 0.0;
+                for (k = 0; k < NXS; ++k) {
+                    s += in->a_d[NXS * k + r] * x[k];
+                }
+                xn[r] = s;
+            }
+#else
             for (r = 0; r < NXS; ++r) {
                 xn[r] = 0.0;
             }
-            for (k = 0; k < NXS; ++k) {
-                const double *col = in->a_d + NXS * k;
-                const double xk = x[k];
-                if (xk != 0.0) {
-                    for (r = 0; r < NXS; ++r) {
-                        xn[r] += col[r] * xk;
-                    }
-                }
+            for (k = 0; k < MPCG_AD_NNZ; ++k) { /* only A_d's structural non-zeros */
+                xn[ad_rows[k]] += in->a_d[NXS * ad_cols[k] + ad_rows[k]] * x[ad_cols[k]];
             }
+#endif
             for (r = 0; r < NXS; ++r) {
                 x[r] = xn[r];
                 out->e_sum[i][r] = (mpcg_real)(in->q[r] * (xn[r] - in->x_ref[NXS * i + r]));

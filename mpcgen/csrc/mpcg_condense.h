@@ -33,6 +33,10 @@
 #define MPCG_P_CROSS 0
 #endif
 
+#ifndef MPCG_AD_NNZ /* dense fallback when compiled outside a problem folder */
+#define MPCG_AD_DENSE 1
+#endif
+
 #define MPCG_NFEET_MAX (4 * MPCG_N) /**< stance feet in a horizon, at most */
 
 /** @brief Inputs of the condensing: the generated model's outputs (double, column-major). */

@@ -22,19 +22,23 @@ BUILD_DIR ?= $(ROOT)/build/tests-c/$(PROBLEM)
 override BUILD_DIR := $(abspath $(BUILD_DIR))
 SOAK_SOLVES ?= 1000
 
-RUNTIME_DIR := $(ROOT)/runtime
+RUNTIME_DIR ?= $(ROOT)/runtime
+override RUNTIME_DIR := $(abspath $(RUNTIME_DIR))
 RUNTIME_NAMES := mpc_runtime mpc_gait mpc_reference
 PROBLEM_NAMES := $(basename $(notdir $(wildcard $(PROBLEM_DIR)/*.c)))
 HEADERS := $(wildcard $(RUNTIME_DIR)/*.h) $(PROBLEM_DIR)/$(PROBLEM).h
 
 WARN := -std=c99 -Wall -Wextra -Werror -pedantic -Wconversion
 DEFS := -DMPC_PROBLEM=$(PROBLEM) -DMPC_PROBLEM_UPPER=$(PROBLEM_UPPER) -I$(PROBLEM_DIR) -I$(RUNTIME_DIR)
+SANITIZE := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 PLAIN_OPT := -O1 -g
-SAN_OPT := -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
-# The CasADi file is thousands of lines of straight-line code: gcc's variable
-# tracking at -O1 -g with sanitizers takes about a minute on it, -O0 a few seconds
-# (still fully instrumented).
-SAN_CASADI_OPT := -O0 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+SAN_OPT := -O1 -g $(SANITIZE)
+# The generated CasADi file (<problem>_casadi.c) is up to half a megabyte of
+# straight-line code, nearly all of it QP-data functions the runtime never calls:
+# gcc takes 6-30 s on it at -O1 -g and about a minute with the sanitizers (variable
+# tracking), under a second to a few seconds at -O0. It is compiled at -O0 -g, still
+# instrumented by the sanitizers and checked by memcheck like everything else.
+CASADI_OPT ?= -O0 -g
 VALGRIND := valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=all --track-origins=yes -q
 SAN_ENV := ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1 \
            UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
@@ -75,6 +79,9 @@ $(PLAIN)/t_%.o: $(HERE)/%.c $(HEADERS) | $(PLAIN)
 $(PLAIN)/r_%.o: $(RUNTIME_DIR)/%.c $(HEADERS) | $(PLAIN)
 	$(CC) $(WARN) $(PLAIN_OPT) $(DEFS) -c $< -o $@
 
+$(PLAIN)/p_$(PROBLEM)_casadi.o: $(PROBLEM_DIR)/$(PROBLEM)_casadi.c $(HEADERS) | $(PLAIN)
+	$(CC) $(WARN) $(CASADI_OPT) $(DEFS) -c $< -o $@
+
 $(PLAIN)/p_%.o: $(PROBLEM_DIR)/%.c $(HEADERS) | $(PLAIN)
 	$(CC) $(WARN) $(PLAIN_OPT) $(DEFS) -c $< -o $@
 
@@ -89,7 +96,7 @@ $(SAN)/r_%.o: $(RUNTIME_DIR)/%.c $(HEADERS) | $(SAN)
 	$(CC) $(WARN) $(SAN_OPT) $(DEFS) -c $< -o $@
 
 $(SAN)/p_$(PROBLEM)_casadi.o: $(PROBLEM_DIR)/$(PROBLEM)_casadi.c $(HEADERS) | $(SAN)
-	$(CC) $(WARN) $(SAN_CASADI_OPT) $(DEFS) -c $< -o $@
+	$(CC) $(WARN) $(CASADI_OPT) $(SANITIZE) $(DEFS) -c $< -o $@
 
 $(SAN)/p_%.o: $(PROBLEM_DIR)/%.c $(HEADERS) | $(SAN)
 	$(CC) $(WARN) $(SAN_OPT) $(DEFS) -c $< -o $@

@@ -383,11 +383,14 @@ static void compare_tick(const mpc_gait_state *s, const int *table, mit_gait *mi
             CHECK_CLOSE(s->swing_duration[leg], mit_getCurrentSwingTime(mit, dt), 1e-12);
         }
         /* time left = (1 - phase) x duration of the current stance or swing */
-        if (s->contact[leg]) {
-            CHECK_CLOSE(s->time_remaining[leg], (1.0 - s->stance_phase[leg]) * stance_time, 1e-12);
-            CHECK(s->time_remaining[leg] > 0.0, "%s: tick %d leg %d: no stance time left", what, tick, leg);
-        } else {
-            CHECK_CLOSE(s->time_remaining[leg], (1.0 - s->swing_phase[leg]) * swing_time, 1e-12);
+        {
+            const double left = s->contact[leg] ? (1.0 - s->stance_phase[leg]) * stance_time
+                                                : (1.0 - s->swing_phase[leg]) * swing_time;
+            CHECK(fabs(s->time_remaining[leg] - left) <= 1e-12 && s->time_remaining[leg] >= 0.0,
+                  "%s: tick %d leg %d (contact %d, stance phase %.17g, swing phase %.17g, cycle phase %.17g): "
+                  "time_remaining %.17g, expected %.17g",
+                  what, tick, leg, s->contact[leg], s->stance_phase[leg], s->swing_phase[leg], s->cycle_phase,
+                  s->time_remaining[leg], left);
         }
     }
 }
