@@ -1,9 +1,26 @@
 #define _POSIX_C_SOURCE 199309L
 /* Times whole MPC updates (QP build + solve) of one generated problem on recorded
- * parameter vectors. Usage: bench_update PARAMS.bin REPEATS [cold|warm] > times
- * PARAMS.bin holds n_cases x NP doubles. Prints one line per case:
- *   median_us p99_us build_us iterations status
- * Compile with -DPROBLEM_HEADER='"name.h"' -DPFX(x)=name_##x. */
+ * parameter vectors.
+ *
+ * Usage: bench_update PARAMS.bin REPEATS MODE [U_OUT.bin]
+ *        bench_update --sizes
+ *   PARAMS.bin  n_cases x NP doubles (native endianness), one parameter vector a case
+ *   MODE        cold: every timed update starts cold (settings.warm_start = 0)
+ *               warm: before every timed repetition the previous case is solved, so the
+ *                     timed update is warm-started from it (warm_shift = 1, as on
+ *                     consecutive MPC ticks); case 0 is cold
+ *               seq:  one pass over the cases in order, warm-started, each timed once
+ *                     (REPEATS ignored): a closed loop's sequence (used under callgrind)
+ *   U_OUT.bin   optional: the forces U (n_cases x NU doubles) of each case's last update
+ *
+ * Prints one line per case:
+ *   median_us p99_us min_us build_us build_qp_us iterations status n_active
+ * median/p99/min over REPEATS timed updates (solve = check + model + condense + QP);
+ * build_us: check + model + condense exactly as <name>_solve does it (mean of REPEATS);
+ * build_qp_us: <name>_build_qp (which also fills the lower triangle of H).
+ * --sizes prints sizeof(workspace), sizeof(settings), sizeof(info).
+ *
+ * Compile with -DPROBLEM_HEADER='"name.h"' -DPFX(x)=name_##x -DPROBLEM_UPPER=NAME. */
 #include PROBLEM_HEADER
 
 #include <stdio.h>
@@ -12,10 +29,16 @@
 #include <time.h>
 
 #define CAT2(a, b) a##b
-#define NP_OF(u) CAT2(u, _NP)
-#define NU_OF(u) CAT2(u, _NU)
+#define CAT(a, b) CAT2(a, b)
+#define UP(x) CAT(PROBLEM_UPPER, x)
 
-static PFX(workspace) ws;
+#ifndef SOLVER_READS_FULL_H
+#error "compile with -DSOLVER_READS_FULL_H=1 (admm: reads all of H) or 0 (exact: the upper triangle)"
+#endif
+
+static PFX(workspace) ws;       /* the timed updates */
+static PFX(workspace) ws_check; /* builds only */
+static PFX(workspace) ws_ref;   /* <name>_build_qp, for the check */
 
 static double now_us(void)
 {
@@ -30,58 +53,137 @@ static int cmp(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
+/* The QP build of <name>_solve (mpcg_mpc.c, static build()): parameter check, the
+ * generated model, structured condensing; only the upper triangle of H for the exact
+ * solver. Checked against <name>_build_qp once per case (see same_qp). */
+static int build_as_solve(PFX(workspace) *w, const double *p)
+{
+    PFX(condense_input) in;
+    const double *arg[UP(_MODEL_SZ_ARG) + 1];
+    double *res[UP(_MODEL_SZ_RES) + UP(_MODEL_NOUT)];
+    if (PFX(check_params)(p) >= 0) return 1;
+    arg[0] = p;
+    res[0] = w->x0;
+    res[1] = w->a_d;
+    res[2] = w->b_d;
+    res[3] = w->p1;
+    res[4] = w->p2;
+    res[5] = w->q;
+    res[6] = w->x_ref;
+    if (PFX(model)(arg, res, w->model_iw, w->model_w, 0) != 0) return 2;
+    in.x0 = w->x0;
+    in.a_d = w->a_d;
+    in.p1 = w->p1;
+    in.p2 = w->p2;
+    in.q = w->q;
+    in.x_ref = w->x_ref;
+    in.contacts = p + UP(_P_CONTACTS);
+    in.alpha = p[UP(_P_ALPHA)];
+    in.f_max = p[UP(_P_F_MAX)];
+    in.full = SOLVER_READS_FULL_H;
+    return PFX(condense)(&in, &w->qp) != 0 ? 3 : 0;
+}
+
+/* 1 if build_as_solve and <name>_build_qp give the same reduced QP (upper triangle). */
+static int same_qp(const double *p)
+{
+    int i, j, nv;
+    if (build_as_solve(&ws_check, p) != 0 || PFX(build_qp)(&ws_ref, p) != 0) return 0;
+    if (ws_check.qp.m != ws_ref.qp.m) return 0;
+    nv = 3 * ws_ref.qp.m;
+    for (i = 0; i < nv; ++i) {
+        if (ws_check.qp.g[i] != ws_ref.qp.g[i]) return 0;
+        for (j = i; j < nv; ++j) {
+            if (ws_check.qp.h[i * nv + j] != ws_ref.qp.h[i * nv + j]) return 0;
+        }
+    }
+    return 1;
+}
+
 int main(int argc, char **argv)
 {
-    FILE *f;
+    FILE *f, *fu = NULL;
     long size;
-    int n, reps, warm, c, r;
-    double *params, *times, u[NU_OF(PROBLEM_UPPER)];
+    int n, reps, c, r, mode, build_ok = 1;
+    double *params, *times, u[UP(_NU)];
     PFX(settings) s;
     PFX(info) info;
-    if (argc < 3) {
-        fprintf(stderr, "usage: %s PARAMS.bin REPEATS [cold|warm]\n", argv[0]);
+    if (argc == 2 && strcmp(argv[1], "--sizes") == 0) {
+        printf("%lu %lu %lu\n", (unsigned long)sizeof(PFX(workspace)), (unsigned long)sizeof(PFX(settings)),
+               (unsigned long)sizeof(PFX(info)));
+        return PFX(workspace_size)() == sizeof(PFX(workspace)) ? 0 : 3;
+    }
+    if (argc < 4) {
+        fprintf(stderr, "usage: %s PARAMS.bin REPEATS cold|warm|seq [U_OUT.bin]\n", argv[0]);
         return 2;
     }
     reps = atoi(argv[2]);
-    warm = argc > 3 && strcmp(argv[3], "warm") == 0;
+    if (reps < 1) reps = 1;
+    if (strcmp(argv[3], "cold") == 0) mode = 0;
+    else if (strcmp(argv[3], "warm") == 0) mode = 1;
+    else if (strcmp(argv[3], "seq") == 0) mode = 2;
+    else {
+        fprintf(stderr, "mode must be cold, warm or seq\n");
+        return 2;
+    }
+    if (mode == 2) reps = 1;
     f = fopen(argv[1], "rb");
     if (!f) return 2;
     fseek(f, 0, SEEK_END);
     size = ftell(f);
     fseek(f, 0, SEEK_SET);
-    n = (int)(size / (long)(sizeof(double) * NP_OF(PROBLEM_UPPER)));
+    n = (int)(size / (long)(sizeof(double) * UP(_NP)));
     params = malloc((size_t)size);
     times = malloc(sizeof(double) * (size_t)reps);
     if (!params || !times || fread(params, 1, (size_t)size, f) != (size_t)size) return 2;
     fclose(f);
+    if (argc > 4) {
+        fu = fopen(argv[4], "wb");
+        if (!fu) return 2;
+    }
     PFX(default_settings)(&s);
-    s.warm_start = warm;
+    s.warm_start = mode != 0;
     s.warm_shift = 1;
     PFX(init)(&ws);
+    PFX(init)(&ws_check);
+    PFX(init)(&ws_ref);
     for (c = 0; c < n; ++c) {
-        const double *p = params + (size_t)c * NP_OF(PROBLEM_UPPER);
-        double tb0, tb1, build_us;
+        const double *p = params + (size_t)c * UP(_NP);
+        double t0, build_us, build_qp_us;
+        if (mode != 2) {
+            build_ok &= same_qp(p);
+            t0 = now_us();
+            for (r = 0; r < reps; ++r) build_as_solve(&ws_check, p);
+            build_us = (now_us() - t0) / reps;
+            t0 = now_us();
+            for (r = 0; r < reps; ++r) PFX(build_qp)(&ws_ref, p);
+            build_qp_us = (now_us() - t0) / reps;
+        } else {
+            build_us = build_qp_us = 0.0;
+        }
         for (r = 0; r < reps; ++r) {
-            double t0;
-            if (warm && c > 0) { /* re-seed from the previous case each repetition */
-                PFX(solve)(&ws, params + (size_t)(c - 1) * NP_OF(PROBLEM_UPPER), &s, u, &info);
+            if (mode == 1) {
+                if (c > 0) { /* re-seed from the previous case before each repetition */
+                    PFX(solve)(&ws, params + (size_t)(c - 1) * UP(_NP), &s, u, &info);
+                } else {
+                    PFX(init)(&ws);
+                }
             }
             t0 = now_us();
             PFX(solve)(&ws, p, &s, u, &info);
             times[r] = now_us() - t0;
         }
-        tb0 = now_us();
-        for (r = 0; r < reps; ++r) {
-            PFX(build_qp)(&ws, p);
-        }
-        tb1 = now_us();
-        build_us = (tb1 - tb0) / reps;
-        PFX(solve)(&ws, p, &s, u, &info);
+        if (fu && fwrite(u, sizeof(double), UP(_NU), fu) != UP(_NU)) return 2;
         qsort(times, (size_t)reps, sizeof(double), cmp);
-        printf("%.3f %.3f %.3f %d %d\n", times[reps / 2], times[(reps * 99) / 100], build_us, info.iterations,
-               info.status);
+        printf("%.4f %.4f %.4f %.4f %.4f %d %d %d\n", times[reps / 2], times[(reps * 99) / 100], times[0], build_us,
+               build_qp_us, info.iterations, info.status, info.n_active);
     }
+    if (fu) fclose(fu);
     free(params);
     free(times);
+    if (!build_ok) {
+        fprintf(stderr, "build_as_solve differs from %s: the harness's copy of the build is stale\n", "build_qp");
+        return 4;
+    }
     return 0;
 }

@@ -79,23 +79,16 @@ def _strip_header(text: str, stem: str) -> str:
     return "\n".join(lines).strip() + "\n"
 
 
-def _casadi_sources(spec: ProblemSpec, prefix: str) -> tuple[str, str]:
-    """C source and header body of the CasADi functions, warning-free under -Wextra."""
-    funcs = {
-        "model": condense.model_function(spec, f"{prefix}_model"),
-        "qp": condense.condensed_qp(spec, f"{prefix}_qp"),
-        "sparse_qp": condense.sparse_qp(spec, f"{prefix}_sparse_qp"),
-    }
+def _casadi_c(funcs: list[ca.Function], fname: str, prefix: str, with_header: bool) -> tuple[str, str]:
     cg = ca.CodeGenerator(
-        f"{prefix}_casadi.c",
-        {"with_header": True, "casadi_int": "int", "casadi_real": "double", "prefix": f"{prefix}_"},
+        fname, {"with_header": with_header, "casadi_int": "int", "casadi_real": "double", "prefix": f"{prefix}_"}
     )
-    for name in _CASADI_FUNCS:
-        cg.add(funcs[name])
+    for f in funcs:
+        cg.add(f)
     with tempfile.TemporaryDirectory() as tmp:
         cg.generate(tmp + "/")
-        src = Path(tmp, f"{prefix}_casadi.c").read_text()
-        hdr = Path(tmp, f"{prefix}_casadi.h").read_text()
+        src = Path(tmp, fname).read_text()
+        hdr = Path(tmp, fname[:-2] + ".h").read_text() if with_header else ""
     # Name every parameter the generated bodies may leave unused.
     src = re.sub(
         r"^((?:CASADI_SYMBOL_EXPORT )?(?:static )?int [A-Za-z0-9_]+\(const casadi_real\*\* arg, "
@@ -106,15 +99,30 @@ def _casadi_sources(spec: ProblemSpec, prefix: str) -> tuple[str, str]:
     )
     src = re.sub(r"^((?:CASADI_SYMBOL_EXPORT )?void [A-Za-z0-9_]+_release\(int mem\)\s*\{)",
                  r"\1\n  (void)mem;", src, flags=re.M)
-    src = re.sub(r"^((?:CASADI_SYMBOL_EXPORT )?int [A-Za-z0-9_]+_checkout\(void\)\s*\{)",
-                 r"\1", src, flags=re.M)
-    src = src.replace(f'#include "{prefix}_casadi.h"', f'#include "{prefix}.h"')
-    src = "/* mpcgen " + __version__ + f": CasADi {ca.__version__} code for problem {prefix}. */\n" + src
+    src = re.sub(r'#include "[a-z0-9_]+\.h"\n', f'#include "{prefix}.h"\n', src, count=1)
+    src = f"/* mpcgen {__version__}: CasADi {ca.__version__} code for problem {prefix}. */\n" + src
+    return src, hdr
+
+
+def _casadi_sources(spec: ProblemSpec, prefix: str) -> tuple[str, str, str]:
+    """(model C, QP-data C, header body) of the CasADi functions, warning-free under -Wextra.
+
+    The model function is on every MPC update; the full condensed and sparse QPs are for
+    users who bring their own solver (and for the tests), so they live in their own file.
+    """
+    model = condense.model_function(spec, f"{prefix}_model")
+    qp = condense.condensed_qp(spec, f"{prefix}_qp")
+    sparse = condense.sparse_qp(spec, f"{prefix}_sparse_qp")
+    model_src, _ = _casadi_c([model], f"{prefix}_casadi.c", prefix, False)
+    qp_src, _ = _casadi_c([qp, sparse], f"{prefix}_qp_data.c", prefix + "_qpd", False)
+    _, hdr = _casadi_c([model, qp, sparse], f"{prefix}_all.c", prefix, True)
     # Header body: drop the extern "C" wrappers (the public header has its own).
     hdr = hdr.replace('#ifdef __cplusplus\nextern "C" {\n#endif\n', "")
     hdr = hdr.replace('#ifdef __cplusplus\n} /* extern "C" */\n#endif\n', "")
     hdr_body = hdr[hdr.index("#ifndef casadi_real") :].strip() + "\n"
-    return src, hdr_body
+    hdr_body = re.sub(r"^void [a-z0-9_]+_casadi_version.*\n|^int [a-z0-9_]+_casadi_(int|real)_size.*\n", "",
+                      hdr_body, flags=re.M)
+    return model_src, qp_src, hdr_body
 
 
 def _work_sizes(spec: ProblemSpec) -> dict[str, tuple[int, int, int, int]]:
@@ -249,8 +257,9 @@ def generate(spec: ProblemSpec, out_dir: str | Path) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     prefix = spec.name
     files: dict[str, str] = {}
-    src, hdr_body = _casadi_sources(spec, prefix)
-    files[f"{prefix}_casadi.c"] = src
+    model_src, qp_src, hdr_body = _casadi_sources(spec, prefix)
+    files[f"{prefix}_casadi.c"] = model_src
+    files[f"{prefix}_qp_data.c"] = qp_src
     files[f"{prefix}.h"] = render_header(spec, hdr_body)
     for stem in solver_sources(spec):
         text = (csrc_dir() / (stem + ".c")).read_text()

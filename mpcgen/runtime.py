@@ -80,7 +80,7 @@ def build_runtime(spec: ProblemSpec, folder: Path | None = None) -> Path:
     """Compile the runtime with a generated problem into one shared library (cached)."""
     from .cli import build_problem
 
-    folder, _ = build_problem(spec, folder)
+    folder, _ = build_problem(spec, folder)  # objects are cached: linking both is cheap
     rdir = runtime_dir()
     sources = [*build.problem_sources(folder), *(rdir / s for s in RUNTIME_SOURCES)]
     out = Path(folder).parent / f"libmpcrt_{Path(folder).name}.so"

@@ -10,7 +10,9 @@ commands with the frames written out. Notation: ``R = R_wb`` (base to world; MIT
 
 * The torque that makes a foot push on the ground so that the ground pushes back with
   ``f`` is ``tau = -J_w^T f = J_b^T (-R^T f)``: statically the joints must balance the
-  contact wrench ``J_w^T f`` (MIT: ``f_ff = -rBody * f``, ``tau = J^T f_ff``).
+  contact wrench ``J_w^T f`` (MIT: ``f_ff = -rBody * f``, ``tau = J^T f_ff``). The
+  force acts at the shank's contact point, 2 cm below the foot sphere's centre, so
+  the stance feed-forward uses that material point's Jacobian ``J_contact_w``.
 * Stance: ``F_b = -R^T f + Kd_stance (v_des_b - v_b)`` with ``v_des_b`` the foot
   velocity relative to the base that keeps the foot still in the world
   (``-R^T v_base - omega_b x r_b``; MIT drops the omega term), ``tau = J_b^T F_b +
@@ -149,7 +151,7 @@ class Controller:
         tau = c.kp_joint_standup * (q_des - ks.q_legs) - c.kd_joint_standup * ks.qd_legs
         f = load * self.static_forces_w()
         for leg in range(4):
-            tau[leg] -= ks.J_foot_w[leg].T @ f[leg]
+            tau[leg] -= ks.J_contact_w[leg].T @ f[leg]
         return LegCommand(tau=self._clip(tau), p_des_w=ks.p_foot_w.copy())
 
     def locomotion_torques(self, ks: KinematicState, gs: GaitState, f_mpc_w: np.ndarray,
@@ -198,6 +200,10 @@ class Controller:
         for leg in np.flatnonzero(stance):
             self._first_swing[leg] = True
         tau = np.einsum("lji,lj->li", J_b, F_b)  # (4, 3) J_b^T F_b
+        # the MPC force acts at the contact point of the shank (2 cm below the sphere
+        # centre): map it with that point's Jacobian, -J_contact^T f
+        J_c = ks.J_contact_w[stance]
+        tau[stance] += np.einsum("lji,lj->li", J_w[stance] - J_c, f_mpc_w[stance])
         if c.kd_joint > 0.0 and stance.any():
             qd_des = (np.linalg.solve(J_b[stance], v_still_b[stance][..., None])[..., 0]
                       if c.damp_to_stance_motion else 0.0)

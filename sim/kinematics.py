@@ -7,8 +7,11 @@ the base frame in both. Leg joints are mapped by name (Pinocchio orders go1's le
 FR, RL, RR; MuJoCo keeps the URDF order).
 
 Per tick, ``LegKinematics.update(qpos, qvel)`` fills :class:`KinematicState`: base pose,
-foot contact points (foot frame minus the sphere radius along world z) and their
-leg Jacobians in world axes (the base held fixed, i.e. d p_foot_w / d q_leg).
+foot contact points (foot frame minus the sphere radius along world z) and two leg
+Jacobians in world axes (the base held fixed): ``J_foot_w`` of the contact point as a
+geometric point (it moves with the sphere centre: what swing tracking needs) and
+``J_contact_w`` of the shank's material point there (where the ground force acts: what
+maps a contact force to joint torques).
 """
 from __future__ import annotations
 
@@ -60,6 +63,7 @@ class KinematicState:
     p_foot_w: np.ndarray  # (4, 3) foot contact points
     v_foot_w: np.ndarray  # (4, 3) foot contact point velocities (full, base motion included)
     J_foot_w: np.ndarray  # (4, 3, 3) [leg] d p_foot_w / d q_leg (world axes, base fixed)
+    J_contact_w: np.ndarray  # (4, 3, 3) the same for the shank's material point at p_foot_w
     p_com_w: np.ndarray  # (3,) body CoM (base + R com_b, the MPC's rigid body)
     v_com_w: np.ndarray  # (3,)
 
@@ -149,10 +153,15 @@ class LegKinematics:
         p_foot = np.empty((4, 3))
         v_foot = np.empty((4, 3))
         J_foot = np.empty((4, 3, 3))
+        J_contact = np.empty((4, 3, 3))
+        r = self.foot_radius
         for leg, fid in enumerate(self._foot_ids):
             p_foot[leg] = data.oMf[fid].translation
             J = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)  # (6, nv)
-            J_foot[leg] = J[0:3, self._pin_v[leg]]
+            J_leg = J[:, self._pin_v[leg]]  # (6, 3)
+            J_foot[leg] = J_leg[0:3]
+            # material point d = (0, 0, -r) from the centre: J_lin - [d]x J_ang = J_lin + r [e_z]x J_ang
+            J_contact[leg] = J_leg[0:3] + r * np.array([-J_leg[4], J_leg[3], np.zeros(3)])
             v_foot[leg] = J[0:3] @ v
         p_foot[:, 2] -= self.foot_radius  # contact point below the sphere centre (world z)
         omega_b = qvel[3:6].copy()
@@ -162,6 +171,6 @@ class LegKinematics:
             p_base_w=qpos[0:3].copy(), R_wb=R_wb, v_base_w=qvel[0:3].copy(), omega_b=omega_b,
             omega_w=omega_w, rpy=rotation_to_rpy(R_wb),
             q_legs=qpos[self._mj_q].copy(), qd_legs=qvel[self._mj_v].copy(),
-            p_foot_w=p_foot, v_foot_w=v_foot, J_foot_w=J_foot,
+            p_foot_w=p_foot, v_foot_w=v_foot, J_foot_w=J_foot, J_contact_w=J_contact,
             p_com_w=qpos[0:3] + r_com_w, v_com_w=qvel[0:3] + cross3(omega_w, r_com_w),
         )

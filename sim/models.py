@@ -100,6 +100,8 @@ def build_spec(robot: RobotModel, *, foot_friction: float = FOOT_FRICTION) -> mu
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
+    # the URDF's visual meshes were already dropped while parsing; keep our floor material
+    spec.compiler.discardvisual = False
     for mesh in spec.meshes:  # (visual meshes are discarded; keep any collision mesh)
         mesh_path = Path(mesh.file)
         if not mesh_path.is_absolute():
@@ -144,8 +146,11 @@ def build_spec(robot: RobotModel, *, foot_friction: float = FOOT_FRICTION) -> mu
 
     tex = spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
                            builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=512, height=512,
-                           rgb1=[0.32, 0.36, 0.42], rgb2=[0.22, 0.25, 0.30])
-    mat = spec.add_material(name="grid", texrepeat=[1, 1], reflectance=0.0)
+                           rgb1=[0.42, 0.46, 0.52], rgb2=[0.26, 0.29, 0.34])
+    spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+                     builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, width=256, height=256,
+                     rgb1=[0.55, 0.7, 0.9], rgb2=[0.1, 0.15, 0.25])
+    mat = spec.add_material(name="grid", texrepeat=[2, 2], texuniform=True, reflectance=0.0)
     mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = tex.name
     spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05],
                             contype=1, conaffinity=1, friction=[foot_friction, 0.005, 0.0001],

@@ -55,6 +55,7 @@ import mujoco
 import numpy as np
 
 from mpcgen.cli import spec_for_robot
+from mpcgen.problem import MIT_ALPHA, MIT_WEIGHTS
 
 from .controller import Controller, ControllerConfig, default_config
 from .kinematics import LegKinematics, quat_to_rotation
@@ -65,14 +66,19 @@ __all__ = ["Push", "Scenario", "SCENARIOS", "load_log", "save_log", "simulate", 
 
 STATUS_CODES = {"solved": 0, "max_iter": 1, "numerical_error": 2, "invalid_input": 3}
 
-# MPC cost used by the simulation: MIT's weights with roll, pitch and yaw-rate raised
-# (MIT: 0.25, 0.25, 0.3) and a smaller alpha (MIT: 4e-5). With MIT's values the robot
-# runs 5-10 degrees nose-down at 1-1.5 m/s (the attitude weight is too weak against the
-# unmodelled leg dynamics), turns 15 % slower than commanded, and alpha's bias on the
-# vertical force (see FORMULATION.md) lifts the body 1-2 cm above the reference.
-# ``Scenario(weights=MIT_WEIGHTS, alpha=MIT_ALPHA)`` (CLI ``--mit-weights``) restores them.
-SIM_WEIGHTS = (2.0, 2.0, 10.0, 2.0, 2.0, 50.0, 0.0, 0.0, 2.0, 0.2, 0.2, 0.1)
-SIM_ALPHA = 1e-5
+# MPC cost used by the simulation (per robot), and MIT's (mpcgen.problem.MIT_WEIGHTS).
+# Mini Cheetah: MIT's weights with roll, pitch and yaw rate raised (MIT: 0.25, 0.25,
+# 0.3). With MIT's values it runs 4-8 degrees nose-down at 1-1.5 m/s (the attitude
+# weight is weak against the unmodelled leg dynamics) and turns ~13 % slower than
+# commanded. go1 keeps MIT's weights: with the raised attitude weights its trot goes
+# unstable (growing roll / height oscillation). Both use alpha = 1e-5 (MIT 4e-5):
+# alpha's bias on the vertical force (FORMULATION.md) otherwise lifts the body 1-2 cm
+# above the reference. ``--mit-weights`` restores MIT's weights and alpha.
+MIT_COST = (MIT_WEIGHTS, MIT_ALPHA)
+SIM_COST: dict[str, tuple[tuple[float, ...], float]] = {
+    "mini_cheetah": ((2.0, 2.0, 10.0, 2.0, 2.0, 50.0, 0.0, 0.0, 2.0, 0.2, 0.2, 0.1), 1e-5),
+    "go1": (MIT_WEIGHTS, 1e-5),
+}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -115,8 +121,8 @@ class Scenario:
     settle_time: float = 0.5  # s
     accel: float = 1.0  # m/s^2, command ramp
     yaw_accel: float = 2.0  # rad/s^2
-    weights: tuple[float, ...] = SIM_WEIGHTS  # MPC state weights
-    alpha: float = SIM_ALPHA  # MPC force weight
+    weights: tuple[float, ...] | None = None  # MPC state weights (None: SIM_COST[robot])
+    alpha: float | None = None  # MPC force weight (None: SIM_COST[robot])
     f_max: float | None = None
     mu: float = 0.4
     controller: ControllerConfig | None = None
@@ -204,9 +210,11 @@ def _robot_mpc_params(scenario: Scenario, spec) -> dict:
     Cheetah, Pinocchio's otherwise), the scenario's weights, alpha and mu; f_max MIT's
     120 N scaled with mass for heavier robots."""
     f_max = scenario.f_max if scenario.f_max is not None else 120.0 * max(1.0, spec.mass / 9.0)
+    weights, alpha = SIM_COST.get(scenario.robot, MIT_COST)
     return {
         "mass": spec.mass, "inertia": np.array(spec.inertia), "mu": scenario.mu, "f_max": f_max,
-        "weights": np.array(scenario.weights), "alpha": scenario.alpha, "dt": scenario.dt_mpc,
+        "weights": np.array(scenario.weights if scenario.weights is not None else weights),
+        "alpha": scenario.alpha if scenario.alpha is not None else alpha, "dt": scenario.dt_mpc,
     }
 
 
@@ -244,11 +252,16 @@ class _Contacts:
         return touching, body, grf
 
 
+HookFactory = Callable[[mujoco.MjModel, mujoco.MjData], Callable[[mujoco.MjModel, mujoco.MjData, float], None]]
+
+
 def simulate(scenario: Scenario, *, progress: Callable[[str], None] | None = None,
-             frame_hook: Callable[[mujoco.MjModel, mujoco.MjData, float], None] | None = None) -> dict:
+             hooks: Sequence[HookFactory] = ()) -> dict:
     """Run ``scenario``; returns the log (see the module docstring). ``progress`` gets a
-    status line about once per simulated second; ``frame_hook(model, data, t)`` is
-    called after every physics step (video, viewer)."""
+    status line about once per simulated second. Each of ``hooks`` is called with
+    (model, data) once the model is built and returns a callable ``hook(model, data, t)``
+    run after every physics step (video, viewer); a hook's ``close()`` is called at the
+    end."""
     sim = build_sim_model(scenario.robot, foot_friction=scenario.foot_friction)
     model = sim.model
     data = mujoco.MjData(model)
@@ -265,6 +278,7 @@ def simulate(scenario: Scenario, *, progress: Callable[[str], None] | None = Non
 
     data.qpos[:] = crouch_qpos(sim, ctrl.q_crouch)
     mujoco.mj_forward(model, data)
+    step_hooks = [make(model, data) for make in hooks]
 
     dt = TIMESTEP
     n_standup = int(round(scenario.standup_time / dt))
@@ -349,8 +363,8 @@ def simulate(scenario: Scenario, *, progress: Callable[[str], None] | None = Non
                 push += np.asarray(p.force_w)
         data.xfrc_applied[base, 0:3] = push
         mujoco.mj_step(model, data)
-        if frame_hook is not None:
-            frame_hook(model, data, t)
+        for hook in step_hooks:
+            hook(model, data, t + dt)
 
         # log the state after the step together with the command that produced it
         R_wb = quat_to_rotation(data.qpos[3:7])
@@ -390,6 +404,10 @@ def simulate(scenario: Scenario, *, progress: Callable[[str], None] | None = Non
         if not np.all(np.isfinite(data.qpos)):
             raise FloatingPointError(f"simulation diverged at t = {t:.3f} s")
     wall = time.perf_counter() - wall0
+    for hook in step_hooks:
+        close = getattr(hook, "close", None)
+        if close is not None:
+            close()
 
     out = dict(log)
     for key, values in solves.items():

@@ -104,8 +104,10 @@ def _make(name: str, folder: Path, target: str, jobs: int = 1) -> Run:
     cmd = ["make", "--no-print-directory", "-C", str(TESTS_C), f"-j{jobs}", target,
            f"PROBLEM_DIR={folder}", f"PROBLEM={name}", f"BUILD_DIR={BUILD_ROOT / name}",
            f"SOAK_SOLVES={SOAK_SOLVES}"]
+    # a parent make (e.g. `make test`) must not pass its flags or overrides down
+    env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL", "MAKEOVERRIDES")}
     t0 = time.perf_counter()
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=900, env=env)
     return Run(cmd, res, time.perf_counter() - t0)
 
 
@@ -129,6 +131,9 @@ def c_runs():
     futures = {key: pool.submit(after_build, *key) for key in order}
     yield futures
     pool.shutdown(wait=True)
+    lines = [f"{name:20s} build {builds[name].result().seconds:6.1f} s" for name in PROBLEMS]
+    lines += [f"{n:20s} {t:8s} {f.result().seconds:6.1f} s" for (n, t), f in futures.items()]
+    (BUILD_ROOT / "timings.txt").write_text("\n".join(lines) + "\n")
 
 
 def _run(c_runs, name: str, target: str) -> Run:

@@ -6,13 +6,14 @@ import pytest
 
 from mpcgen import cases, condense, reference
 from mpcgen.binding import Solver
+from specs import std_spec
 from mpcgen.problem import Discretization, FeetMode, ProblemSpec, Scalar
 
 SPECS = [
-    ProblemSpec(name="cc_n10", horizon=10),
-    ProblemSpec(name="cc_n5_euler", horizon=5, discretization=Discretization.EULER),
-    ProblemSpec(name="cc_n16_ps", horizon=16, feet=FeetMode.PER_STEP),
-    ProblemSpec(name="cc_n30", horizon=30),
+    std_spec(10),
+    std_spec(5, discretization="euler"),
+    std_spec(16, feet="per_step"),
+    std_spec(30),
 ]
 
 
@@ -40,7 +41,7 @@ def test_reduced_qp_equals_casadi(spec, problem_builder):
 
 
 def test_float_build_reduced_qp(problem_builder):
-    spec = ProblemSpec(name="cc_n10_f", horizon=10, scalar=Scalar.FLOAT)
+    spec = std_spec(10, scalar="float")
     _, lib = problem_builder(spec)
     solver = Solver(lib, spec)
     qp = condense.condensed_qp(spec)

@@ -7,6 +7,7 @@ import pytest
 import npqp
 from mpcgen import cases, condense, reference
 from mpcgen.cfunc import CasadiFunctions
+from specs import std_spec
 from mpcgen.problem import Discretization, FeetMode, ProblemSpec
 
 
@@ -18,9 +19,9 @@ def rel_err(a: np.ndarray, b: np.ndarray) -> float:
 
 
 SPECS = [
-    ProblemSpec(name="qd_n10_zoh", horizon=10),
-    ProblemSpec(name="qd_n5_euler", horizon=5, discretization=Discretization.EULER),
-    ProblemSpec(name="qd_n16_ps", horizon=16, feet=FeetMode.PER_STEP),
+    std_spec(10),
+    std_spec(5, discretization="euler"),
+    std_spec(16, feet="per_step"),
 ]
 
 

@@ -11,6 +11,7 @@ import pytest
 import kkt
 from mpcgen import cases, condense, reference
 from mpcgen.binding import Solver
+from specs import std_spec
 from mpcgen.problem import ProblemSpec, Scalar, SolverKind
 
 DATA = Path(__file__).parent / "data" / "mit_reference_sample.json"
@@ -23,7 +24,7 @@ def _rel(u: np.ndarray, ref: np.ndarray) -> float:
 
 @pytest.mark.parametrize("horizon,n_cases", [(5, 300), (10, 400), (16, 200), (30, 100)])
 def test_exact_matches_reference_and_kkt(horizon, n_cases, problem_builder):
-    spec = ProblemSpec(name=f"ex_n{horizon}", horizon=horizon)
+    spec = std_spec(horizon)
     _, lib = problem_builder(spec)
     solver = Solver(lib, spec)
     qp = condense.condensed_qp(spec)
@@ -66,8 +67,8 @@ def test_mit_reference_cases(problem_builder):
 
 
 def test_float_build_close_to_double(problem_builder):
-    spec_d = ProblemSpec(name="fl_d", horizon=10)
-    spec_f = ProblemSpec(name="fl_f", horizon=10, scalar=Scalar.FLOAT)
+    spec_d = std_spec(10)
+    spec_f = std_spec(10, scalar="float")
     sd = Solver(problem_builder(spec_d)[1], spec_d)
     sf = Solver(problem_builder(spec_f)[1], spec_f)
     rng = np.random.default_rng(7)
@@ -84,7 +85,7 @@ def test_float_build_close_to_double(problem_builder):
 
 @pytest.mark.parametrize("solver_kind", [SolverKind.EXACT, SolverKind.ADMM])
 def test_invalid_inputs_give_invalid_input_and_zero_forces(solver_kind, problem_builder):
-    spec = ProblemSpec(name=f"bad_{solver_kind.value}", horizon=10, solver=solver_kind)
+    spec = std_spec(10, solver=solver_kind)
     solver = Solver(problem_builder(spec)[1], spec)
     rng = np.random.default_rng(8)
     good = cases.random_case(rng, horizon=10, kind="trotting").params(spec)
@@ -107,7 +108,7 @@ def test_invalid_inputs_give_invalid_input_and_zero_forces(solver_kind, problem_
 def test_generated_objects_need_no_allocator(problem_builder, tmp_path):
     """Strict flags incl. -Wconversion (the builder uses them) and no malloc/printf in nm."""
     for kind in SolverKind:
-        spec = ProblemSpec(name=f"nm_{kind.value}", horizon=10, solver=kind)
+        spec = std_spec(10, solver=kind)
         folder, lib = problem_builder(spec)
         for src in sorted(folder.glob("*.c")):
             obj = tmp_path / (src.stem + ".o")
@@ -125,7 +126,7 @@ def test_warm_start_along_a_closed_loop_trot(problem_builder):
 
     import srb_loop
 
-    spec = ProblemSpec(name="ws_n10", horizon=10)
+    spec = std_spec(10)
     rt = Runtime(spec)
     params = srb_loop.run_trot(rt, steps=150, vx=1.5, yaw_rate=0.5, kick=0.1)
     warm = Solver(problem_builder(spec)[1], spec)
@@ -147,7 +148,7 @@ def test_warm_start_along_a_closed_loop_trot(problem_builder):
 
 @pytest.mark.parametrize("horizon,n_cases", [(5, 100), (10, 150), (16, 80), (30, 40)])
 def test_admm_within_documented_tolerance(horizon, n_cases, problem_builder):
-    spec = ProblemSpec(name=f"ad_n{horizon}", horizon=horizon, solver=SolverKind.ADMM)
+    spec = std_spec(horizon, solver="admm")
     solver = Solver(problem_builder(spec)[1], spec)
     qp = condense.condensed_qp(spec)
     rng = np.random.default_rng(200 + horizon)

@@ -132,9 +132,6 @@ int mini_cheetah_n10_sparse_qp_work_bytes(casadi_int *sz_arg, casadi_int* sz_res
 #define mini_cheetah_n10_sparse_qp_SZ_RES 12
 #define mini_cheetah_n10_sparse_qp_SZ_IW 251
 #define mini_cheetah_n10_sparse_qp_SZ_W 13729
-void mini_cheetah_n10__casadi_version(int* major, int* minor, int* patch);
-int mini_cheetah_n10__casadi_int_size(void);
-int mini_cheetah_n10__casadi_real_size(void);
 
 /* ---- config ---- */
 /**

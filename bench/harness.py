@@ -1,0 +1,223 @@
+"""Ours, measured in C: the timing harness (``bench_update.c``), code and workspace
+size, and callgrind instruction counts of whole MPC updates."""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import os
+import re
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from mpcgen import build
+from mpcgen.problem import ProblemSpec, SolverKind
+
+HERE = Path(__file__).resolve().parent
+HARNESS_C = HERE / "bench_update.c"
+SIZE_MAIN_C = HERE / "size_main.c"
+
+#: Compiler flag sets: the headline build and the tuned one.
+OPT_FLAGS: dict[str, tuple[str, ...]] = {
+    "O2": ("-O2",),
+    "O3native": ("-O3", "-march=native"),
+}
+STRICT = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion")
+
+
+class HarnessError(RuntimeError):
+    """The harness failed to build or run."""
+
+
+def bench_dir() -> Path:
+    d = build.cache_dir() / "bench"
+    d.mkdir(parents=True, exist_ok=True)
+    return d
+
+
+def _defines(spec: ProblemSpec) -> list[str]:
+    name = spec.name
+    full_h = 1 if spec.solver is SolverKind.ADMM else 0
+    return [f'-DPROBLEM_HEADER="{name}.h"', f"-DPFX(x)={name}_##x", f"-DPROBLEM_UPPER={name.upper()}",
+            f"-DSOLVER_READS_FULL_H={full_h}"]
+
+
+def _run(cmd: Sequence[str], **kw) -> subprocess.CompletedProcess:
+    res = subprocess.run(list(cmd), capture_output=True, text=True, **kw)
+    if res.returncode != 0:
+        raise HarnessError(f"{' '.join(map(str, cmd))} failed ({res.returncode}):\n{res.stderr[-3000:]}")
+    return res
+
+
+def _cached_binary(key_parts: Sequence[str], sources: Sequence[Path], stem: str) -> tuple[Path, bool]:
+    h = hashlib.sha256()
+    for k in key_parts:
+        h.update(k.encode())
+    for s in sources:
+        h.update(Path(s).read_bytes())
+    out = bench_dir() / f"{stem}-{h.hexdigest()[:12]}"
+    return out, out.exists()
+
+
+def update_sources(folder: Path) -> tuple[list[Path], list[Path]]:
+    """(sources an MPC update needs, sources it may not): the generated QP-export file
+    (``*_qp_data.c``: the condensed / sparse QP functions for other solvers) is compiled
+    only if linking without it fails."""
+    srcs = build.problem_sources(folder)
+    optional = [s for s in srcs if s.name.endswith("_qp_data.c")]
+    return [s for s in srcs if s not in optional], optional
+
+
+def _compile_objects(cmd: Sequence[str], sources: Sequence[Path], objdir: Path) -> list[Path]:
+    objs, procs = [], []
+    for src in sources:  # units in parallel: the CasADi file dominates
+        obj = objdir / (src.stem + ".o")
+        procs.append((subprocess.Popen([*cmd, "-c", str(src), "-o", str(obj)], stdout=subprocess.PIPE,
+                                       stderr=subprocess.PIPE, text=True), src))
+        objs.append(obj)
+    for proc, src in procs:
+        _, err = proc.communicate()
+        if proc.returncode != 0:
+            raise HarnessError(f"compiling {src} failed:\n{err[-3000:]}")
+    return objs
+
+
+def _link(objs: Sequence[Path], out: Path, extra: Sequence[str] = ()) -> bool:
+    res = subprocess.run([build.compiler(), *map(str, objs), *extra, "-o", str(out), "-lm"], capture_output=True,
+                         text=True)
+    return res.returncode == 0
+
+
+def compile_harness(spec: ProblemSpec, folder: Path, opt: str = "O2") -> Path:
+    """The harness executable for one generated problem folder and flag set (cached)."""
+    folder = Path(folder)
+    needed, optional = update_sources(folder)
+    sources = [HARNESS_C, *needed]
+    headers = sorted(folder.glob("*.h"))
+    cmd = [build.compiler(), *STRICT, *OPT_FLAGS[opt], f"-I{folder}", *_defines(spec)]
+    out, cached = _cached_binary([*cmd, opt], [*sources, *optional, *headers], f"update_{spec.name}_{opt}")
+    if cached:
+        return out
+    objdir = Path(tempfile.mkdtemp(prefix="objs-", dir=bench_dir()))
+    try:
+        objs = _compile_objects(cmd, sources, objdir)
+        tmp = out.with_name(out.name + f".tmp{os.getpid()}")
+        if not _link(objs, tmp):
+            objs += _compile_objects(cmd, optional, objdir)
+            if not _link(objs, tmp):
+                _run([build.compiler(), *map(str, objs), "-o", str(tmp), "-lm"])
+        os.replace(tmp, out)
+    finally:
+        shutil.rmtree(objdir, ignore_errors=True)
+    return out
+
+
+@dataclasses.dataclass(frozen=True)
+class HarnessResult:
+    """Per case (problem) of one harness run."""
+
+    median_us: np.ndarray  # (M,) whole update, median over repetitions
+    p99_us: np.ndarray  # (M,) 99th percentile over repetitions
+    min_us: np.ndarray  # (M,)
+    build_us: np.ndarray  # (M,) check + model + condense, as the update does it (mean)
+    build_qp_us: np.ndarray  # (M,) <name>_build_qp (both triangles of H)
+    iterations: np.ndarray  # (M,) int
+    status: np.ndarray  # (M,) int, 0 = solved
+    n_active: np.ndarray  # (M,) int (exact solver)
+    u: np.ndarray  # (M, 12 N) forces of each case's last update
+    reps: int
+    mode: str
+
+
+def _pin() -> list[str]:
+    """Run on the last core (less scheduler noise) when taskset is there."""
+    ncpu = os.cpu_count() or 1
+    if shutil.which("taskset") and ncpu > 1:
+        return ["taskset", "-c", str(ncpu - 1)]
+    return []
+
+
+def run_harness(binary: Path, params: np.ndarray, *, reps: int, mode: str, nu: int) -> HarnessResult:
+    """Run the harness on parameter vectors (M, NP)."""
+    with tempfile.TemporaryDirectory(dir=bench_dir()) as tmp:
+        pfile, ufile = Path(tmp, "params.bin"), Path(tmp, "u.bin")
+        np.ascontiguousarray(params, dtype=np.float64).tofile(pfile)
+        res = _run([*_pin(), str(binary), str(pfile), str(reps), mode, str(ufile)])
+        u = np.fromfile(ufile, dtype=np.float64).reshape(-1, nu)
+    rows = np.array([[float(v) for v in line.split()] for line in res.stdout.strip().splitlines()])
+    if rows.shape[0] != params.shape[0]:
+        raise HarnessError(f"harness printed {rows.shape[0]} lines for {params.shape[0]} cases")
+    return HarnessResult(median_us=rows[:, 0], p99_us=rows[:, 1], min_us=rows[:, 2], build_us=rows[:, 3],
+                         build_qp_us=rows[:, 4], iterations=rows[:, 5].astype(int), status=rows[:, 6].astype(int),
+                         n_active=rows[:, 7].astype(int), u=u, reps=reps, mode=mode)
+
+
+def struct_sizes(binary: Path) -> dict[str, int]:
+    """sizeof(workspace), sizeof(settings), sizeof(info) of the problem (bytes); the
+    harness also checks ``<name>_workspace_size()`` returns the same."""
+    out = _run([str(binary), "--sizes"]).stdout.split()
+    return {"workspace": int(out[0]), "settings": int(out[1]), "info": int(out[2])}
+
+
+def _size_of(path: Path) -> dict[str, int]:
+    """text, data, bss (Berkeley format: rodata is counted in text)."""
+    line = _run(["size", "-B", str(path)]).stdout.strip().splitlines()[1].split()
+    return {"text": int(line[0]), "data": int(line[1]), "bss": int(line[2])}
+
+
+def code_size(spec: ProblemSpec, folder: Path, opt: str = "O2") -> dict:
+    """``size`` of each generated object, and of what one MPC update links in
+    (dead code removed: the generated condensed/sparse QP functions the update does not
+    call drop out)."""
+    folder = Path(folder)
+    cc = build.compiler()
+    cflags = [*STRICT, *OPT_FLAGS[opt], f"-I{folder}", *_defines(spec)]
+    sections = ["-ffunction-sections", "-fdata-sections"]
+    objects: dict[str, dict[str, int]] = {}
+    with tempfile.TemporaryDirectory(dir=bench_dir()) as tmp:
+        objs = []
+        needed, _ = update_sources(folder)
+        for src in needed:
+            obj = Path(tmp, src.stem + ".o")
+            _run([cc, *cflags, "-c", str(src), "-o", str(obj)])
+            objects[src.name] = _size_of(obj)
+            objs_gc = Path(tmp, src.stem + ".gc.o")
+            _run([cc, *cflags, *sections, "-c", str(src), "-o", str(objs_gc)])
+            objs.append(objs_gc)
+        prog, base = Path(tmp, "prog"), Path(tmp, "base")
+        _run([cc, *cflags, *sections, str(SIZE_MAIN_C), *map(str, objs), "-Wl,--gc-sections", "-o", str(prog), "-lm"])
+        _run([cc, *cflags, *sections, "-DBASELINE", str(SIZE_MAIN_C), "-Wl,--gc-sections", "-o", str(base), "-lm"])
+        sp, sb = _size_of(prog), _size_of(base)
+    total = {k: sum(o[k] for o in objects.values()) for k in ("text", "data", "bss")}
+    linked = {k: sp[k] - sb[k] for k in ("text", "data", "bss")}
+    return {"objects": objects, "objects_total": total, "update_linked": linked, "flags": " ".join(OPT_FLAGS[opt])}
+
+
+def have_valgrind() -> bool:
+    return shutil.which("valgrind") is not None
+
+
+def callgrind(binary: Path, params: np.ndarray, spec: ProblemSpec,
+              functions: Sequence[str] = ("solve",)) -> dict:
+    """Instructions (Ir) per call of ``<name>_<function>`` over one warm-started pass of
+    the cases in order (harness mode ``seq``); deterministic for a given binary and data."""
+    out = {}
+    with tempfile.TemporaryDirectory(dir=bench_dir()) as tmp:
+        pfile = Path(tmp, "params.bin")
+        np.ascontiguousarray(params, dtype=np.float64).tofile(pfile)
+        for fn in functions:
+            cg = Path(tmp, f"cg.{fn}.out")
+            _run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={cg}", "--collect-atstart=no",
+                  f"--toggle-collect={spec.name}_{fn}", str(binary), str(pfile), "1", "seq"])
+            text = cg.read_text()
+            m = re.search(r"^totals:\s+(\d+)", text, flags=re.M) or re.search(r"^summary:\s+(\d+)", text, flags=re.M)
+            if not m:
+                raise HarnessError(f"no totals in callgrind output for {fn}")
+            ir = int(m.group(1))
+            out[fn] = {"instructions_total": ir, "calls": int(params.shape[0]),
+                       "instructions_per_call": ir / params.shape[0]}
+    return out

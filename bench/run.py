@@ -1,0 +1,633 @@
+"""``mpcgen bench``: ours against general QP solvers on recorded and random MPC problems.
+
+    python -m mpcgen.bench.run [--quick] [--out DIR] [--horizons 5 10 ...]
+
+writes ``DIR/results.json``, ``DIR/README.md`` (tables generated from the JSON) and
+``DIR/time_vs_horizon.png``; DIR defaults to the ``bench/`` folder of the source tree.
+
+Problem sets (parameter vectors, :mod:`.record`):
+- ``trot``: consecutive MPC problems of the closed-loop 1 m/s Mini Cheetah trot (the
+  MuJoCo recording in ``bench/data``, or the single-rigid-body stand-in, labelled),
+  recorded at N = 10 and re-horizoned for the other N;
+- ``random``: ``mpcgen.cases.random_case`` across gaits (MIT robot and cost numbers).
+
+Ours is timed in C (``bench_update.c``); the others through their Python APIs with
+their own internal timers (:mod:`.others`). Accuracy is max |U - U_ref| over the
+problems, U_ref from DAQP on the reduced QP, itself cross-checked against ProxQP at
+eps_abs 1e-12 on the full QP.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+from mpcgen import __version__, build, codegen
+from mpcgen.cases import RANDOM_KINDS, random_case
+from mpcgen.problem import ProblemSpec
+
+from . import harness, others, record
+from .qps import QP, QPBuilder
+
+BENCH_DIR = Path(__file__).resolve().parent
+HORIZONS = (5, 10, 20, 30, 50)
+OURS_VARIANTS = (("exact", "cold"), ("exact", "warm"), ("admm", "cold"), ("admm", "warm"))
+HEADLINE = "exact/warm/O2"
+
+
+@dataclasses.dataclass(frozen=True)
+class Config:
+    """Sizes and budgets of one bench run."""
+
+    name: str
+    horizons: tuple[int, ...]
+    n_trot: dict[int, int]  # problems of the trot set per N (a prefix of the recording)
+    reps: dict[int, int]  # timed repetitions per problem for ours
+    random_per_kind: int  # random cases per kind per N
+    repeats_cold: int  # fresh solves per problem for the others' cold runs
+    budget_s: dict[int, float]  # wall budget of one other-solver variant on the trot set
+    budget_random_s: float
+    callgrind_cases: int
+    opts: tuple[str, ...] = ("O2", "O3native")
+    record_problems: int = 520
+
+    def n_for(self, n: int) -> int:
+        return self.n_trot.get(n, min(self.n_trot.values()))
+
+    def reps_for(self, n: int) -> int:
+        return self.reps.get(n, min(self.reps.values()))
+
+    def budget_for(self, n: int) -> float:
+        return self.budget_s.get(n, min(self.budget_s.values()))
+
+
+FULL = Config(
+    name="full", horizons=HORIZONS,
+    n_trot={5: 520, 10: 520, 20: 200, 30: 120, 50: 60},
+    reps={5: 200, 10: 200, 20: 100, 30: 60, 50: 30},
+    random_per_kind=6, repeats_cold=3,
+    budget_s={5: 5.0, 10: 12.0, 20: 4.0, 30: 4.0, 50: 4.0}, budget_random_s=1.5, callgrind_cases=100,
+)
+QUICK = Config(
+    name="quick", horizons=HORIZONS,
+    n_trot={5: 20, 10: 60, 20: 10, 30: 6, 50: 4},
+    reps={5: 20, 10: 20, 20: 10, 30: 10, 50: 5},
+    random_per_kind=1, repeats_cold=1,
+    budget_s={10: 1.0, 5: 0.4, 20: 0.4, 30: 0.4, 50: 0.4}, budget_random_s=0.2, callgrind_cases=5,
+)
+
+
+class Progress:
+    """One status line per step on stderr, with the elapsed time."""
+
+    def __init__(self, enabled: bool = True) -> None:
+        self.t0 = time.perf_counter()
+        self.enabled = enabled
+
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.t0
+
+    def __call__(self, msg: str) -> None:
+        if self.enabled:
+            s = int(self.elapsed())
+            print(f"[bench {s // 60:02d}:{s % 60:02d}] {msg}", file=sys.stderr, flush=True)
+
+
+# ------------------------------------------------------------------ problems
+def problem_folder(spec: ProblemSpec) -> Path:
+    """The generated folder of ``spec`` in the build cache (generated once)."""
+    folder = build.cache_dir() / f"{spec.name}-{codegen.problem_hash(spec)}"
+    if not (folder / "manifest.json").exists():
+        codegen.generate(spec, folder)
+    return folder
+
+
+class ProblemSet:
+    """Parameter vectors of one set at one horizon, with their QPs built on demand."""
+
+    def __init__(self, name: str, spec: ProblemSpec, params: np.ndarray, label: str) -> None:
+        self.name = name
+        self.spec = spec
+        self.params = np.ascontiguousarray(params, dtype=np.float64)  # (M, NP)
+        self.label = label
+        self.builder = QPBuilder(spec)
+        self._cache: dict[tuple[str, int], QP] = {}
+
+    def __len__(self) -> int:
+        return self.params.shape[0]
+
+    def qp(self, form: str, i: int) -> QP:
+        key = (form, i)
+        if key not in self._cache:
+            p = self.params[i]
+            if form == "full":
+                q = self.builder.full(p)
+            elif form == "reduced":
+                q = self.builder.reduced(p, self.qp("full", i))
+            elif form == "sparse":
+                q = self.builder.sparse(p)
+            elif form == "sparse_reduced":
+                q = self.builder.sparse_reduced(p, self.qp("sparse", i))
+            else:
+                raise ValueError(form)
+            self._cache[key] = q
+        return self._cache[key]
+
+    def drop_qps(self) -> None:
+        self._cache.clear()
+
+
+def trot_set(rec: record.Recording, n: int, count: int) -> ProblemSet:
+    spec = record.spec_for(n)
+    base = rec.params[:count]
+    if n == rec.horizon:
+        params = base
+    else:
+        spec_rec = record.spec_for(rec.horizon)
+        params = np.stack([record.rehorizon(p, spec_rec, spec) for p in base])
+    return ProblemSet("trot", spec, params, rec.label)
+
+
+def random_set(n: int, per_kind: int, seed: int = 20240) -> ProblemSet:
+    spec = record.spec_for(n)
+    rng = np.random.default_rng(seed + n)
+    params = []
+    for kind in RANDOM_KINDS:
+        for _ in range(per_kind):
+            while True:
+                case = random_case(rng, horizon=n, kind=kind, mit=True)
+                if case.values["contacts"].sum() > 0:
+                    break
+            params.append(case.params(spec))
+    return ProblemSet("random", spec, np.stack(params), f"mpcgen.cases.random_case, kinds {', '.join(RANDOM_KINDS)}")
+
+
+# ------------------------------------------------------------------ statistics
+def error_stats(u: np.ndarray, u_ref: np.ndarray) -> dict:
+    """Max |U - U_ref| (N) over problems and entries, the relative error
+    max |dU| / max(1, |U_ref|_inf) and the worst problem with both solutions."""
+    u = np.atleast_2d(np.asarray(u, dtype=float))
+    u_ref = np.atleast_2d(np.asarray(u_ref, dtype=float))[: u.shape[0]]
+    diff = np.abs(u - u_ref).max(axis=1)
+    rel = diff / np.maximum(1.0, np.abs(u_ref).max(axis=1))
+    worst = int(np.argmax(diff))
+    return {"err_max_N": float(diff.max()), "err_median_N": float(np.median(diff)), "err_rel_max": float(rel.max()),
+            "worst": {"problem": worst, "u": u[worst].tolist(), "u_ref": u_ref[worst].tolist()}}
+
+
+def time_stats(t: np.ndarray) -> dict:
+    t = np.asarray(t, dtype=float)
+    return {"median_us": float(np.median(t)), "p99_us": float(np.percentile(t, 99)), "max_us": float(t.max()),
+            "mean_us": float(t.mean())}
+
+
+def _ours_entry(r: harness.HarnessResult, u_ref: np.ndarray) -> dict:
+    solve = r.median_us - r.build_us
+    e = {
+        "n_problems": int(r.median_us.size), "reps": r.reps, "mode": r.mode,
+        "time_kind": "C harness, CLOCK_MONOTONIC; per problem the median of the repetitions; "
+                     "update = <name>_solve (check + model + condense + QP), build = the same build alone, "
+                     "solve = update - build",
+        "update": time_stats(r.median_us), "build": time_stats(r.build_us), "solve": time_stats(solve),
+        "build_qp_median_us": float(np.median(r.build_qp_us)),
+        "jitter_p99_max_us": float(r.p99_us.max()),
+        "iterations_median": float(np.median(r.iterations)), "iterations_max": int(r.iterations.max()),
+        "n_active_max": int(r.n_active.max()), "not_solved": int(np.count_nonzero(r.status != 0)),
+        "per_problem": {"update_us": r.median_us.round(4).tolist(), "solve_us": solve.round(4).tolist()},
+    }
+    e.update(error_stats(r.u, u_ref))
+    return e
+
+
+def _other_entry(v: others.VariantResult, u_ref: np.ndarray) -> dict:
+    e = {"n_problems": v.n_done, "n_planned": v.n_planned, "time_kind": v.time_kind,
+         "compare_form": others.COMPARE_FORM[v.form], "wall_s": round(v.wall_s, 2),
+         "iterations_median": float(np.median(v.iterations)), "iterations_max": int(v.iterations.max()),
+         "not_solved": int(np.count_nonzero(~v.ok)), "per_problem": {"time_us": np.round(v.time_us, 3).tolist()}}
+    e.update(time_stats(v.time_us))
+    e.update(error_stats(v.u, u_ref))
+    return e
+
+
+# ------------------------------------------------------------------ one horizon
+def run_ours(pset: ProblemSet, cfg: Config, u_ref: np.ndarray, progress: Progress, *, random: bool = False) -> tuple[dict, dict]:
+    """Ours on one problem set: entries keyed solver/start/opt, plus sizes (trot set only)."""
+    n = pset.spec.horizon
+    entries, sizes = {}, {}
+    opts = cfg.opts if not random else ("O2",)
+    for solver in ("exact", "admm"):
+        spec = record.spec_for(n, solver=solver, suffix="" if solver == "exact" else "_admm")
+        folder = problem_folder(spec)
+        for opt in opts:
+            progress(f"N={n} {pset.name}: compiling ours ({solver}, {opt})")
+            binary = harness.compile_harness(spec, folder, opt)
+            for s, start in OURS_VARIANTS:
+                if s != solver or (random and start == "warm"):
+                    continue
+                progress(f"N={n} {pset.name}: ours {solver}/{start}/{opt} on {len(pset)} problems x {cfg.reps_for(n)} reps")
+                r = harness.run_harness(binary, pset.params, reps=cfg.reps_for(n), mode=start, nu=spec.nu)
+                entries[f"{solver}/{start}/{opt}"] = _ours_entry(r, u_ref)
+            if not random:
+                sz = {"struct_bytes": harness.struct_sizes(binary), "code": harness.code_size(spec, folder, opt)}
+                if opt == "O2" and harness.have_valgrind():
+                    k = min(cfg.callgrind_cases, len(pset))
+                    progress(f"N={n}: callgrind ({solver}, {k} updates)")
+                    cg = harness.callgrind(binary, pset.params[:k], spec, ("solve", "model", "condense"))
+                    if n == 10 and solver == "exact":  # repeatable: a second run counts the same
+                        again = harness.callgrind(binary, pset.params[:k], spec, ("solve",))
+                        cg["repeatable"] = again["solve"]["instructions_total"] == cg["solve"]["instructions_total"]
+                    sz["callgrind"] = cg
+                sizes[f"{solver}/{opt}"] = sz
+    return entries, sizes
+
+
+def reference(pset: ProblemSet, progress: Progress, check_every: int) -> tuple[np.ndarray, dict]:
+    """U_ref (M, 12 N) from DAQP on the reduced QP; ProxQP eps 1e-12 on the full QP on
+    every ``check_every``-th problem as a check."""
+    progress(f"N={pset.spec.horizon} {pset.name}: reference (DAQP, reduced QP) on {len(pset)} problems")
+    u_ref = np.stack([others.reference_u(pset.qp("reduced", i)) for i in range(len(pset))])
+    idx = list(range(0, len(pset), max(1, check_every)))
+    diffs = [float(np.abs(others.proxqp_tight_u(pset.qp("full", i)) - u_ref[i]).max()) for i in idx]
+    return u_ref, {"reference": "DAQP on the reduced QP", "check": "ProxQP eps_abs 1e-12 on the full QP",
+                   "checked_problems": len(idx), "max_abs_diff_N": max(diffs)}
+
+
+def run_others(pset: ProblemSet, cfg: Config, u_ref: np.ndarray, progress: Progress, *, random: bool = False,
+               solvers: Sequence[str] = tuple(others.SOLVER_FORMS)) -> dict:
+    n = pset.spec.horizon
+    out = {}
+    budget = cfg.budget_random_s if random else cfg.budget_for(n)
+    for solver, form, start in others.variants(solvers):
+        if random and start == "warm":
+            continue
+        progress(f"N={n} {pset.name}: {solver}/{form}/{start} (budget {budget:g} s)")
+        try:
+            v = others.run_variant(solver, form, start, lambda i: pset.qp(form, i), len(pset),
+                                   repeats=cfg.repeats_cold, budget_s=budget)
+        except Exception as exc:  # report a solver that fails instead of stopping the bench
+            out[f"{solver}/{form}/{start}"] = {"error": f"{type(exc).__name__}: {exc}"}
+            continue
+        out[v.key] = _other_entry(v, u_ref)
+    return out
+
+
+def _ratios(entries_ours: dict, entries_other: dict, headline: str = HEADLINE) -> None:
+    """ratio = other's median / ours' median on the same problems (a prefix of the set)."""
+    ours = entries_ours.get(headline)
+    if not ours:
+        return
+    solve = np.array(ours["per_problem"]["solve_us"])
+    update = np.array(ours["per_problem"]["update_us"])
+    for e in entries_other.values():
+        if "error" in e:
+            continue
+        k = e["n_problems"]
+        e["ratio_to_ours_solve"] = e["median_us"] / float(np.median(solve[:k]))
+        e["ratio_to_ours_update"] = e["median_us"] / float(np.median(update[:k]))
+
+
+def run_horizon(n: int, rec: record.Recording, cfg: Config, progress: Progress) -> dict:
+    res: dict = {}
+    for kind in ("trot", "random"):
+        if kind == "trot":
+            pset = trot_set(rec, n, min(cfg.n_for(n), rec.params.shape[0]))
+        else:
+            pset = random_set(n, cfg.random_per_kind)
+        u_ref, ref_info = reference(pset, progress, check_every=10 if kind == "trot" else 3)
+        ours, sizes = run_ours(pset, cfg, u_ref, progress, random=kind == "random")
+        oth = run_others(pset, cfg, u_ref, progress, random=kind == "random")
+        headline = HEADLINE if kind == "trot" else "exact/cold/O2"
+        _ratios(ours, oth, headline)
+        if kind == "trot":
+            progress(f"N={n}: qpOASES repeated-call check")
+            oth_check = {"reduced": others.qpoases_repeat_check(pset.qp("reduced", 0))}
+            if n <= 10:
+                oth_check["full"] = others.qpoases_repeat_check(pset.qp("full", 0))
+        res[kind] = {"n_problems": len(pset), "label": pset.label, "reference": ref_info, "ours": ours,
+                     "others": oth, "ratio_baseline": headline}
+        if kind == "trot":
+            res[kind]["sizes"] = sizes
+            res[kind]["qpoases_repeat_check"] = oth_check
+            c = pset.builder.contacts(pset.params[0])
+            res[kind]["qp_dims"] = {"full": [pset.spec.nu, pset.spec.nc],
+                                    "reduced_first": [int(3 * c.sum()), int(5 * c.sum())]}
+        pset.drop_qps()
+    return res
+
+
+# ------------------------------------------------------------------ targets
+def _best_other(entries: dict, form: str | None, solvers: Sequence[str] | None = None) -> tuple[str, dict] | None:
+    best = None
+    for key, e in entries.items():
+        if "error" in e or e.get("not_solved", 0) > 0.5 * e.get("n_problems", 1):
+            continue
+        if form is not None and e["compare_form"] != form:
+            continue
+        if solvers is not None and key.split("/")[0] not in solvers:
+            continue
+        if best is None or e["median_us"] < best[1]["median_us"]:
+            best = (key, e)
+    return best
+
+
+def evaluate_targets(results: dict) -> list[dict]:
+    """The brief's targets, each with the numbers it was judged on."""
+    out = []
+    hz = results["horizons"]
+    t10 = hz.get("10", {}).get("trot")
+
+    def add(name: str, met: bool | None, detail: str) -> None:
+        out.append({"target": name, "met": met, "detail": detail})
+
+    if not t10 or HEADLINE not in t10["ours"]:
+        add("N = 10 targets", None, "N = 10 not in this run")
+        return out
+    ours = t10["ours"][HEADLINE]
+    solve, update = ours["solve"]["median_us"], ours["update"]["median_us"]
+    b = _best_other(t10["others"], "reduced")
+    if b:
+        ratio = b[1]["median_us"] / solve
+        add(">= 2x faster than the fastest other solver on the reduced QP (N = 10, trot)", ratio >= 2,
+            f"ours exact warm QP solve {solve:.2f} us (update {update:.2f} us) vs {b[0]} {b[1]['median_us']:.2f} us: "
+            f"{ratio:.1f}x")
+    for s in ("qpoases", "osqp"):
+        b = _best_other(t10["others"], "full", [s])
+        if b:
+            ratio = b[1]["median_us"] / solve
+            add(f">= 20x faster than {s} on the full QP (N = 10, trot)", ratio >= 20,
+                f"ours QP solve {solve:.2f} us vs {b[0]} {b[1]['median_us']:.1f} us: {ratio:.0f}x")
+    for s in ("qpoases", "daqp"):
+        b = _best_other(t10["others"], "reduced", [s])
+        if b:
+            add(f"whole MPC update faster than {s}'s solve alone on the reduced QP (N = 10)",
+                update < b[1]["median_us"],
+                f"ours update {update:.2f} us vs {b[0]} {b[1]['median_us']:.2f} us ({b[1]['median_us'] / update:.1f}x)")
+    for n in ("30", "50"):
+        tn = hz.get(n, {}).get("trot")
+        if not tn or HEADLINE not in tn["ours"]:
+            add(f"fastest at N = {n}", None, f"N = {n} not in this run")
+            continue
+        s_n = tn["ours"][HEADLINE]["solve"]["median_us"]
+        u_n = tn["ours"][HEADLINE]["update"]["median_us"]
+        b = _best_other(tn["others"], None)
+        if not b:
+            continue
+        key = b[0]
+        other10 = t10["others"].get(key, {}).get("median_us")
+        g_ours = s_n / solve
+        g_other = b[1]["median_us"] / other10 if other10 else float("nan")
+        add(f"fastest at N = {n} (QP solve), growth from N = 10 no worse than the best other's",
+            bool(s_n < b[1]["median_us"] and (g_ours <= g_other or math.isnan(g_other))),
+            f"ours solve {s_n:.1f} us (update {u_n:.1f} us, x{g_ours:.1f} from N = 10) vs fastest other {key} "
+            f"{b[1]['median_us']:.1f} us (x{g_other:.1f} from N = 10)")
+    cg = t10.get("sizes", {}).get("exact/O2", {}).get("callgrind")
+    if cg:
+        ipc = cg["solve"]["instructions_per_call"]
+        add("whole MPC update at N = 10 under 1 million instructions (callgrind)", ipc < 1e6,
+            f"{ipc:,.0f} instructions per update (exact, warm-started sequence of {cg['solve']['calls']} updates"
+            + (", repeatable" if cg.get("repeatable") else "") + ")")
+    o3 = t10["ours"].get("exact/warm/O3native")
+    if o3:
+        add("(info) -O3 -march=native", None,
+            f"exact warm update {o3['update']['median_us']:.2f} us, solve {o3['solve']['median_us']:.2f} us "
+            f"(O2: {update:.2f} / {solve:.2f} us)")
+    return out
+
+
+# ------------------------------------------------------------------ output
+def _fmt(v: float | None, digits: int = 1) -> str:
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "-"
+    if v >= 1000:
+        return f"{v:,.0f}"
+    return f"{v:.{digits}f}"
+
+
+def _row_other(key: str, e: dict) -> str:
+    if "error" in e:
+        return f"| {key} | failed: {e['error'][:80]} | | | | | | |"
+    n = f"{e['n_problems']}" + ("" if e["n_problems"] == e["n_planned"] else f" of {e['n_planned']}")
+    return (f"| {key} | {_fmt(e['median_us'])} | {_fmt(e['p99_us'])} | {_fmt(e.get('ratio_to_ours_solve'))}x | "
+            f"{e['err_max_N']:.1e} | {_fmt(e['iterations_median'], 0)} / {e['iterations_max']} | "
+            f"{e['not_solved']} | {n} |")
+
+
+def render_readme(results: dict) -> str:
+    meta = results["meta"]
+    lines = [
+        "# mpcgen bench results",
+        "",
+        "Generated by `mpcgen bench`" + (" --quick" if meta["config"] == "quick" else "")
+        + f" (mpcgen {meta['mpcgen_version']}); do not edit, re-run the bench. "
+        f"Machine: {meta['machine']}, {meta['cpus']} cores, load average {meta['loadavg_start']} at the start and "
+        f"{meta['loadavg_end']} at the end; the bench took {meta['wall_s']:.0f} s.",
+        "",
+        f"Trot problems: {meta['recording']['label']} ({meta['recording']['source']} recording, "
+        f"{meta['recording']['n_problems']} consecutive MPC problems at N = {meta['recording']['horizon']}; other "
+        "horizons re-horizoned, see `bench/data/README.md`).",
+        "",
+        "**Times.** Ours: the C harness (`bench/bench_update.c`, -O2 unless said), per problem the median of "
+        "repeated timed calls; *update* = `<name>_solve` (parameter check + model + condensing + QP solve), "
+        "*build* the same build alone, *solve* = update - build. Others: each solver's own internal time "
+        "(qpOASES and HPIPM: CasADi's `t_wall_solver`; OSQP: `run_time` = setup or update (refactorisation, "
+        "as every problem has a new P) + solve + polish; DAQP: `setup_time + solve_time` (every problem has a "
+        "new H); ProxQP: `setup_time + solve_time`), never including building the QP. Columns: median and p99 "
+        "over problems; *ratio* = other's median / our QP-solve median (exact, warm, -O2) on the same "
+        "problems; *err* = max over problems of max |U - U_ref| in newtons (U_ref: DAQP on the reduced QP); "
+        "*iters* median / max. Cold = every problem from scratch; warm = each problem started from the "
+        "previous one's solution (ours: the previous active set, shifted one step).",
+        "",
+        "Tolerances: OSQP eps_abs = eps_rel = 1e-4 with polishing; ProxQP eps_abs 1e-6; HPIPM (mode speed) "
+        "residuals 1e-6; qpOASES MPC preset (`setToMPC`, as MIT); DAQP and ours exact.",
+        "",
+        "## Targets",
+        "",
+        "| target | met | numbers |",
+        "|---|---|---|",
+    ]
+    for t in results["targets"]:
+        met = "n/a" if t["met"] is None else ("yes" if t["met"] else "**no**")
+        lines.append(f"| {t['target']} | {met} | {t['detail']} |")
+    hz = results["horizons"]
+    for n in sorted(hz, key=int):
+        for kind in ("trot", "random"):
+            r = hz[n].get(kind)
+            if not r:
+                continue
+            lines += ["", f"## N = {n}, {kind} set ({r['n_problems']} problems)", "",
+                      "| solver / form / start | median us | p99 us | ratio | err N | iters | not solved | problems |",
+                      "|---|---|---|---|---|---|---|---|"]
+            for key, e in r["ours"].items():
+                lines.append(
+                    f"| **ours {key}** update | {_fmt(e['update']['median_us'], 2)} | {_fmt(e['update']['p99_us'], 2)} | "
+                    f"1 | {e['err_max_N']:.1e} | {_fmt(e['iterations_median'], 0)} / {e['iterations_max']} | "
+                    f"{e['not_solved']} | {e['n_problems']} |")
+                lines.append(
+                    f"| ours {key} QP solve (build {_fmt(e['build']['median_us'], 2)}) | "
+                    f"{_fmt(e['solve']['median_us'], 2)} | {_fmt(e['solve']['p99_us'], 2)} | | | | | |")
+            for key, e in sorted(r["others"].items(), key=lambda kv: kv[1].get("median_us", float("inf"))):
+                lines.append(_row_other(key, e))
+            ref = r["reference"]
+            lines += ["", f"Reference check: {ref['check']} on {ref['checked_problems']} problems differs from "
+                      f"U_ref by at most {ref['max_abs_diff_N']:.1e} N."]
+            if kind == "trot" and "qpoases_repeat_check" in r:
+                qc = r["qpoases_repeat_check"]["reduced"]
+                lines.append(f"qpOASES repeated call (CasADi plugin, same Function, same reduced QP): "
+                             f"{qc['first_iterations']} then {qc['repeat_iterations']} iterations "
+                             f"({'hotstarts' if qc['hotstarts'] else 'does not hotstart'}).")
+    lines += ["", "## Scaling with the horizon (trot set)", "",
+              "| N | ours update us | ours solve us | fastest other (reduced) us | qpOASES reduced warm us | "
+              "workspace bytes | update code text / data / bss (linked) | objects text / data / bss | "
+              "instructions / update |",
+              "|---|---|---|---|---|---|---|---|---|"]
+    for n in sorted(hz, key=int):
+        r = hz[n].get("trot")
+        if not r or HEADLINE not in r["ours"]:
+            continue
+        o = r["ours"][HEADLINE]
+        b = _best_other(r["others"], "reduced")
+        q = r["others"].get("qpoases/reduced/warm", {})
+        sz = r["sizes"].get("exact/O2", {})
+        code = sz.get("code", {})
+        lk, ob = code.get("update_linked", {}), code.get("objects_total", {})
+        cg = sz.get("callgrind", {}).get("solve", {})
+        lines.append(
+            f"| {n} | {_fmt(o['update']['median_us'], 2)} | {_fmt(o['solve']['median_us'], 2)} | "
+            f"{_fmt(b[1]['median_us']) + ' (' + b[0] + ')' if b else '-'} | {_fmt(q.get('median_us'))} | "
+            f"{sz.get('struct_bytes', {}).get('workspace', '-'):,} | "
+            f"{lk.get('text', 0):,} / {lk.get('data', 0):,} / {lk.get('bss', 0):,} | "
+            f"{ob.get('text', 0):,} / {ob.get('data', 0):,} / {ob.get('bss', 0):,} | "
+            f"{_fmt(cg.get('instructions_per_call'))} |")
+    lines += ["", "Workspace: `sizeof(<name>_workspace)` (exact solver; `<name>_workspace_size()` returns the same). "
+              "Code: `size` of the objects the update compiles (the generated QP-export file `*_qp_data.c`, "
+              "which an update does not call, is not compiled), and of what a program running one update links "
+              "in with `--gc-sections` (bss = the static workspace). Instructions: callgrind, `<name>_solve` "
+              "over a warm-started sequence of trot problems, exact solver, -O2.", "",
+              "![time against horizon](time_vs_horizon.png)", ""]
+    return "\n".join(lines)
+
+
+def plot(results: dict, path: Path) -> Path | None:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return None
+    hz = results["horizons"]
+    ns = sorted((int(n) for n in hz if "trot" in hz[n]))
+    series: dict[str, list[tuple[int, float]]] = {}
+    for n in ns:
+        r = hz[str(n)]["trot"]
+        for key in ("exact/warm/O2", "exact/cold/O2", "admm/warm/O2"):
+            if key in r["ours"]:
+                series.setdefault(f"ours {key} (update)", []).append((n, r["ours"][key]["update"]["median_us"]))
+        if HEADLINE in r["ours"]:
+            series.setdefault("ours exact/warm/O2 (QP solve)", []).append((n, r["ours"][HEADLINE]["solve"]["median_us"]))
+        for key, e in r["others"].items():
+            if "error" not in e:
+                series.setdefault(key, []).append((n, e["median_us"]))
+    fig, ax = plt.subplots(figsize=(9, 6))
+    for label, pts in sorted(series.items()):
+        xs, ys = zip(*pts)
+        style = "-o" if label.startswith("ours") else "--."
+        lw = 2.5 if label.startswith("ours") else 1.0
+        ax.plot(xs, ys, style, lw=lw, label=label)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xticks(ns)
+    ax.set_xticklabels([str(n) for n in ns])
+    ax.set_xlabel("horizon N")
+    ax.set_ylabel("median time per MPC problem [us]")
+    ax.set_title("Time against horizon, trot problems (ours: C harness; others: internal solver time)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=6, ncol=2, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def run(cfg: Config, out_dir: Path, *, progress: Progress | None = None, rerecord: bool = False,
+        recording: str | Path | None = None) -> dict:
+    progress = progress or Progress()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    load0 = os.getloadavg()
+    progress(f"config {cfg.name}: horizons {', '.join(map(str, cfg.horizons))}")
+    rec = record.load_or_record(max(cfg.n_trot.values()), path=recording, rerecord=rerecord, progress=progress)
+    progress(f"trot problems: {rec.label}, {rec.params.shape[0]} recorded")
+    horizons = {}
+    for n in cfg.horizons:
+        horizons[str(n)] = run_horizon(n, rec, cfg, progress)
+    results = {
+        "meta": {
+            "mpcgen_version": __version__, "config": cfg.name, "config_detail": dataclasses.asdict(cfg),
+            "machine": f"{platform.machine()} {platform.processor() or ''}".strip(), "cpus": os.cpu_count(),
+            "compiler": build.compiler(), "python": platform.python_version(),
+            "loadavg_start": [round(v, 2) for v in load0],
+            "recording": {"source": rec.source, "label": rec.label, "horizon": rec.horizon,
+                          "n_problems": int(rec.params.shape[0]), "meta": rec.meta},
+            "solvers": _solver_versions(),
+        },
+        "horizons": horizons,
+    }
+    for n, r in horizons.items():  # per-problem arrays: keep N = 10 trot only
+        for kind, rk in r.items():
+            if n == "10" and kind == "trot":
+                continue
+            for group in ("ours", "others"):
+                for e in rk[group].values():
+                    e.pop("per_problem", None)
+    results["targets"] = evaluate_targets(results)
+    results["meta"]["loadavg_end"] = [round(v, 2) for v in os.getloadavg()]
+    results["meta"]["wall_s"] = round(progress.elapsed(), 1)
+    (out_dir / "results.json").write_text(json.dumps(results, indent=1, sort_keys=True) + "\n")
+    plot(results, out_dir / "time_vs_horizon.png")
+    (out_dir / "README.md").write_text(render_readme(results))
+    progress(f"wrote {out_dir / 'results.json'}, README.md, time_vs_horizon.png ({progress.elapsed():.0f} s)")
+    return results
+
+
+def _solver_versions() -> dict:
+    import casadi
+    import daqp
+    import osqp
+    import proxsuite
+
+    return {"casadi": casadi.__version__, "osqp": osqp.__version__, "proxsuite": proxsuite.__version__,
+            "daqp": getattr(daqp, "__version__", "?")}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="mpcgen bench", description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="small sets and budgets (< 2 minutes with built problems)")
+    ap.add_argument("--out", type=Path, default=BENCH_DIR, help="output folder (default: bench/ of the source tree)")
+    ap.add_argument("--horizons", type=int, nargs="+", help=f"default {' '.join(map(str, HORIZONS))}")
+    ap.add_argument("--no-o3", action="store_true", help="skip the -O3 -march=native build of ours")
+    ap.add_argument("--rerecord", action="store_true", help="record the trot problems again")
+    ap.add_argument("--recording", type=Path, help="a recording .npz (default bench/data/trot_mujoco.npz)")
+    a = ap.parse_args(argv)
+    cfg = QUICK if a.quick else FULL
+    if a.horizons:
+        cfg = dataclasses.replace(cfg, horizons=tuple(a.horizons))
+    if a.no_o3:
+        cfg = dataclasses.replace(cfg, opts=("O2",))
+    results = run(cfg, a.out, rerecord=a.rerecord, recording=a.recording)
+    for t in results["targets"]:
+        met = "n/a" if t["met"] is None else ("MET" if t["met"] else "NOT MET")
+        print(f"{met:8s} {t['target']}: {t['detail']}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,14 @@
+"""Canonical problem specs for the tests: one name per configuration, so every test
+that needs the same configuration shares one build (objects are cached by content)."""
+from __future__ import annotations
+
+from mpcgen.problem import Discretization, FeetMode, ProblemSpec, Scalar, SolverKind
+
+
+def std_spec(horizon: int = 10, *, discretization: Discretization | str = Discretization.ZOH,
+             feet: FeetMode | str = FeetMode.FIXED, scalar: Scalar | str = Scalar.DOUBLE,
+             solver: SolverKind | str = SolverKind.EXACT) -> ProblemSpec:
+    d, f, s, k = Discretization(discretization), FeetMode(feet), Scalar(scalar), SolverKind(solver)
+    name = f"t{horizon}" + ("_e" if d is Discretization.EULER else "") + ("_ps" if f is FeetMode.PER_STEP else "") \
+        + ("_f" if s is Scalar.FLOAT else "") + ("_a" if k is SolverKind.ADMM else "")
+    return ProblemSpec(name=name, horizon=horizon, discretization=d, feet=f, scalar=s, solver=k)
