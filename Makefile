@@ -32,8 +32,11 @@ build: setup ## compile the committed problems with strict flags
 	  $(CC) $(CFLAGS_STRICT) -O2 -fPIC -shared -Igenerated/$$p generated/$$p/*.c -o $(BUILD)/lib$$p.so -lm || exit 1; \
 	done
 
-test: setup ## run the whole test suite (Python and C)
+test: setup ## run the whole test suite (Python, and through it the C tests, ASan/UBSan and valgrind)
 	$(PY) -m pytest -q
+
+test-c: setup ## only the C runtime tests (cmocka), the ASan/UBSan soak and the valgrind soak
+	$(MAKE) -C tests/c check PROBLEM_DIR=$(CURDIR)/generated/mini_cheetah_n10 PROBLEM=mini_cheetah_n10
 
 demo: setup ## generate + build the default problem and solve a standing case
 	$(PY) -m mpcgen.cli demo

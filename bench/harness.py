@@ -202,22 +202,20 @@ def have_valgrind() -> bool:
 
 
 def callgrind(binary: Path, params: np.ndarray, spec: ProblemSpec,
-              functions: Sequence[str] = ("solve",)) -> dict:
-    """Instructions (Ir) per call of ``<name>_<function>`` over one warm-started pass of
-    the cases in order (harness mode ``seq``); deterministic for a given binary and data."""
+              functions: Sequence[str] = ("solve", "model", "condense")) -> dict:
+    """Instructions (Ir, inclusive) per call of ``<name>_<function>`` over one
+    warm-started pass of the cases in order (harness mode ``seq``): deterministic for a
+    given binary and data."""
     out = {}
     with tempfile.TemporaryDirectory(dir=bench_dir()) as tmp:
-        pfile = Path(tmp, "params.bin")
+        pfile, cg = Path(tmp, "params.bin"), Path(tmp, "callgrind.out")
         np.ascontiguousarray(params, dtype=np.float64).tofile(pfile)
-        for fn in functions:
-            cg = Path(tmp, f"cg.{fn}.out")
-            _run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={cg}", "--collect-atstart=no",
-                  f"--toggle-collect={spec.name}_{fn}", str(binary), str(pfile), "1", "seq"])
-            text = cg.read_text()
-            m = re.search(r"^totals:\s+(\d+)", text, flags=re.M) or re.search(r"^summary:\s+(\d+)", text, flags=re.M)
-            if not m:
-                raise HarnessError(f"no totals in callgrind output for {fn}")
-            ir = int(m.group(1))
-            out[fn] = {"instructions_total": ir, "calls": int(params.shape[0]),
-                       "instructions_per_call": ir / params.shape[0]}
+        _run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={cg}", str(binary), str(pfile), "1", "seq"])
+        text = _run(["callgrind_annotate", "--inclusive=yes", str(cg)]).stdout
+    for fn in functions:
+        m = re.search(rf"^\s*([\d,]+)\s+\(\s*[\d.]+%\)\s+\S*:{spec.name}_{fn}\b", text, flags=re.M)
+        if not m:
+            raise HarnessError(f"{spec.name}_{fn} not in the callgrind profile")
+        ir = int(m.group(1).replace(",", ""))
+        out[fn] = {"instructions_total": ir, "calls": int(params.shape[0]), "instructions_per_call": ir / params.shape[0]}
     return out

@@ -166,7 +166,7 @@ class OsqpAdapter(Adapter):
                 self._key = key
             else:
                 self._prob.update(q=qp.g, l=lo, u=up, Px=p_up.data, Ax=a.data)
-            res = self._prob.solve()
+            res = self._prob.solve(raise_error=False)
         info = res.info
         ok = str(info.status).startswith("solved")
         return Outcome(np.array(res.x), info.run_time * 1e6, int(info.iter), ok)
@@ -305,8 +305,10 @@ def run_variant(solver: str, form: str, start: str, qps_of: Callable[[int], QP],
                 budget_s: float = 30.0, min_problems: int = 3) -> VariantResult:
     """``solver`` on problems 0..n-1 (their ``form`` QP from ``qps_of(i)``) in order;
     stops early (after at least ``min_problems``) when ``budget_s`` of wall time is spent.
-    Cold: ``repeats`` fresh solves per problem (median time). Warm: one pass, each
-    problem warm-started from the previous one."""
+    Cold: ``repeats`` fresh solves per problem (median time). Warm: in order, each
+    problem warm-started from the previous one; with ``repeats`` > 1 the previous
+    problem is solved again (untimed) before each further timed repetition, as the C
+    harness does for ours."""
     adapter = ADAPTERS[solver]()
     warm = start == "warm"
     if warm and not adapter.can_warm:
@@ -317,7 +319,15 @@ def run_variant(solver: str, form: str, start: str, qps_of: Callable[[int], QP],
         qp = qps_of(i)
         if warm:
             out = adapter.solve(qp, warm=i > 0)
-            t = out.time_us
+            samples = [out.time_us]
+            for _ in range(max(1, repeats) - 1):
+                if i > 0:
+                    adapter.solve(qps_of(i - 1), warm=True)
+                else:
+                    adapter.reset()
+                out = adapter.solve(qp, warm=i > 0)
+                samples.append(out.time_us)
+            t = float(np.median(samples))
         else:
             samples = []
             for _ in range(max(1, repeats)):

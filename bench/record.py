@@ -304,14 +304,14 @@ def record_srb(n_problems: int = 520, *, vx: float = 1.0, settle: float = 2.0) -
     return Recording(source="srb", horizon=RECORD_HORIZON, params=params, t=np.array(ts), meta=meta)
 
 
-def record(n_problems: int = 520, *, source: str | None = None,
+def record(n_problems: int = 520, *, source: str | None = None, check_horizons: Sequence[int] = CHECK_HORIZONS,
            progress: Callable[[str], None] | None = None) -> Recording:
     """MuJoCo when the simulation is usable (or ``source="mujoco"``), else the SRB stand-in."""
     if source is None:
         ok, _ = sim_available()
         source = "mujoco" if ok else "srb"
     if source == "mujoco":
-        return record_mujoco(n_problems, progress=progress)
+        return record_mujoco(n_problems, check_horizons=check_horizons, progress=progress)
     if source == "srb":
         return record_srb(n_problems)
     raise ValueError(f"unknown source {source!r} (known: {', '.join(SOURCES)})")
@@ -329,7 +329,7 @@ def load_or_record(n_problems: int, *, path: str | Path | None = None, rerecord:
                     if rec.source == "srb" and path is None and sim_available()[0]:
                         continue  # prefer a MuJoCo recording when the sim works
                     return rec
-    rec = record(max(n_problems, 520), progress=progress)
+    rec = record(max(n_problems, 520), check_horizons=(), progress=progress)  # no shadow runtimes: fast
     save(rec, path or default_path(rec.source))
     return rec
 

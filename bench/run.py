@@ -58,7 +58,7 @@ class Config:
     budget_random_s: float
     callgrind_cases: int
     opts: tuple[str, ...] = ("O2", "O3native")
-    record_problems: int = 520
+    callgrind_horizons: tuple[int, ...] = HORIZONS
 
     def n_for(self, n: int) -> int:
         return self.n_trot.get(n, min(self.n_trot.values()))
@@ -75,14 +75,15 @@ FULL = Config(
     n_trot={5: 520, 10: 520, 20: 200, 30: 120, 50: 60},
     reps={5: 200, 10: 200, 20: 100, 30: 60, 50: 30},
     random_per_kind=6, repeats_cold=3,
-    budget_s={5: 5.0, 10: 12.0, 20: 4.0, 30: 4.0, 50: 4.0}, budget_random_s=1.5, callgrind_cases=100,
+    budget_s={5: 2.5, 10: 8.0, 20: 2.5, 30: 2.5, 50: 2.5}, budget_random_s=1.0, callgrind_cases=100,
 )
 QUICK = Config(
     name="quick", horizons=HORIZONS,
     n_trot={5: 20, 10: 60, 20: 10, 30: 6, 50: 4},
     reps={5: 20, 10: 20, 20: 10, 30: 10, 50: 5},
     random_per_kind=1, repeats_cold=1,
-    budget_s={10: 1.0, 5: 0.4, 20: 0.4, 30: 0.4, 50: 0.4}, budget_random_s=0.2, callgrind_cases=5,
+    budget_s={5: 0.25, 10: 0.6, 20: 0.25, 30: 0.25, 50: 0.25}, budget_random_s=0.1, callgrind_cases=5,
+    callgrind_horizons=(10,),
 )
 
 
@@ -238,10 +239,10 @@ def run_ours(pset: ProblemSet, cfg: Config, u_ref: np.ndarray, progress: Progres
                 entries[f"{solver}/{start}/{opt}"] = _ours_entry(r, u_ref)
             if not random:
                 sz = {"struct_bytes": harness.struct_sizes(binary), "code": harness.code_size(spec, folder, opt)}
-                if opt == "O2" and harness.have_valgrind():
+                if opt == "O2" and n in cfg.callgrind_horizons and harness.have_valgrind():
                     k = min(cfg.callgrind_cases, len(pset))
                     progress(f"N={n}: callgrind ({solver}, {k} updates)")
-                    cg = harness.callgrind(binary, pset.params[:k], spec, ("solve", "model", "condense"))
+                    cg = harness.callgrind(binary, pset.params[:k], spec)
                     if n == 10 and solver == "exact":  # repeatable: a second run counts the same
                         again = harness.callgrind(binary, pset.params[:k], spec, ("solve",))
                         cg["repeatable"] = again["solve"]["instructions_total"] == cg["solve"]["instructions_total"]
@@ -266,6 +267,11 @@ def run_others(pset: ProblemSet, cfg: Config, u_ref: np.ndarray, progress: Progr
     n = pset.spec.horizon
     out = {}
     budget = cfg.budget_random_s if random else cfg.budget_for(n)
+    forms = sorted({f for s, f, _ in others.variants(solvers)})
+    progress(f"N={n} {pset.name}: building the {', '.join(forms)} QPs of {len(pset)} problems")
+    for i in range(len(pset)):  # outside the solvers' budgets
+        for f in forms:
+            pset.qp(f, i)
     for solver, form, start in others.variants(solvers):
         if random and start == "warm":
             continue

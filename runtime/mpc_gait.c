@@ -82,15 +82,20 @@ void mpc_gait_table(const mpc_gait *g, int horizon, int *table)
 
 void mpc_gait_get_state(const mpc_gait *g, double dt_mpc, mpc_gait_state *s)
 {
-    const long cycle = (long)g->iterations_per_segment * g->segments;
-    const double phase = (double)(g->iteration % cycle) / (double)cycle;
+    const long ips = g->iterations_per_segment;
+    const long cycle = ips * g->segments;
+    const long tick = g->iteration % cycle;
+    const double phase = (double)tick / (double)cycle;
     const double cycle_time = dt_mpc * g->segments;
+    const double dt_tick = dt_mpc / (double)ips;
     int leg;
     s->cycle_phase = phase;
     s->segment = mpc_gait_segment(g);
     for (leg = 0; leg < 4; ++leg) {
         const double off = (double)g->offsets[leg] / g->segments;
         const double dur = (double)g->durations[leg] / g->segments;
+        const long stance_ticks = (long)g->durations[leg] * ips;
+        long since = tick - (long)g->offsets[leg] * ips; /* ticks since this leg's stance began */
         double st = phase - off, sw_off = off + dur, sw;
         const double sw_dur = 1.0 - dur;
         if (st < 0.0) st += 1.0;
@@ -101,13 +106,12 @@ void mpc_gait_get_state(const mpc_gait *g, double dt_mpc, mpc_gait_state *s)
         if (sw < 0.0) sw += 1.0;
         /* MIT getSwingState */
         s->swing_phase[leg] = (sw > sw_dur || sw_dur <= 0.0) ? 0.0 : sw / sw_dur;
-        s->contact[leg] = (dur > 0.0 && st < dur) ? 1 : 0;
+        /* contact and time left in whole ticks: exact, and the same rule as mpc_gait_table */
+        if (since < 0) since += cycle;
+        s->contact[leg] = since < stance_ticks ? 1 : 0;
         s->stance_duration[leg] = dur * cycle_time;
         s->swing_duration[leg] = sw_dur * cycle_time;
-        s->time_remaining[leg] = s->contact[leg] ? (dur - st) * cycle_time : (sw_dur - sw) * cycle_time;
-        if (!s->contact[leg] && sw_dur <= 0.0) {
-            s->time_remaining[leg] = 0.0;
-        }
+        s->time_remaining[leg] = (double)(s->contact[leg] ? stance_ticks - since : cycle - since) * dt_tick;
     }
 }
 

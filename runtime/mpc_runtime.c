@@ -214,6 +214,7 @@ int mpc_set_gait(mpc_runtime *m, int gait_id)
     if (mpc_gait_init(&g, gait_id, m->gait.iterations_per_segment) != 0) return MPC_ERR_RANGE;
     m->gait = g;
     m->contact_source = MPC_FROM_GENERATOR;
+    m->last_segment_tick = 0; /* the scheduler restarted: no shifted warm start across it */
     return MPC_OK;
 }
 
@@ -224,6 +225,7 @@ int mpc_set_custom_gait(mpc_runtime *m, int segments, const int offsets[4], cons
     if (mpc_gait_custom(&g, segments, offsets, durations, m->gait.iterations_per_segment) != 0) return MPC_ERR_RANGE;
     m->gait = g;
     m->contact_source = MPC_FROM_GENERATOR;
+    m->last_segment_tick = 0; /* the scheduler restarted: no shifted warm start across it */
     return MPC_OK;
 }
 
@@ -233,6 +235,7 @@ int mpc_set_iterations_per_step(mpc_runtime *m, int iterations)
     if (iterations < 1) return MPC_ERR_RANGE;
     m->gait.iterations_per_segment = iterations;
     m->gait.iteration = 0;
+    m->last_segment_tick = 0;
     return MPC_OK;
 }
 

@@ -49,7 +49,7 @@ import numpy as np
 from .kinematics import KinematicState
 from .models import SimModel
 from .mpc_stage import GaitState
-from .swing import SwingTrajectory, foothold_w, rot_z
+from .swing import SwingTrajectory, foothold_w
 
 __all__ = ["Controller", "ControllerConfig", "LegCommand", "smoothstep"]
 
@@ -166,21 +166,26 @@ class Controller:
         J_w = ks.J_foot_w  # (4, 3, 3)
         J_b = np.matmul(R.T, J_w)  # (4, 3, 3) R^T J_w
         r_b = (ks.p_foot_w - ks.p_base_w) @ R  # (4, 3) foot rel. base, base frame (rows: R^T x)
-        v_b = np.einsum("lij,lj->li", J_b, ks.qd_legs)  # (4, 3) foot velocity rel. base, base frame
+        v_b = _mv(J_b, ks.qd_legs)  # (4, 3) foot velocity rel. base, base frame
         v_base_b = ks.v_base_w @ R  # (3,)
         omega_x_r = _cross_rows(ks.omega_b, r_b)  # (4, 3)
         stance = np.asarray(gs.contact, dtype=bool)  # (4,)
+        swing = ~stance
 
         # stance: F_b = -R^T f + Kd (v_des - v), v_des keeps the foot still in the world
         v_still_b = -v_base_b - omega_x_r  # (4, 3)
         F_b = -(f_mpc_w @ R) + self.kd_stance_diag * (v_still_b - v_b)  # (4, 3)
         p_des_w = ks.p_foot_w.copy()
         a_des_w = np.zeros((4, 3))
-        swing_legs = np.flatnonzero(~stance)
-        if swing_legs.size:
-            v_cmd_w = rot_z(ks.rpy[2]) @ v_cmd_b
+        any_swing = bool(swing.any())
+        if any_swing:
+            yaw = float(ks.rpy[2])
+            cy, sy = np.cos(yaw), np.sin(yaw)
+            v_cmd_w = np.array([cy * v_cmd_b[0] - sy * v_cmd_b[1], sy * v_cmd_b[0] + cy * v_cmd_b[1], v_cmd_b[2]])
             v_des_w = np.zeros((4, 3))
-            for leg in swing_legs:
+            for leg in range(4):
+                if not swing[leg]:
+                    continue
                 if self._first_swing[leg] or self._swing[leg] is None:
                     self._first_swing[leg] = False
                     self._swing[leg] = SwingTrajectory(p0_w=ks.p_foot_w[leg].copy(),
@@ -193,36 +198,48 @@ class Controller:
                     swing_time_remaining=float(gs.time_remaining[leg]), predict_yaw=c.predict_yaw)
                 p_des_w[leg], v_des_w[leg], a_des_w[leg] = traj.evaluate(
                     float(gs.swing_phase[leg]), float(gs.swing_duration[leg]))
-            sw = swing_legs
-            p_des_b = (p_des_w[sw] - ks.p_base_w) @ R
-            v_des_b = v_des_w[sw] @ R - v_base_b - omega_x_r[sw]
-            F_b[sw] = self.kp_swing_diag * (p_des_b - r_b[sw]) + self.kd_swing_diag * (v_des_b - v_b[sw])
-        for leg in np.flatnonzero(stance):
-            self._first_swing[leg] = True
-        tau = np.einsum("lji,lj->li", J_b, F_b)  # (4, 3) J_b^T F_b
+            p_des_b = (p_des_w - ks.p_base_w) @ R
+            v_des_b = v_des_w @ R - v_base_b - omega_x_r
+            F_swing = self.kp_swing_diag * (p_des_b - r_b) + self.kd_swing_diag * (v_des_b - v_b)
+            F_b[swing] = F_swing[swing]
+        else:
+            F_swing = None
+        self._first_swing = [True if st else fs for fs, st in zip(self._first_swing, stance)]
+        tau = _mtv(J_b, F_b)  # (4, 3) J_b^T F_b
         # the MPC force acts at the contact point of the shank (2 cm below the sphere
         # centre): map it with that point's Jacobian, -J_contact^T f
-        J_c = ks.J_contact_w[stance]
-        tau[stance] += np.einsum("lji,lj->li", J_w[stance] - J_c, f_mpc_w[stance])
+        tau[stance] += _mtv(J_w - ks.J_contact_w, f_mpc_w)[stance]
         if c.kd_joint > 0.0 and stance.any():
-            qd_des = (np.linalg.solve(J_b[stance], v_still_b[stance][..., None])[..., 0]
-                      if c.damp_to_stance_motion else 0.0)
-            tau[stance] += c.kd_joint * (qd_des - ks.qd_legs[stance])
-        if c.swing_feedforward and leg_dynamics is not None and swing_legs.size:
-            sw = swing_legs
+            qd_des = _mv(_inv3(J_b), v_still_b) if c.damp_to_stance_motion else 0.0
+            tau[stance] += (c.kd_joint * (qd_des - ks.qd_legs))[stance]
+        if c.swing_feedforward and leg_dynamics is not None and any_swing:
             M_legs, h_legs, jdot_qd_w = leg_dynamics
-            Jw = J_w[sw]  # (n, 3, 3)
-            inv_lambda = np.matmul(Jw, np.linalg.solve(M_legs[sw], np.transpose(Jw, (0, 2, 1))))
+            inv_lambda = np.matmul(np.matmul(J_w, _inv3(M_legs)), np.transpose(J_w, (0, 2, 1)))
             # Lambda = (J M^-1 J^T)^-1, lightly regularised near a straight leg
-            Lambda = np.linalg.inv(inv_lambda + 1e-3 * np.eye(3))
-            F_ff_w = np.einsum("lij,lj->li", Lambda, a_des_w[sw] - jdot_qd_w[sw])
-            tau[sw] += np.einsum("lji,lj->li", Jw, F_ff_w) + h_legs[sw]
+            Lambda = _inv3(inv_lambda + 1e-3 * np.eye(3))
+            tau_ff = _mtv(J_w, _mv(Lambda, a_des_w - jdot_qd_w)) + h_legs
+            tau[swing] += tau_ff[swing]
         if self.friction_comp > 0.0:
             tau += self.friction_comp * np.tanh(ks.qd_legs / FRICTION_VELOCITY)
         return LegCommand(tau=self._clip(tau), p_des_w=p_des_w)
 
 
 def _cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a (3,) x every row of b (n, 3)."""
-    return np.column_stack([a[1] * b[:, 2] - a[2] * b[:, 1], a[2] * b[:, 0] - a[0] * b[:, 2],
-                            a[0] * b[:, 1] - a[1] * b[:, 0]])
+    """a (3,) x every row of b (n, 3) (plain floats: numpy is slow on tiny arrays)."""
+    a0, a1, a2 = a.tolist()
+    return np.array([(a1 * z - a2 * y, a2 * x - a0 * z, a0 * y - a1 * x) for x, y, z in b.tolist()])
+
+
+def _mv(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Batched A x: (n, 3, 3), (n, 3) -> (n, 3)."""
+    return np.matmul(A, x[..., None])[..., 0]
+
+
+def _mtv(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Batched A^T x: (n, 3, 3), (n, 3) -> (n, 3)."""
+    return np.matmul(x[..., None, :], A)[..., 0, :]
+
+
+def _inv3(A: np.ndarray) -> np.ndarray:
+    """Batched inverse of (n, 3, 3) matrices."""
+    return np.linalg.inv(A)

@@ -89,6 +89,10 @@ class LegKinematics:
         self._pin_v = np.array([[self.model.joints[i].idx_v for i in leg] for leg in ids], dtype=int)  # (4,3)
         if not np.all(np.diff(self._pin_v, axis=1) == 1):
             raise ValueError("expected each leg's three joints to be consecutive in Pinocchio")
+        # fancy indices picking each foot's own leg columns out of (4, 6, nv) Jacobians
+        self._leg_rows = np.arange(4)[:, None, None]
+        self._six_cols = np.arange(6)[None, :, None]
+        self._leg_cols = self._pin_v[:, None, :]
         # (4, 3, 3) indices of each leg's block of the mass matrix, upper triangle only
         rows = self._pin_v[:, :, None] + 0 * self._pin_v[:, None, :]
         cols = self._pin_v[:, None, :] + 0 * self._pin_v[:, :, None]
@@ -150,19 +154,16 @@ class LegKinematics:
         pin.forwardKinematics(model, data, q, v)
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
-        p_foot = np.empty((4, 3))
-        v_foot = np.empty((4, 3))
-        J_foot = np.empty((4, 3, 3))
-        J_contact = np.empty((4, 3, 3))
-        r = self.foot_radius
-        for leg, fid in enumerate(self._foot_ids):
-            p_foot[leg] = data.oMf[fid].translation
-            J = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)  # (6, nv)
-            J_leg = J[:, self._pin_v[leg]]  # (6, 3)
-            J_foot[leg] = J_leg[0:3]
-            # material point d = (0, 0, -r) from the centre: J_lin - [d]x J_ang = J_lin + r [e_z]x J_ang
-            J_contact[leg] = J_leg[0:3] + r * np.array([-J_leg[4], J_leg[3], np.zeros(3)])
-            v_foot[leg] = J[0:3] @ v
+        lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        p_foot = np.array([data.oMf[fid].translation for fid in self._foot_ids])  # (4, 3) sphere centres
+        J_all = np.array([pin.getFrameJacobian(model, data, fid, lwa) for fid in self._foot_ids])  # (4, 6, nv)
+        J_legs = J_all[self._leg_rows, self._six_cols, self._leg_cols]  # (4, 6, 3) own-leg columns
+        J_foot = J_legs[:, 0:3]  # (4, 3, 3)
+        # the shank's material point d = (0, 0, -r) from the centre: J_lin - [d]x J_ang
+        J_contact = J_foot.copy()
+        J_contact[:, 0] -= self.foot_radius * J_legs[:, 4]
+        J_contact[:, 1] += self.foot_radius * J_legs[:, 3]
+        v_foot = J_all[:, 0:3] @ v  # (4, 3)
         p_foot[:, 2] -= self.foot_radius  # contact point below the sphere centre (world z)
         omega_b = qvel[3:6].copy()
         omega_w = R_wb @ omega_b

@@ -16,17 +16,11 @@ import dataclasses
 
 import numpy as np
 
-__all__ = ["FOOTHOLD_Z", "MAX_FOOTHOLD_OFFSET", "SwingTrajectory", "cubic_bezier", "foothold_w", "rot_z"]
+__all__ = ["FOOTHOLD_Z", "MAX_FOOTHOLD_OFFSET", "SwingTrajectory", "cubic_bezier", "foothold_w"]
 
 FOOTHOLD_Z = -0.003  # m, MIT's touchdown height (slightly into the ground)
 MAX_FOOTHOLD_OFFSET = 0.3  # m, clamp of the Raibert / capture-point correction
 GRAVITY = 9.81
-
-
-def rot_z(angle: float) -> np.ndarray:
-    """(3, 3) rotation about z by ``angle``."""
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def cubic_bezier(y0: np.ndarray | float, yf: np.ndarray | float, x: float):
@@ -50,19 +44,22 @@ class SwingTrajectory:
     def evaluate(self, phase: float, swing_time: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(position, velocity, acceleration), each (3,), at swing ``phase`` in [0, 1] of a
         swing lasting ``swing_time`` seconds."""
-        phase = min(max(phase, 0.0), 1.0)
-        p, dp, ddp = cubic_bezier(self.p0_w, self.pf_w, phase)
-        p = np.array(p, dtype=float)
-        v = np.array(dp, dtype=float) / swing_time
-        a = np.array(ddp, dtype=float) / swing_time**2
-        z_top = self.p0_w[2] + self.height
-        if phase < 0.5:
-            z, dz, ddz = cubic_bezier(self.p0_w[2], z_top, 2.0 * phase)
+        x = min(max(phase, 0.0), 1.0)
+        diff = self.pf_w - self.p0_w
+        s, ds, dds = x * x * (3.0 - 2.0 * x), 6.0 * x * (1.0 - x), 6.0 - 12.0 * x
+        p = self.p0_w + diff * s
+        v = diff * (ds / swing_time)
+        a = diff * (dds / swing_time**2)
+        z0 = float(self.p0_w[2])
+        z_top = z0 + self.height
+        if x < 0.5:
+            y, y_from, y_to = 2.0 * x, z0, z_top
         else:
-            z, dz, ddz = cubic_bezier(z_top, self.pf_w[2], 2.0 * phase - 1.0)
-        p[2] = float(z)
-        v[2] = float(dz) * 2.0 / swing_time
-        a[2] = float(ddz) * 4.0 / swing_time**2
+            y, y_from, y_to = 2.0 * x - 1.0, z_top, float(self.pf_w[2])
+        dz = y_to - y_from
+        p[2] = y_from + dz * y * y * (3.0 - 2.0 * y)
+        v[2] = dz * 6.0 * y * (1.0 - y) * 2.0 / swing_time
+        a[2] = dz * (6.0 - 12.0 * y) * 4.0 / swing_time**2
         return p, v, a
 
 
@@ -81,10 +78,15 @@ def foothold_w(*, p_base_w: np.ndarray, R_wb: np.ndarray, v_base_w: np.ndarray, 
     body until touchdown, so the foot lands with a sideways velocity of about
     ``yaw_rate x r_hip`` (0.2 m/s at 1 rad/s) that brakes the turn.
     """
-    p_yaw_corrected_b = rot_z(yaw_rate_cmd * stance_time / 2.0) @ p_nominal_b
+    angle = yaw_rate_cmd * stance_time / 2.0
+    c, s = np.cos(angle), np.sin(angle)
+    x, y = p_nominal_b[0], p_nominal_b[1]
+    p_yaw_corrected_b = np.array([c * x - s * y, s * x + c * y, p_nominal_b[2]])
     offset_w = R_wb @ p_yaw_corrected_b
     if predict_yaw:
-        offset_w = rot_z(yaw_rate_cmd * swing_time_remaining) @ offset_w
+        angle = yaw_rate_cmd * swing_time_remaining
+        c, s = np.cos(angle), np.sin(angle)
+        offset_w = np.array([c * offset_w[0] - s * offset_w[1], s * offset_w[0] + c * offset_w[1], offset_w[2]])
     p_f = p_base_w + offset_w + R_wb @ (v_cmd_b * swing_time_remaining)
     h_over_g = 0.5 * p_base_w[2] / GRAVITY
     dx = (v_base_w[0] * 0.5 * stance_time + 0.03 * (v_base_w[0] - v_cmd_w[0])

@@ -45,8 +45,16 @@ SAN_OPT := -O1 -g $(SANITIZE)
 # everything whatever the optimisation level.
 CASADI_OPT ?= -O0 -g
 VALGRIND := valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=all -q
-SAN_ENV := ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1 \
+SAN_ENV := ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1 \
            UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+
+# Everything an object depends on besides its sources: a change (other flags, another
+# RUNTIME_DIR or compiler) rewrites this stamp and so rebuilds every object.
+CONFIG := $(BUILD_DIR)/config.stamp
+CONFIG_TEXT := $(CC) | $(WARN) | $(DEFS) | $(PLAIN_OPT) | $(SANITIZE) | $(CASADI_OPT) | $(UNINSTRUMENTED)
+$(shell mkdir -p '$(BUILD_DIR)' && \
+  (echo '$(CONFIG_TEXT)' | cmp -s - '$(CONFIG)' || echo '$(CONFIG_TEXT)' > '$(CONFIG)'))
+HEADERS += $(CONFIG)
 
 PLAIN := $(BUILD_DIR)/plain
 SAN := $(BUILD_DIR)/asan

@@ -366,7 +366,9 @@ int main(int argc, char **argv)
            n, MPC_STR_(MPC_PROBLEM), MPC_N, MPC_N_FEET_SETS == MPC_N ? "per-step" : "fixed",
            SOLVER_NAME, solved, max_iter, rejected, g_tick, time_us / n);
     printf("gaits used:");
-    for (i = 0; i <= MPC_GAIT_COUNT; ++i) printf(" %s %d", i < MPC_GAIT_COUNT ? mpc_gait_name(i) : "custom", gait_uses[i]);
+    for (i = 0; i <= MPC_GAIT_COUNT; ++i) {
+        printf(" %s %d", i < MPC_GAIT_COUNT ? mpc_gait_name(i) : "custom", gait_uses[i]);
+    }
     printf("\n");
     if (g_failures) fprintf(stderr, "soak: %d failed checks in %d updates\n", g_failures, failed);
     printf("soak: %d passed, %d failed\n", n - failed, failed);
