@@ -38,8 +38,15 @@ test: setup ## run the whole test suite (Python, and through it the C tests, ASa
 test-c: setup ## only the C runtime tests (cmocka), the ASan/UBSan soak and the valgrind soak
 	$(MAKE) -C tests/c check PROBLEM_DIR=$(CURDIR)/generated/mini_cheetah_n10 PROBLEM=mini_cheetah_n10
 
-demo: setup ## generate + build the default problem and solve a standing case
+demo: setup ## generate + build the default problem, solve a standing case, simulate a short trot
 	$(PY) -m mpcgen.cli demo
+
+sim: setup ## the default simulation demo: Mini Cheetah trotting at 1 m/s for 10 s, log and plot in out/
+	@mkdir -p out
+	$(PY) -m mpcgen.cli sim --robot mini_cheetah --scenario trot --vx 1.0 --duration 10 --log out/sim.npz --plot out/sim.png
+
+sim-validate: setup ## every acceptance scenario of the simulation, as a table
+	$(PY) -m mpcgen.sim.validate
 
 clean:
 	rm -rf $(BUILD) .pytest_cache

@@ -143,7 +143,15 @@ def cmd_demo(a: argparse.Namespace) -> int:
     for leg, f in zip(("FR", "FL", "HR", "HL"), res.forces):
         print(f"      {leg}: fx {f[0]:+8.3f}  fy {f[1]:+8.3f}  fz {f[2]:8.3f} N")
     print(f"      sum fz {res.forces[:, 2].sum():.3f} N (m g = {mg:.3f} N; alpha = {spec.alpha:g} keeps it above)")
-    return 0 if res.status == "solved" and np.all(np.isfinite(res.u)) else 1
+    if res.status != "solved" or not np.all(np.isfinite(res.u)):
+        return 1
+    if a.no_sim:
+        return 0
+    print("[sim] Mini Cheetah trot at 1 m/s in MuJoCo, MPC through the C runtime (log, plot in out/):")
+    Path("out").mkdir(exist_ok=True)
+    sim_args = ["sim", "--robot", a.robot, "--scenario", "trot", "--vx", "1.0", "--duration", str(a.duration),
+                "--log", "out/demo.npz", "--plot", "out/demo.png"]
+    return main(sim_args)
 
 
 def load_cases_file(path: str) -> list:
@@ -236,6 +244,12 @@ def cmd_solve(a: argparse.Namespace) -> int:
     return 0
 
 
+def _run_sim(a: argparse.Namespace) -> int:
+    from .sim.cli import run_from_args
+
+    return int(run_from_args(a))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="mpcgen", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -248,10 +262,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     sv.add_argument("--solver", choices=[k.value for k in SolverKind], default="exact")
     sv.add_argument("--out", help="write results here (default: stdout)")
     sv.set_defaults(func=cmd_solve)
+    sm = sub.add_parser("sim", help="closed-loop MuJoCo simulation on the generated solver")
+    from .sim.cli import add_sim_arguments  # imports nothing heavy (MUJOCO_GL stays settable)
+
+    add_sim_arguments(sm)
+    sm.set_defaults(func=_run_sim)
     d = sub.add_parser("demo", help="generate, build and solve a standing case")
     d.add_argument("--robot", default=DEFAULT_ROBOT)
     d.add_argument("--horizon", type=int, default=10)
     d.add_argument("--dt", type=float, default=0.026)
+    d.add_argument("--duration", type=float, default=4.0, help="seconds of trot in the demo simulation")
+    d.add_argument("--no-sim", action="store_true", help="skip the simulation")
     d.set_defaults(func=cmd_demo)
     a = parser.parse_args(argv)
     try:
