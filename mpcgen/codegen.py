@@ -53,7 +53,7 @@ def source_digest() -> str:
 def problem_hash(spec: ProblemSpec) -> str:
     """Key of the generated code: options, mpcgen version, CasADi version and sources."""
     blob = json.dumps(
-        {"spec": spec.problem_hash(), "casadi": ca.__version__, "sources": source_digest()},
+        {"spec": spec.options_hash(), "casadi": ca.__version__, "sources": source_digest()},
         sort_keys=True,
     )
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
@@ -176,13 +176,13 @@ def _macro_block(spec: ProblemSpec, prefix: str) -> str:
         lines.insert(0, f"#define {up}_SOLVER_ADMM 1 /**< QP solver: ADMM (else exact active set) */")
     ad_nz = condense.a_d_nonzeros(spec)
     tables = [
-        f"/** Structurally non-zero entries of A_d (rows, then columns). */",
+        "/** Structurally non-zero entries of A_d (rows, then columns). */",
         f"#define {up}_AD_NNZ {len(ad_nz)}",
         f"#define {up}_AD_ROWS {{{', '.join(str(r) for r, _ in ad_nz)}}}",
         f"#define {up}_AD_COLS {{{', '.join(str(c) for _, c in ad_nz)}}}",
-        f"/** Non-zero rows of P1 (structure of the generated model). */",
+        "/** Non-zero rows of P1 (structure of the generated model). */",
         f"#define {up}_P1_ROWS {{{', '.join(map(str, p1_rows))}}}",
-        f"/** Non-zero rows of P2. */",
+        "/** Non-zero rows of P2. */",
         f"#define {up}_P2_ROWS {{{', '.join(map(str, p2_rows))}}}",
     ]
     return "\n".join(lines + [""] + tables) + "\n"

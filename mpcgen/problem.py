@@ -216,8 +216,8 @@ class ProblemSpec:
             "solver": self.solver.value,
         }
 
-    def problem_hash(self) -> str:
-        """Hash of everything that determines the generated code."""
+    def options_hash(self) -> str:
+        """Hash of the name and generation-time options (codegen.problem_hash adds the sources)."""
         blob = json.dumps(
             {"mpcgen": __version__, "name": self.name, "options": self.options()},
             sort_keys=True,

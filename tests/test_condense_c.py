@@ -7,7 +7,7 @@ import pytest
 from mpcgen import cases, condense, reference
 from mpcgen.binding import Solver
 from specs import std_spec
-from mpcgen.problem import Discretization, FeetMode, ProblemSpec, Scalar
+from mpcgen.problem import FeetMode
 
 SPECS = [
     std_spec(10),

@@ -12,7 +12,7 @@ import kkt
 from mpcgen import cases, condense, reference
 from mpcgen.binding import Solver
 from specs import std_spec
-from mpcgen.problem import ProblemSpec, Scalar, SolverKind
+from mpcgen.problem import SolverKind
 
 DATA = Path(__file__).parent / "data" / "mit_reference_sample.json"
 KINDS = ("standing", "trotting", "bounding", "pronking", "galloping", "random", "flight")
