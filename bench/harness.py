@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import json
 import os
 import re
 import shutil
@@ -170,17 +171,20 @@ def _size_of(path: Path) -> dict[str, int]:
 
 
 def code_size(spec: ProblemSpec, folder: Path, opt: str = "O2") -> dict:
-    """``size`` of each generated object, and of what one MPC update links in
-    (dead code removed: the generated condensed/sparse QP functions the update does not
-    call drop out)."""
+    """``size`` of each object an MPC update compiles, and of what a program running one
+    update links in with dead code removed (cached by sources and flags)."""
     folder = Path(folder)
     cc = build.compiler()
     cflags = [*STRICT, *OPT_FLAGS[opt], f"-I{folder}", *_defines(spec)]
+    needed, _ = update_sources(folder)
+    stamp, cached = _cached_binary([cc, *cflags, "size"], [SIZE_MAIN_C, *needed, *sorted(folder.glob("*.h"))],
+                                   f"size_{spec.name}_{opt}.json")
+    if cached:
+        return json.loads(stamp.read_text())
     sections = ["-ffunction-sections", "-fdata-sections"]
     objects: dict[str, dict[str, int]] = {}
     with tempfile.TemporaryDirectory(dir=bench_dir()) as tmp:
         objs = []
-        needed, _ = update_sources(folder)
         for src in needed:
             obj = Path(tmp, src.stem + ".o")
             _run([cc, *cflags, "-c", str(src), "-o", str(obj)])
@@ -194,7 +198,9 @@ def code_size(spec: ProblemSpec, folder: Path, opt: str = "O2") -> dict:
         sp, sb = _size_of(prog), _size_of(base)
     total = {k: sum(o[k] for o in objects.values()) for k in ("text", "data", "bss")}
     linked = {k: sp[k] - sb[k] for k in ("text", "data", "bss")}
-    return {"objects": objects, "objects_total": total, "update_linked": linked, "flags": " ".join(OPT_FLAGS[opt])}
+    out = {"objects": objects, "objects_total": total, "update_linked": linked, "flags": " ".join(OPT_FLAGS[opt])}
+    stamp.write_text(json.dumps(out, sort_keys=True))
+    return out
 
 
 def have_valgrind() -> bool:
@@ -211,11 +217,13 @@ def callgrind(binary: Path, params: np.ndarray, spec: ProblemSpec,
         pfile, cg = Path(tmp, "params.bin"), Path(tmp, "callgrind.out")
         np.ascontiguousarray(params, dtype=np.float64).tofile(pfile)
         _run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={cg}", str(binary), str(pfile), "1", "seq"])
-        text = _run(["callgrind_annotate", "--inclusive=yes", str(cg)]).stdout
+        text = _run(["callgrind_annotate", "--inclusive=yes", "--threshold=100", str(cg)]).stdout
     for fn in functions:
         m = re.search(rf"^\s*([\d,]+)\s+\(\s*[\d.]+%\)\s+\S*:{spec.name}_{fn}\b", text, flags=re.M)
         if not m:
-            raise HarnessError(f"{spec.name}_{fn} not in the callgrind profile")
+            if fn == functions[0]:
+                raise HarnessError(f"{spec.name}_{fn} not in the callgrind profile")
+            continue  # inlined or not called
         ir = int(m.group(1).replace(",", ""))
         out[fn] = {"instructions_total": ir, "calls": int(params.shape[0]), "instructions_per_call": ir / params.shape[0]}
     return out

@@ -32,7 +32,6 @@ import time
 from typing import Callable, Iterator, Sequence
 
 import numpy as np
-import scipy.sparse as sp
 
 from .qps import QP
 
@@ -110,18 +109,17 @@ class QpoasesAdapter(Adapter):
     def _make(self, qp: QP):
         ca = self.ca
         opts = {"printLevel": "none", "error_on_fail": False, "nWSR": 100000, **QPOASES_MPC}
-        h, a = ca.DM(qp.h), ca.DM(qp.a)
+        h, a = qp.h_dm, qp.a_dm
         with quiet_stdout():
             return ca.conic("qpoases", "qpoases", {"h": h.sparsity(), "a": a.sparsity()}, opts)
 
     def solve(self, qp: QP, warm: bool) -> Outcome:
-        ca = self.ca
         key = (qp.n, qp.m, qp.h.nnz, qp.a.nnz)
         if not warm or self._fn is None or key != self._key:
             self._fn, self._key = self._make(qp), key
         lo, up = _bounds(qp)
         with quiet_stdout():
-            out = self._fn(h=ca.DM(qp.h), g=qp.g, a=ca.DM(qp.a), lba=lo, uba=up)
+            out = self._fn(h=qp.h_dm, g=qp.g, a=qp.a_dm, lba=lo, uba=up)
         st = self._fn.stats()
         return Outcome(np.array(out["x"]).ravel(), st["t_wall_solver"] * 1e6, int(st.get("iter_count", -1)),
                        bool(st.get("success", False)))
@@ -247,7 +245,7 @@ class HpipmAdapter(Adapter):
             raise ValueError("HPIPM needs a sparse (stage-ordered) QP")
         n = len(qp.stage_nu)
         key = (qp.stage_nu, qp.stage_ng, qp.h.nnz, qp.a.nnz)
-        h, a = ca.DM(qp.h), ca.DM(qp.a)
+        h, a = qp.h_dm, qp.a_dm
         if key not in self._fns:
             opts = {"N": n, "nx": [0] + [13] * n, "nu": list(qp.stage_nu) + [0], "ng": list(qp.stage_ng) + [0],
                     "error_on_fail": False, "inf": 1e8,
@@ -304,7 +302,8 @@ class VariantResult:
 def run_variant(solver: str, form: str, start: str, qps_of: Callable[[int], QP], n: int, *, repeats: int = 1,
                 budget_s: float = 30.0, min_problems: int = 3) -> VariantResult:
     """``solver`` on problems 0..n-1 (their ``form`` QP from ``qps_of(i)``) in order;
-    stops early (after at least ``min_problems``) when ``budget_s`` of wall time is spent.
+    stops early (after at least ``min_problems``) when ``budget_s`` of wall time is spent,
+    and takes one sample per problem once the budget is spent.
     Cold: ``repeats`` fresh solves per problem (median time). Warm: in order, each
     problem warm-started from the previous one; with ``repeats`` > 1 the previous
     problem is solved again (untimed) before each further timed repetition, as the C
@@ -321,6 +320,8 @@ def run_variant(solver: str, form: str, start: str, qps_of: Callable[[int], QP],
             out = adapter.solve(qp, warm=i > 0)
             samples = [out.time_us]
             for _ in range(max(1, repeats) - 1):
+                if time.perf_counter() - t0 > budget_s:
+                    break  # slow solver: one sample per problem
                 if i > 0:
                     adapter.solve(qps_of(i - 1), warm=True)
                 else:
@@ -330,7 +331,9 @@ def run_variant(solver: str, form: str, start: str, qps_of: Callable[[int], QP],
             t = float(np.median(samples))
         else:
             samples = []
-            for _ in range(max(1, repeats)):
+            for r in range(max(1, repeats)):
+                if r > 0 and time.perf_counter() - t0 > budget_s:
+                    break  # slow solver: one sample per problem
                 adapter.reset()
                 out = adapter.solve(qp, warm=False)
                 samples.append(out.time_us)

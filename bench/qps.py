@@ -62,6 +62,14 @@ class QP:
         return np.ascontiguousarray(self.a.toarray())
 
     @functools.cached_property
+    def h_dm(self) -> ca.DM:
+        return _dm(self.h)
+
+    @functools.cached_property
+    def a_dm(self) -> ca.DM:
+        return _dm(self.a)
+
+    @functools.cached_property
     def h_upper(self) -> sp.csc_matrix:
         return sp.triu(self.h, format="csc")
 
@@ -70,6 +78,13 @@ class QP:
         u = np.zeros(self.n_total_u)
         u[self.u_keep] = np.asarray(x).ravel()[self.u_index]
         return u
+
+
+def _dm(m: sp.csc_matrix) -> ca.DM:
+    """A CSC matrix as a CasADi DM with the same pattern (fast: no per-entry Python)."""
+    m = sp.csc_matrix(m)
+    pattern = ca.Sparsity(m.shape[0], m.shape[1], m.indptr.tolist(), m.indices.tolist())
+    return ca.DM(pattern, m.data)
 
 
 def dense_csc(m: np.ndarray) -> sp.csc_matrix:

@@ -271,7 +271,6 @@ def record_srb(n_problems: int = 520, *, vx: float = 1.0, settle: float = 2.0) -
         cmd = min(vx, cmd + 1.0 * dt)
         yaw = math.atan2(R[1, 0], R[0, 0])
         rz = _rot_z(yaw)
-        v_cmd_w = rz @ np.array([cmd, 0.0, 0.0])
         feet = (hips_b + np.array([0.5 * t_stance * v[0], 0.5 * t_stance * v[1], 0.0])) @ rz.T
         feet[:, 2] = -p[2]
         rt.set_state(p, v, _quat_of(R), w)
@@ -292,7 +291,6 @@ def record_srb(n_problems: int = 520, *, vx: float = 1.0, settle: float = 2.0) -
             w = w + tick * w_dot
             R = _expm_so3(tick * w) @ R
         rt.advance_gait(ticks)
-        del v_cmd_w
     params = np.stack(out)
     meta = {
         "source": "srb", "scenario": "trot", "robot": "mini_cheetah", "vx_command": vx, "gait": "trotting",

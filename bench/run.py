@@ -24,10 +24,11 @@ import json
 import math
 import os
 import platform
+import re
 import sys
 import time
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Sequence
 
 import numpy as np
 
@@ -36,10 +37,8 @@ from mpcgen.cases import RANDOM_KINDS, random_case
 from mpcgen.problem import ProblemSpec
 
 from . import harness, others, record
+from .args import HORIZONS, add_arguments
 from .qps import QP, QPBuilder
-
-BENCH_DIR = Path(__file__).resolve().parent
-HORIZONS = (5, 10, 20, 30, 50)
 OURS_VARIANTS = (("exact", "cold"), ("exact", "warm"), ("admm", "cold"), ("admm", "warm"))
 HEADLINE = "exact/warm/O2"
 
@@ -59,6 +58,7 @@ class Config:
     callgrind_cases: int
     opts: tuple[str, ...] = ("O2", "O3native")
     callgrind_horizons: tuple[int, ...] = HORIZONS
+    min_problems: int = 3  # an other-solver variant solves at least this many before its budget stops it
 
     def n_for(self, n: int) -> int:
         return self.n_trot.get(n, min(self.n_trot.values()))
@@ -83,7 +83,7 @@ QUICK = Config(
     reps={5: 20, 10: 20, 20: 10, 30: 10, 50: 5},
     random_per_kind=1, repeats_cold=1,
     budget_s={5: 0.25, 10: 0.6, 20: 0.25, 30: 0.25, 50: 0.25}, budget_random_s=0.1, callgrind_cases=5,
-    callgrind_horizons=(10,),
+    callgrind_horizons=(10,), min_problems=1,
 )
 
 
@@ -162,8 +162,8 @@ def random_set(n: int, per_kind: int, seed: int = 20240) -> ProblemSet:
     spec = record.spec_for(n)
     rng = np.random.default_rng(seed + n)
     params = []
-    for kind in RANDOM_KINDS:
-        for _ in range(per_kind):
+    for _ in range(per_kind):  # kinds interleaved: a budget-limited prefix sees every kind
+        for kind in RANDOM_KINDS:
             while True:
                 case = random_case(rng, horizon=n, kind=kind, mit=True)
                 if case.values["contacts"].sum() > 0:
@@ -278,7 +278,7 @@ def run_others(pset: ProblemSet, cfg: Config, u_ref: np.ndarray, progress: Progr
         progress(f"N={n} {pset.name}: {solver}/{form}/{start} (budget {budget:g} s)")
         try:
             v = others.run_variant(solver, form, start, lambda i: pset.qp(form, i), len(pset),
-                                   repeats=cfg.repeats_cold, budget_s=budget)
+                                   repeats=cfg.repeats_cold, budget_s=budget, min_problems=cfg.min_problems)
         except Exception as exc:  # report a solver that fails instead of stopping the bench
             out[f"{solver}/{form}/{start}"] = {"error": f"{type(exc).__name__}: {exc}"}
             continue
@@ -391,10 +391,14 @@ def evaluate_targets(results: dict) -> list[dict]:
         other10 = t10["others"].get(key, {}).get("median_us")
         g_ours = s_n / solve
         g_other = b[1]["median_us"] / other10 if other10 else float("nan")
+        detail = (f"ours solve {s_n:.1f} us (update {u_n:.1f} us, x{g_ours:.1f} from N = 10) vs fastest other {key} "
+                  f"{b[1]['median_us']:.1f} us ({b[1]['median_us'] / s_n:.1f}x ours, x{g_other:.1f} from N = 10)")
+        b10 = _best_other(t10["others"], None)
+        if b10 and b10[0] != key and b10[0] in tn["others"] and "median_us" in tn["others"][b10[0]]:
+            g10 = tn["others"][b10[0]]["median_us"] / b10[1]["median_us"]
+            detail += f"; the fastest other at N = 10, {b10[0]}, grows x{g10:.1f}"
         add(f"fastest at N = {n} (QP solve), growth from N = 10 no worse than the best other's",
-            bool(s_n < b[1]["median_us"] and (g_ours <= g_other or math.isnan(g_other))),
-            f"ours solve {s_n:.1f} us (update {u_n:.1f} us, x{g_ours:.1f} from N = 10) vs fastest other {key} "
-            f"{b[1]['median_us']:.1f} us (x{g_other:.1f} from N = 10)")
+            bool(s_n < b[1]["median_us"] and (g_ours <= g_other or math.isnan(g_other))), detail)
     cg = t10.get("sizes", {}).get("exact/O2", {}).get("callgrind")
     if cg:
         ipc = cg["solve"]["instructions_per_call"]
@@ -564,6 +568,13 @@ def plot(results: dict, path: Path) -> Path | None:
     return path
 
 
+def dumps(obj) -> str:
+    """JSON, indented, with lists of numbers kept on one line."""
+    text = json.dumps(obj, indent=1, sort_keys=True)
+    return re.sub(r"\[\s*(-?[\d.eE+-]+(?:,\s*-?[\d.eE+-]+)*)\s*\]",
+                  lambda m: "[" + ", ".join(v.strip() for v in m.group(1).split(",")) + "]", text) + "\n"
+
+
 def run(cfg: Config, out_dir: Path, *, progress: Progress | None = None, rerecord: bool = False,
         recording: str | Path | None = None) -> dict:
     progress = progress or Progress()
@@ -587,17 +598,18 @@ def run(cfg: Config, out_dir: Path, *, progress: Progress | None = None, rerecor
         },
         "horizons": horizons,
     }
-    for n, r in horizons.items():  # per-problem arrays: keep N = 10 trot only
+    for n, r in horizons.items():  # size: per-problem times for N = 10 trot only, worst U for N <= 10
         for kind, rk in r.items():
-            if n == "10" and kind == "trot":
-                continue
             for group in ("ours", "others"):
                 for e in rk[group].values():
-                    e.pop("per_problem", None)
+                    if not (n == "10" and kind == "trot"):
+                        e.pop("per_problem", None)
+                    if int(n) > 10:
+                        e.pop("worst", None)
     results["targets"] = evaluate_targets(results)
     results["meta"]["loadavg_end"] = [round(v, 2) for v in os.getloadavg()]
     results["meta"]["wall_s"] = round(progress.elapsed(), 1)
-    (out_dir / "results.json").write_text(json.dumps(results, indent=1, sort_keys=True) + "\n")
+    (out_dir / "results.json").write_text(dumps(results))
     plot(results, out_dir / "time_vs_horizon.png")
     (out_dir / "README.md").write_text(render_readme(results))
     progress(f"wrote {out_dir / 'results.json'}, README.md, time_vs_horizon.png ({progress.elapsed():.0f} s)")
@@ -614,15 +626,8 @@ def _solver_versions() -> dict:
             "daqp": getattr(daqp, "__version__", "?")}
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="mpcgen bench", description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="small sets and budgets (< 2 minutes with built problems)")
-    ap.add_argument("--out", type=Path, default=BENCH_DIR, help="output folder (default: bench/ of the source tree)")
-    ap.add_argument("--horizons", type=int, nargs="+", help=f"default {' '.join(map(str, HORIZONS))}")
-    ap.add_argument("--no-o3", action="store_true", help="skip the -O3 -march=native build of ours")
-    ap.add_argument("--rerecord", action="store_true", help="record the trot problems again")
-    ap.add_argument("--recording", type=Path, help="a recording .npz (default bench/data/trot_mujoco.npz)")
-    a = ap.parse_args(argv)
+def main_from_args(a: argparse.Namespace) -> int:
+    """Run the bench from parsed :func:`mpcgen.bench.args.add_arguments` arguments."""
     cfg = QUICK if a.quick else FULL
     if a.horizons:
         cfg = dataclasses.replace(cfg, horizons=tuple(a.horizons))
@@ -633,6 +638,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         met = "n/a" if t["met"] is None else ("MET" if t["met"] else "NOT MET")
         print(f"{met:8s} {t['target']}: {t['detail']}")
     return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="mpcgen bench", description=__doc__.splitlines()[0])
+    add_arguments(ap)
+    return main_from_args(ap.parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -167,3 +167,28 @@ def test_admm_within_documented_tolerance(horizon, n_cases, problem_builder):
     print(f"ADMM N={horizon}: {n_solved}/{n_cases} solved, max rel U error {worst:.2e}")
     assert n_solved >= 0.95 * n_cases
     assert worst <= 1e-3
+
+
+def test_warm_start_along_the_recorded_mujoco_trot(problem_builder):
+    """251 consecutive MPC problems recorded from the closed-loop MuJoCo trot at 1 m/s
+    (tests/data/trot_mujoco_sim.npz, the simulation's default weights, so friction rows
+    do bind): warm-started answers equal the cold ones. The iteration counts are printed
+    (the closing note reports them): here most active rows sit at the first steps and
+    leave the horizon when it shifts, so warm start saves little."""
+    data = np.load(Path(__file__).parent / "data" / "trot_mujoco_sim.npz")
+    spec = std_spec(10)
+    warm = Solver(problem_builder(spec)[1], spec)
+    cold = Solver(problem_builder(spec)[1], spec)
+    it_warm = it_cold = 0
+    worst = 0.0
+    for p in data["params"]:
+        rw = warm.solve(p, warm_start=True, warm_shift=1)
+        rc = cold.solve(p, warm_start=False)
+        assert rw.status == rc.status == "solved"
+        worst = max(worst, _rel(rw.u, rc.u))
+        it_warm += rw.iterations
+        it_cold += rc.iterations
+    print(f"MuJoCo trot, {len(data['params'])} updates: iterations warm {it_warm} vs cold {it_cold}, "
+          f"max rel difference {worst:.1e}")
+    assert it_cold > 100  # the recording exercises the active set
+    assert worst <= 1e-9

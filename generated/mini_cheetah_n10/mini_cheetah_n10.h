@@ -547,7 +547,10 @@ typedef enum mini_cheetah_n10_status {
 /** @brief Settings of one update; fill with mini_cheetah_n10_default_settings(). */
 typedef struct mini_cheetah_n10_settings {
     int max_iter;   /**< iteration budget of the QP solver, 0 = its default. */
-    int warm_start; /**< 1: seed the solver from the previous update (default 1). */
+    int warm_start; /**< 1: seed the solver from the previous update's active set, shifted by
+                         warm_shift (default 0: on the recorded MuJoCo trot the seed's wrong rows
+                         cost more drops than its right rows save; on a disturbed
+                         single-rigid-body trot it saves about 25% of the iterations). */
     int warm_shift; /**< MPC steps the horizon advanced since that update: the active
                          set of foot (step i, leg) seeds (i - warm_shift, leg). Default 1
                          (consecutive MPC ticks); 0 for the same problem again. */

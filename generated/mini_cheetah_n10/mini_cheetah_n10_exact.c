@@ -523,7 +523,10 @@ static int exact_warm_start(mini_cheetah_n10_exact_work *w, const exact_prob *p,
         }
         exact_push(w, id, (mini_cheetah_n10_real)0, w->y, MINI_CHEETAH_N10_EXACT_SQRT(d2));
     }
-    if (w->n_active == 0) {
+    if (w->n_active == 0) { /* nothing of the guess was kept: a cold start */
+        for (i = 0; i < nv; ++i) {
+            z[i] = w->z0[i];
+        }
         return 0;
     }
     iters = 1;

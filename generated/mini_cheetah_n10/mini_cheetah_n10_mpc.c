@@ -9,7 +9,8 @@
 void mini_cheetah_n10_default_settings(mini_cheetah_n10_settings *s)
 {
     s->max_iter = 0;
-    s->warm_start = 1;
+    s->warm_start = 0; /* measured: on the recorded MuJoCo trot a shifted warm start costs more
+                          iterations than it saves (tests/test_solver_pipeline.py) */
     s->warm_shift = 1;
 }
 

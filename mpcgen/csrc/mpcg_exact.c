@@ -524,7 +524,10 @@ static int exact_warm_start(mpcg_exact_work *w, const exact_prob *p, mpcg_real *
         }
         exact_push(w, id, (mpcg_real)0, w->y, MPCG_EXACT_SQRT(d2));
     }
-    if (w->n_active == 0) {
+    if (w->n_active == 0) { /* nothing of the guess was kept: a cold start */
+        for (i = 0; i < nv; ++i) {
+            z[i] = w->z0[i];
+        }
         return 0;
     }
     iters = 1;

@@ -9,7 +9,8 @@
 void mpcg_default_settings(mpcg_settings *s)
 {
     s->max_iter = 0;
-    s->warm_start = 1;
+    s->warm_start = 0; /* measured: on the recorded MuJoCo trot a shifted warm start costs more
+                          iterations than it saves (tests/test_solver_pipeline.py) */
     s->warm_shift = 1;
 }
 
