@@ -48,6 +48,9 @@ sim: setup ## the default simulation demo: Mini Cheetah trotting at 1 m/s for 10
 sim-validate: setup ## every acceptance scenario of the simulation, as a table
 	$(PY) -m mpcgen.sim.validate
 
+bench: setup ## benchmark ours vs qpOASES/OSQP/DAQP/ProxQP/HPIPM -> bench/results.json, README.md, PNG (QUICK=1: --quick)
+	$(PY) -m mpcgen.bench.run $(if $(QUICK),--quick,)
+
 clean:
 	rm -rf $(BUILD) .pytest_cache
 	find . -name __pycache__ -type d -prune -exec rm -rf {} +

@@ -265,7 +265,8 @@ def record_srb(n_problems: int = 520, *, vx: float = 1.0, settle: float = 2.0) -
     dt, tick, ticks = spec.dt, 0.002, 13
     t_stance = 5 * dt
     out, ts = [], []
-    n_total = int(round(settle / dt)) + n_problems
+    k_settle = int(math.ceil(settle / dt - 1e-9))
+    n_total = k_settle + n_problems
     cmd = 0.0
     for k in range(n_total):
         cmd = min(vx, cmd + 1.0 * dt)
@@ -277,7 +278,7 @@ def record_srb(n_problems: int = 520, *, vx: float = 1.0, settle: float = 2.0) -
         rt.set_feet(feet)
         rt.set_command(vx=cmd, height=height)
         rt.solve()
-        if k * dt >= settle:
+        if k >= k_settle:
             out.append(rt.params())
             ts.append(k * dt)
         f = rt.forces()  # (4, 3) world

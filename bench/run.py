@@ -527,45 +527,66 @@ def render_readme(results: dict) -> str:
 
 
 def plot(results: dict, path: Path) -> Path | None:
+    """Median time against N on the trot set: ours, and per other solver and QP form
+    the faster of its cold and warm variants."""
     try:
         import matplotlib
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
+        from matplotlib.ticker import NullFormatter
     except ImportError:
         return None
     hz = results["horizons"]
-    ns = sorted((int(n) for n in hz if "trot" in hz[n]))
-    series: dict[str, list[tuple[int, float]]] = {}
+    ns = sorted(int(n) for n in hz if "trot" in hz[n])
+    ours: dict[str, list[tuple[int, float]]] = {}
+    best: dict[str, dict[int, tuple[float, str]]] = {}
     for n in ns:
         r = hz[str(n)]["trot"]
-        for key in ("exact/warm/O2", "exact/cold/O2", "admm/warm/O2"):
+        for key, what in (("exact/warm/O2", "update"), ("exact/warm/O2", "solve"), ("admm/warm/O2", "update"),
+                          ("exact/warm/O3native", "update")):
             if key in r["ours"]:
-                series.setdefault(f"ours {key} (update)", []).append((n, r["ours"][key]["update"]["median_us"]))
-        if HEADLINE in r["ours"]:
-            series.setdefault("ours exact/warm/O2 (QP solve)", []).append((n, r["ours"][HEADLINE]["solve"]["median_us"]))
+                ours.setdefault(f"ours {key} ({'QP solve' if what == 'solve' else 'whole update'})", []).append(
+                    (n, r["ours"][key][what]["median_us"]))
         for key, e in r["others"].items():
-            if "error" not in e:
-                series.setdefault(key, []).append((n, e["median_us"]))
-    fig, ax = plt.subplots(figsize=(9, 6))
-    for label, pts in sorted(series.items()):
+            if "error" in e:
+                continue
+            solver, form, start = key.split("/")
+            cur = best.setdefault(f"{solver} {form}", {}).get(n)
+            if cur is None or e["median_us"] < cur[0]:
+                best[f"{solver} {form}"][n] = (e["median_us"], start)
+    fig, ax = plt.subplots(figsize=(10, 6.5))
+    cmap = plt.get_cmap("tab20")
+    markers = "osD^v<>pPX*h"
+    for i, (label, pts) in enumerate(sorted(best.items())):
+        xs = sorted(pts)
+        ax.plot(xs, [pts[x][0] for x in xs], "--", marker=markers[i % len(markers)], ms=4, lw=1.0,
+                color=cmap(i % 20), label=label)
+    ours_colors = ("black", "tab:red", "tab:blue", "tab:gray")
+    for i, (label, pts) in enumerate(sorted(ours.items())):
         xs, ys = zip(*pts)
-        style = "-o" if label.startswith("ours") else "--."
-        lw = 2.5 if label.startswith("ours") else 1.0
-        ax.plot(xs, ys, style, lw=lw, label=label)
+        ax.plot(xs, ys, "-o", lw=2.5, color=ours_colors[i % len(ours_colors)], label=label)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xticks(ns)
     ax.set_xticklabels([str(n) for n in ns])
+    ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("horizon N")
     ax.set_ylabel("median time per MPC problem [us]")
-    ax.set_title("Time against horizon, trot problems (ours: C harness; others: internal solver time)")
+    ax.set_title("Trot problems: ours (C harness, -O2 unless said) vs others' internal solver time\n"
+                 "(others: per QP form the faster of cold / warm)", fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=6, ncol=2, loc="upper left")
+    ax.legend(fontsize=7, ncol=2, loc="upper left")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def render(results: dict, out_dir: Path) -> None:
+    """README.md and the plot from a results dict."""
+    plot(results, out_dir / "time_vs_horizon.png")
+    (out_dir / "README.md").write_text(render_readme(results))
 
 
 def dumps(obj) -> str:
@@ -610,8 +631,7 @@ def run(cfg: Config, out_dir: Path, *, progress: Progress | None = None, rerecor
     results["meta"]["loadavg_end"] = [round(v, 2) for v in os.getloadavg()]
     results["meta"]["wall_s"] = round(progress.elapsed(), 1)
     (out_dir / "results.json").write_text(dumps(results))
-    plot(results, out_dir / "time_vs_horizon.png")
-    (out_dir / "README.md").write_text(render_readme(results))
+    render(results, out_dir)
     progress(f"wrote {out_dir / 'results.json'}, README.md, time_vs_horizon.png ({progress.elapsed():.0f} s)")
     return results
 
@@ -628,6 +648,14 @@ def _solver_versions() -> dict:
 
 def main_from_args(a: argparse.Namespace) -> int:
     """Run the bench from parsed :func:`mpcgen.bench.args.add_arguments` arguments."""
+    if a.render_only:
+        path = a.out / "results.json"
+        results = json.loads(path.read_text())
+        results["targets"] = evaluate_targets(results)
+        path.write_text(dumps(results))
+        render(results, a.out)
+        print(f"rendered {a.out / 'README.md'} and {a.out / 'time_vs_horizon.png'} from {path}")
+        return 0
     cfg = QUICK if a.quick else FULL
     if a.horizons:
         cfg = dataclasses.replace(cfg, horizons=tuple(a.horizons))

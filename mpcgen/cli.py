@@ -244,6 +244,12 @@ def cmd_solve(a: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench(a: argparse.Namespace) -> int:
+    from .bench.run import main_from_args
+
+    return int(main_from_args(a))
+
+
 def _run_sim(a: argparse.Namespace) -> int:
     from .sim.cli import run_from_args
 
@@ -267,6 +273,11 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     add_sim_arguments(sm)
     sm.set_defaults(func=_run_sim)
+    from .bench.args import add_arguments as add_bench_arguments  # light: no solver imports
+
+    bn = sub.add_parser("bench", help="benchmark the generated solvers against qpOASES, OSQP, DAQP, ProxQP, HPIPM")
+    add_bench_arguments(bn)
+    bn.set_defaults(func=cmd_bench)
     d = sub.add_parser("demo", help="generate, build and solve a standing case")
     d.add_argument("--robot", default=DEFAULT_ROBOT)
     d.add_argument("--horizon", type=int, default=10)
