@@ -120,15 +120,9 @@ def test_generated_objects_need_no_allocator(problem_builder, tmp_path):
                                 "abort"}, (src.name, names)
 
 
-def test_warm_start_along_a_closed_loop_trot(problem_builder):
-    """Warm-started consecutive solves give the cold answers with fewer iterations."""
-    from mpcgen.runtime import Runtime
-
-    import srb_loop
-
-    spec = std_spec(10)
-    rt = Runtime(spec)
-    params = srb_loop.run_trot(rt, steps=150, vx=1.5, yaw_rate=0.5, kick=0.1)
+def _warm_vs_cold(spec, params, problem_builder) -> tuple[int, int, float]:
+    """Solve consecutive problems warm (shifted active set) and cold: (iterations warm,
+    iterations cold, max relative difference of U)."""
     warm = Solver(problem_builder(spec)[1], spec)
     cold = Solver(problem_builder(spec)[1], spec)
     it_warm = it_cold = 0
@@ -140,6 +134,19 @@ def test_warm_start_along_a_closed_loop_trot(problem_builder):
         worst = max(worst, _rel(rw.u, rc.u))
         it_warm += rw.iterations
         it_cold += rc.iterations
+    return it_warm, it_cold, worst
+
+
+def test_warm_start_along_a_closed_loop_trot(problem_builder):
+    """Warm-started consecutive solves give the cold answers with fewer iterations."""
+    from mpcgen.runtime import Runtime
+
+    import srb_loop
+
+    spec = std_spec(10)
+    rt = Runtime(spec)
+    params = srb_loop.run_trot(rt, steps=150, vx=1.5, yaw_rate=0.5, kick=0.1)
+    it_warm, it_cold, worst = _warm_vs_cold(spec, params, problem_builder)
     print(f"closed-loop trot, {len(params)} updates: iterations warm {it_warm} vs cold {it_cold}, "
           f"max rel difference {worst:.1e}")
     assert worst <= 1e-9
@@ -177,17 +184,7 @@ def test_warm_start_along_the_recorded_mujoco_trot(problem_builder):
     leave the horizon when it shifts, so warm start saves little."""
     data = np.load(Path(__file__).parent / "data" / "trot_mujoco_sim.npz")
     spec = std_spec(10)
-    warm = Solver(problem_builder(spec)[1], spec)
-    cold = Solver(problem_builder(spec)[1], spec)
-    it_warm = it_cold = 0
-    worst = 0.0
-    for p in data["params"]:
-        rw = warm.solve(p, warm_start=True, warm_shift=1)
-        rc = cold.solve(p, warm_start=False)
-        assert rw.status == rc.status == "solved"
-        worst = max(worst, _rel(rw.u, rc.u))
-        it_warm += rw.iterations
-        it_cold += rc.iterations
+    it_warm, it_cold, worst = _warm_vs_cold(spec, data["params"], problem_builder)
     print(f"MuJoCo trot, {len(data['params'])} updates: iterations warm {it_warm} vs cold {it_cold}, "
           f"max rel difference {worst:.1e}")
     assert it_cold > 100  # the recording exercises the active set
