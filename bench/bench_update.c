@@ -14,10 +14,9 @@
  *   U_OUT.bin   optional: the forces U (n_cases x NU doubles) of each case's last update
  *
  * Prints one line per case:
- *   median_us p99_us min_us build_us build_qp_us iterations status n_active
+ *   median_us p99_us min_us build_us iterations status n_active
  * median/p99/min over REPEATS timed updates (solve = check + model + condense + QP);
- * build_us: check + model + condense exactly as <name>_solve does it (mean of REPEATS);
- * build_qp_us: <name>_build_qp (which also fills the lower triangle of H).
+ * build_us: <name>_build_qp, the build of <name>_solve (check + model + condense, mean).
  * --sizes prints sizeof(workspace), sizeof(settings), sizeof(info).
  *
  * Compile with -DPROBLEM_HEADER='"name.h"' -DPFX(x)=name_##x -DPROBLEM_UPPER=NAME. */
@@ -32,13 +31,8 @@
 #define CAT(a, b) CAT2(a, b)
 #define UP(x) CAT(PROBLEM_UPPER, x)
 
-#ifndef SOLVER_READS_FULL_H
-#error "compile with -DSOLVER_READS_FULL_H=1 (admm: reads all of H) or 0 (exact: the upper triangle)"
-#endif
-
 static PFX(workspace) ws;       /* the timed updates */
-static PFX(workspace) ws_check; /* builds only */
-static PFX(workspace) ws_ref;   /* <name>_build_qp, for the check */
+static PFX(workspace) ws_build; /* builds only */
 
 static double now_us(void)
 {
@@ -53,58 +47,11 @@ static int cmp(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-/* The QP build of <name>_solve (mpcg_mpc.c, static build()): parameter check, the
- * generated model, structured condensing; only the upper triangle of H for the exact
- * solver. Checked against <name>_build_qp once per case (see same_qp). */
-static int build_as_solve(PFX(workspace) *w, const double *p)
-{
-    PFX(condense_input) in;
-    const double *arg[UP(_MODEL_SZ_ARG) + 1];
-    double *res[UP(_MODEL_SZ_RES) + UP(_MODEL_NOUT)];
-    if (PFX(check_params)(p) >= 0) return 1;
-    arg[0] = p;
-    res[0] = w->x0;
-    res[1] = w->a_d;
-    res[2] = w->b_d;
-    res[3] = w->p1;
-    res[4] = w->p2;
-    res[5] = w->q;
-    res[6] = w->x_ref;
-    if (PFX(model)(arg, res, w->model_iw, w->model_w, 0) != 0) return 2;
-    in.x0 = w->x0;
-    in.a_d = w->a_d;
-    in.p1 = w->p1;
-    in.p2 = w->p2;
-    in.q = w->q;
-    in.x_ref = w->x_ref;
-    in.contacts = p + UP(_P_CONTACTS);
-    in.alpha = p[UP(_P_ALPHA)];
-    in.f_max = p[UP(_P_F_MAX)];
-    in.full = SOLVER_READS_FULL_H;
-    return PFX(condense)(&in, &w->qp) != 0 ? 3 : 0;
-}
-
-/* 1 if build_as_solve and <name>_build_qp give the same reduced QP (upper triangle). */
-static int same_qp(const double *p)
-{
-    int i, j, nv;
-    if (build_as_solve(&ws_check, p) != 0 || PFX(build_qp)(&ws_ref, p) != 0) return 0;
-    if (ws_check.qp.m != ws_ref.qp.m) return 0;
-    nv = 3 * ws_ref.qp.m;
-    for (i = 0; i < nv; ++i) {
-        if (ws_check.qp.g[i] != ws_ref.qp.g[i]) return 0;
-        for (j = i; j < nv; ++j) {
-            if (ws_check.qp.h[i * nv + j] != ws_ref.qp.h[i * nv + j]) return 0;
-        }
-    }
-    return 1;
-}
-
 int main(int argc, char **argv)
 {
     FILE *f, *fu = NULL;
     long size;
-    int n, reps, c, r, mode, build_ok = 1;
+    int n, reps, c, r, mode;
     double *params, *times, u[UP(_NU)];
     PFX(settings) s;
     PFX(info) info;
@@ -145,21 +92,14 @@ int main(int argc, char **argv)
     s.warm_start = mode != 0;
     s.warm_shift = 1;
     PFX(init)(&ws);
-    PFX(init)(&ws_check);
-    PFX(init)(&ws_ref);
+    PFX(init)(&ws_build);
     for (c = 0; c < n; ++c) {
         const double *p = params + (size_t)c * UP(_NP);
-        double t0, build_us, build_qp_us;
-        if (mode != 2) {
-            build_ok &= same_qp(p);
+        double t0, build_us = 0.0;
+        if (mode != 2) { /* <name>_build_qp is the build of <name>_solve */
             t0 = now_us();
-            for (r = 0; r < reps; ++r) build_as_solve(&ws_check, p);
+            for (r = 0; r < reps; ++r) PFX(build_qp)(&ws_build, p);
             build_us = (now_us() - t0) / reps;
-            t0 = now_us();
-            for (r = 0; r < reps; ++r) PFX(build_qp)(&ws_ref, p);
-            build_qp_us = (now_us() - t0) / reps;
-        } else {
-            build_us = build_qp_us = 0.0;
         }
         for (r = 0; r < reps; ++r) {
             if (mode == 1) {
@@ -175,15 +115,11 @@ int main(int argc, char **argv)
         }
         if (fu && fwrite(u, sizeof(double), UP(_NU), fu) != UP(_NU)) return 2;
         qsort(times, (size_t)reps, sizeof(double), cmp);
-        printf("%.4f %.4f %.4f %.4f %.4f %d %d %d\n", times[reps / 2], times[(reps * 99) / 100], times[0], build_us,
-               build_qp_us, info.iterations, info.status, info.n_active);
+        printf("%.4f %.4f %.4f %.4f %d %d %d\n", times[reps / 2], times[(reps * 99) / 100], times[0], build_us,
+               info.iterations, info.status, info.n_active);
     }
     if (fu) fclose(fu);
     free(params);
     free(times);
-    if (!build_ok) {
-        fprintf(stderr, "build_as_solve differs from %s: the harness's copy of the build is stale\n", "build_qp");
-        return 4;
-    }
     return 0;
 }

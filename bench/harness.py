@@ -16,7 +16,7 @@ from typing import Sequence
 import numpy as np
 
 from mpcgen import build
-from mpcgen.problem import ProblemSpec, SolverKind
+from mpcgen.problem import ProblemSpec
 
 HERE = Path(__file__).resolve().parent
 HARNESS_C = HERE / "bench_update.c"
@@ -42,9 +42,7 @@ def bench_dir() -> Path:
 
 def _defines(spec: ProblemSpec) -> list[str]:
     name = spec.name
-    full_h = 1 if spec.solver is SolverKind.ADMM else 0
-    return [f'-DPROBLEM_HEADER="{name}.h"', f"-DPFX(x)={name}_##x", f"-DPROBLEM_UPPER={name.upper()}",
-            f"-DSOLVER_READS_FULL_H={full_h}"]
+    return [f'-DPROBLEM_HEADER="{name}.h"', f"-DPFX(x)={name}_##x", f"-DPROBLEM_UPPER={name.upper()}"]
 
 
 def _run(cmd: Sequence[str], **kw) -> subprocess.CompletedProcess:
@@ -125,7 +123,6 @@ class HarnessResult:
     p99_us: np.ndarray  # (M,) 99th percentile over repetitions
     min_us: np.ndarray  # (M,)
     build_us: np.ndarray  # (M,) check + model + condense, as the update does it (mean)
-    build_qp_us: np.ndarray  # (M,) <name>_build_qp (both triangles of H)
     iterations: np.ndarray  # (M,) int
     status: np.ndarray  # (M,) int, 0 = solved
     n_active: np.ndarray  # (M,) int (exact solver)
@@ -153,8 +150,8 @@ def run_harness(binary: Path, params: np.ndarray, *, reps: int, mode: str, nu: i
     if rows.shape[0] != params.shape[0]:
         raise HarnessError(f"harness printed {rows.shape[0]} lines for {params.shape[0]} cases")
     return HarnessResult(median_us=rows[:, 0], p99_us=rows[:, 1], min_us=rows[:, 2], build_us=rows[:, 3],
-                         build_qp_us=rows[:, 4], iterations=rows[:, 5].astype(int), status=rows[:, 6].astype(int),
-                         n_active=rows[:, 7].astype(int), u=u, reps=reps, mode=mode)
+                         iterations=rows[:, 4].astype(int), status=rows[:, 5].astype(int),
+                         n_active=rows[:, 6].astype(int), u=u, reps=reps, mode=mode)
 
 
 def struct_sizes(binary: Path) -> dict[str, int]:

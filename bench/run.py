@@ -199,7 +199,6 @@ def _ours_entry(r: harness.HarnessResult, u_ref: np.ndarray) -> dict:
                      "update = <name>_solve (check + model + condense + QP), build = the same build alone, "
                      "solve = update - build",
         "update": time_stats(r.median_us), "build": time_stats(r.build_us), "solve": time_stats(solve),
-        "build_qp_median_us": float(np.median(r.build_qp_us)),
         "jitter_p99_max_us": float(r.p99_us.max()),
         "iterations_median": float(np.median(r.iterations)), "iterations_max": int(r.iterations.max()),
         "n_active_max": int(r.n_active.max()), "not_solved": int(np.count_nonzero(r.status != 0)),

@@ -590,7 +590,6 @@ typedef struct mini_cheetah_n10_workspace {
     int act[MINI_CHEETAH_N10_NV_MAX];                       /**< scratch: active ids */
 #endif
     int prev_m;                                 /**< stance feet of the previous update, 0 none */
-    int export_full;                            /**< build both triangles of H (mini_cheetah_n10_build_qp) */
     int prev_foot[MINI_CHEETAH_N10_NFEET_MAX];              /**< their 4 i + leg */
 } mini_cheetah_n10_workspace;
 
@@ -617,15 +616,17 @@ int mini_cheetah_n10_check_params(const double *p);
 int mini_cheetah_n10_solve(mini_cheetah_n10_workspace *ws, const double *p, const mini_cheetah_n10_settings *s, double *u, mini_cheetah_n10_info *info);
 
 /**
- * @brief The first half of mini_cheetah_n10_solve: checks @p p and builds the reduced QP into the
- *        workspace (read it with mini_cheetah_n10_get_reduced_qp).
+ * @brief The first half of mini_cheetah_n10_solve, exactly as it runs there: checks @p p and builds
+ *        the reduced QP (upper triangle of H) into the workspace; read it with
+ *        mini_cheetah_n10_get_reduced_qp. Also what benchmarks time as "build".
  * @return 0, or MINI_CHEETAH_N10_INVALID_INPUT / MINI_CHEETAH_N10_NUMERICAL_ERROR.
  */
 int mini_cheetah_n10_build_qp(mini_cheetah_n10_workspace *ws, const double *p);
 
 /**
  * @brief Copies the reduced QP of the last build: @p foot (m ints, 4 i + leg of each
- *        stance foot), @p h (3m x 3m row-major) and @p g (3m); any may be NULL.
+ *        stance foot), @p h (3m x 3m row-major, full symmetric) and @p g (3m); any may
+ *        be NULL.
  * @return m, the number of stance feet.
  */
 int mini_cheetah_n10_get_reduced_qp(const mini_cheetah_n10_workspace *ws, int *foot, double *h, double *g);

@@ -22,7 +22,6 @@ int mini_cheetah_n10_init(mini_cheetah_n10_workspace *ws)
     mini_cheetah_n10_exact_init(&ws->solver);
 #endif
     ws->prev_m = 0;
-    ws->export_full = 0;
     return 0;
 }
 
@@ -164,11 +163,7 @@ static int build(mini_cheetah_n10_workspace *ws, const double *p, int *bad)
     in.contacts = p + MINI_CHEETAH_N10_P_CONTACTS;
     in.alpha = p[MINI_CHEETAH_N10_P_ALPHA];
     in.f_max = p[MINI_CHEETAH_N10_P_F_MAX];
-#ifdef MINI_CHEETAH_N10_SOLVER_ADMM
-    in.full = 1; /* the ADMM solver reads all of H */
-#else
-    in.full = ws->export_full; /* the active-set solver reads the upper triangle */
-#endif
+    in.full = 0; /* both solvers read only the upper triangle of H */
     if (mini_cheetah_n10_condense(&in, &ws->qp) != 0) {
         return MINI_CHEETAH_N10_INVALID_INPUT;
     }
@@ -182,9 +177,7 @@ int mini_cheetah_n10_build_qp(mini_cheetah_n10_workspace *ws, const double *p)
         return MINI_CHEETAH_N10_INVALID_INPUT;
     }
     ws->qp.m = 0;
-    ws->export_full = 1;
     status = build(ws, p, &bad);
-    ws->export_full = 0;
     return status;
 }
 
@@ -195,8 +188,11 @@ int mini_cheetah_n10_get_reduced_qp(const mini_cheetah_n10_workspace *ws, int *f
     for (i = 0; i < m && foot; ++i) {
         foot[i] = ws->qp.foot[i];
     }
-    for (i = 0; i < nv * nv && h; ++i) {
-        h[i] = (double)ws->qp.h[i];
+    for (i = 0; i < nv && h; ++i) { /* the build holds the upper triangle: mirror it */
+        int j;
+        for (j = 0; j < nv; ++j) {
+            h[i * nv + j] = (double)(j >= i ? ws->qp.h[i * nv + j] : ws->qp.h[j * nv + i]);
+        }
     }
     for (i = 0; i < nv && g; ++i) {
         g[i] = (double)ws->qp.g[i];

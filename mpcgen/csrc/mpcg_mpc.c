@@ -22,7 +22,6 @@ int mpcg_init(mpcg_workspace *ws)
     mpcg_exact_init(&ws->solver);
 #endif
     ws->prev_m = 0;
-    ws->export_full = 0;
     return 0;
 }
 
@@ -164,11 +163,7 @@ static int build(mpcg_workspace *ws, const double *p, int *bad)
     in.contacts = p + MPCG_P_CONTACTS;
     in.alpha = p[MPCG_P_ALPHA];
     in.f_max = p[MPCG_P_F_MAX];
-#ifdef MPCG_SOLVER_ADMM
-    in.full = 1; /* the ADMM solver reads all of H */
-#else
-    in.full = ws->export_full; /* the active-set solver reads the upper triangle */
-#endif
+    in.full = 0; /* both solvers read only the upper triangle of H */
     if (mpcg_condense(&in, &ws->qp) != 0) {
         return MPCG_INVALID_INPUT;
     }
@@ -182,9 +177,7 @@ int mpcg_build_qp(mpcg_workspace *ws, const double *p)
         return MPCG_INVALID_INPUT;
     }
     ws->qp.m = 0;
-    ws->export_full = 1;
     status = build(ws, p, &bad);
-    ws->export_full = 0;
     return status;
 }
 
@@ -195,8 +188,11 @@ int mpcg_get_reduced_qp(const mpcg_workspace *ws, int *foot, double *h, double *
     for (i = 0; i < m && foot; ++i) {
         foot[i] = ws->qp.foot[i];
     }
-    for (i = 0; i < nv * nv && h; ++i) {
-        h[i] = (double)ws->qp.h[i];
+    for (i = 0; i < nv && h; ++i) { /* the build holds the upper triangle: mirror it */
+        int j;
+        for (j = 0; j < nv; ++j) {
+            h[i * nv + j] = (double)(j >= i ? ws->qp.h[i * nv + j] : ws->qp.h[j * nv + i]);
+        }
     }
     for (i = 0; i < nv && g; ++i) {
         g[i] = (double)ws->qp.g[i];

@@ -69,7 +69,6 @@ typedef struct mpcg_workspace {
     int act[MPCG_NV_MAX];                       /**< scratch: active ids */
 #endif
     int prev_m;                                 /**< stance feet of the previous update, 0 none */
-    int export_full;                            /**< build both triangles of H (mpcg_build_qp) */
     int prev_foot[MPCG_NFEET_MAX];              /**< their 4 i + leg */
 } mpcg_workspace;
 
@@ -96,15 +95,17 @@ int mpcg_check_params(const double *p);
 int mpcg_solve(mpcg_workspace *ws, const double *p, const mpcg_settings *s, double *u, mpcg_info *info);
 
 /**
- * @brief The first half of mpcg_solve: checks @p p and builds the reduced QP into the
- *        workspace (read it with mpcg_get_reduced_qp).
+ * @brief The first half of mpcg_solve, exactly as it runs there: checks @p p and builds
+ *        the reduced QP (upper triangle of H) into the workspace; read it with
+ *        mpcg_get_reduced_qp. Also what benchmarks time as "build".
  * @return 0, or MPCG_INVALID_INPUT / MPCG_NUMERICAL_ERROR.
  */
 int mpcg_build_qp(mpcg_workspace *ws, const double *p);
 
 /**
  * @brief Copies the reduced QP of the last build: @p foot (m ints, 4 i + leg of each
- *        stance foot), @p h (3m x 3m row-major) and @p g (3m); any may be NULL.
+ *        stance foot), @p h (3m x 3m row-major, full symmetric) and @p g (3m); any may
+ *        be NULL.
  * @return m, the number of stance feet.
  */
 int mpcg_get_reduced_qp(const mpcg_workspace *ws, int *foot, double *h, double *g);
