@@ -57,12 +57,13 @@ class Recording:
         return "closed-loop single-rigid-body model (stand-in: MuJoCo simulation not available)"
 
 
-def spec_for(horizon: int, *, solver: str = "exact", suffix: str = "") -> ProblemSpec:
+def spec_for(horizon: int, *, solver: str = "exact", suffix: str = "",
+             factorization: str | None = None) -> ProblemSpec:
     """The Mini Cheetah problem of the bench at one horizon (MIT numbers)."""
     from mpcgen.cli import spec_for_robot
 
     return spec_for_robot("mini_cheetah", horizon=horizon, dt=0.026, solver=solver,
-                          name=f"bench_n{horizon}{suffix}")
+                          factorization=factorization, name=f"bench_n{horizon}{suffix}")
 
 
 def default_path(source: str) -> Path:

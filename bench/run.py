@@ -39,7 +39,12 @@ from mpcgen.problem import ProblemSpec
 from . import harness, others, record
 from .args import HORIZONS, add_arguments
 from .qps import QP, QPBuilder
-OURS_VARIANTS = (("exact", "cold"), ("exact", "warm"), ("admm", "cold"), ("admm", "warm"))
+OURS_VARIANTS = (("exact", "cold"), ("exact", "warm"), ("admm", "cold"), ("admm", "warm"),
+                 ("exact_dense", "cold"))
+#: ours: solver key -> (spec solver, name suffix, factorization); "exact" is the default
+#: (stage-wise Riccati), "exact_dense" the same active set on a dense Cholesky of H
+OURS_SPECS = {"exact": ("exact", "", None), "admm": ("admm", "_admm", None),
+              "exact_dense": ("exact", "_dense", "dense")}
 HEADLINE = "exact/warm/O2"
 
 
@@ -224,10 +229,10 @@ def run_ours(pset: ProblemSet, cfg: Config, u_ref: np.ndarray, progress: Progres
     n = pset.spec.horizon
     entries, sizes = {}, {}
     opts = cfg.opts if not random else ("O2",)
-    for solver in ("exact", "admm"):
-        spec = record.spec_for(n, solver=solver, suffix="" if solver == "exact" else "_admm")
+    for solver, (kind, suffix, fact) in OURS_SPECS.items():
+        spec = record.spec_for(n, solver=kind, suffix=suffix, factorization=fact)
         folder = problem_folder(spec)
-        for opt in opts:
+        for opt in (opts if solver != "exact_dense" else ("O2",)):
             progress(f"N={n} {pset.name}: compiling ours ({solver}, {opt})")
             binary = harness.compile_harness(spec, folder, opt)
             for s, start in OURS_VARIANTS:
@@ -238,7 +243,7 @@ def run_ours(pset: ProblemSet, cfg: Config, u_ref: np.ndarray, progress: Progres
                 entries[f"{solver}/{start}/{opt}"] = _ours_entry(r, u_ref)
             if not random:
                 sz = {"struct_bytes": harness.struct_sizes(binary), "code": harness.code_size(spec, folder, opt)}
-                if opt == "O2" and n in cfg.callgrind_horizons and harness.have_valgrind():
+                if opt == "O2" and n in cfg.callgrind_horizons and solver != "exact_dense" and harness.have_valgrind():
                     k = min(cfg.callgrind_cases, len(pset))
                     progress(f"N={n}: callgrind ({solver}, {k} updates)")
                     cg = harness.callgrind(binary, pset.params[:k], spec)

@@ -7,7 +7,7 @@ import time
 from pathlib import Path
 from typing import Sequence
 
-from .problem import Discretization, FeetMode, ProblemSpec, Scalar, SolverKind
+from .problem import Discretization, Factorization, FeetMode, ProblemSpec, Scalar, SolverKind
 
 DEFAULT_ROBOT = "mini_cheetah"
 
@@ -15,7 +15,7 @@ DEFAULT_ROBOT = "mini_cheetah"
 def spec_for_robot(robot: str, *, horizon: int, dt: float, name: str | None = None,
                    urdf: str | None = None, srdf: str | None = None,
                    discretization: str = "zoh", feet: str = "fixed", scalar: str = "double",
-                   solver: str = "exact", mass: float | None = None,
+                   solver: str = "exact", factorization: str | None = None, mass: float | None = None,
                    inertia: Sequence[float] | None = None,
                    q_standing: Sequence[float] | None = None) -> ProblemSpec:
     """The problem spec of a robot: MIT's numbers for the Mini Cheetah, Pinocchio's
@@ -38,7 +38,8 @@ def spec_for_robot(robot: str, *, horizon: int, dt: float, name: str | None = No
     return ProblemSpec(
         name=name or f"{robot}_n{horizon}", horizon=horizon, dt=dt, robot=robot,
         discretization=Discretization(discretization), feet=FeetMode(feet), scalar=Scalar(scalar),
-        solver=SolverKind(solver), mass=float(rm.mass), inertia=inertia_t,
+        solver=SolverKind(solver), factorization=None if factorization is None else Factorization(factorization),
+        mass=float(rm.mass), inertia=inertia_t,
         standing_height=float(rm.base_height),
     )
 
@@ -54,6 +55,9 @@ def _add_problem_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--discretization", choices=[d.value for d in Discretization], default="zoh")
     p.add_argument("--feet", choices=[f.value for f in FeetMode], default="fixed")
     p.add_argument("--solver", choices=[s.value for s in SolverKind], default="exact")
+    p.add_argument("--factorization", choices=[f.value for f in Factorization], default=None,
+                   help="exact solver: how H is factorised (default riccati: stage-wise, O(N); "
+                        "dense: Cholesky of the condensed H, O(N^3)); ADMM is always dense")
     p.add_argument("--float", dest="scalar", action="store_const", const="float", default="double",
                    help="solver arithmetic in float")
     p.add_argument("--mass", type=float)
@@ -64,7 +68,7 @@ def _add_problem_args(p: argparse.ArgumentParser) -> None:
 def _spec_from_args(a: argparse.Namespace) -> ProblemSpec:
     return spec_for_robot(a.robot, horizon=a.horizon, dt=a.dt, name=a.name, urdf=a.urdf, srdf=a.srdf,
                           discretization=a.discretization, feet=a.feet, scalar=a.scalar, solver=a.solver,
-                          mass=a.mass, inertia=a.inertia, q_standing=a.q_standing)
+                          factorization=a.factorization, mass=a.mass, inertia=a.inertia, q_standing=a.q_standing)
 
 
 def cmd_generate(a: argparse.Namespace) -> int:
@@ -75,7 +79,7 @@ def cmd_generate(a: argparse.Namespace) -> int:
     out = Path(a.out or f"generated/{spec.name}")
     codegen.generate(spec, out)
     print(f"generated {spec.name} (N={spec.horizon}, {spec.discretization.value}, {spec.feet.value} feet, "
-          f"{spec.scalar.value}, {spec.solver.value}) in {out} [{time.perf_counter() - t0:.1f} s]")
+          f"{spec.scalar.value}, {spec.solver.value}, {spec.factorization.value}) in {out} [{time.perf_counter() - t0:.1f} s]")
     return 0
 
 

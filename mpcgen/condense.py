@@ -138,6 +138,22 @@ def a_d_nonzeros(spec: ProblemSpec) -> list[tuple[int, int]]:
     return list(zip(sparsity.row(), sparsity.get_col()))
 
 
+def check_stagewise_structure(spec: ProblemSpec) -> None:
+    """The stage-wise factorisation (csrc/mpcg_riccati.c) relies on A_d restricted to the
+    12 physical states being exactly [I F; 0 I] with F 6 x 6 ([roll, pitch, yaw, p] driven
+    by [w, v]). Raise ValueError if the model does not have that structure."""
+    sp = SymbolicParams.of(spec)
+    a_d = build_model(spec, sp).a_d
+    for r, c in a_d_nonzeros(spec):
+        if r >= 12 or c >= 12:
+            continue
+        if r == c:
+            if not (a_d[r, c].is_constant() and float(a_d[r, c]) == 1.0):
+                raise ValueError(f"stage-wise factorisation needs A_d[{r},{r}] = 1")
+        elif not (r < 6 <= c):
+            raise ValueError(f"stage-wise factorisation needs A_d = [I F; 0 I]; A_d[{r},{c}] is non-zero")
+
+
 def power_factor_rows(spec: ProblemSpec) -> tuple[list[int], list[int]]:
     """Structurally non-zero rows of P1 and of P2 (union over columns and steps)."""
     sp = SymbolicParams.of(spec)

@@ -64,6 +64,17 @@ class SolverKind(str, enum.Enum):
     ADMM = "admm"  #: OSQP-style ADMM on the reduced condensed QP
 
 
+class Factorization(str, enum.Enum):
+    """How the exact solver factorises the reduced QP's Hessian H."""
+
+    RICCATI = "riccati"  #: stage-wise Riccati recursion, O(N); H is never formed
+    DENSE = "dense"  #: dense Cholesky of the condensed H, O(N^3) (ADMM always uses this)
+
+
+#: The exact solver's factorisation unless a spec asks otherwise.
+DEFAULT_FACTORIZATION = Factorization.RICCATI
+
+
 @dataclasses.dataclass(frozen=True)
 class ParamLayout:
     """Ordered (name, shape) entries of the flat runtime parameter vector."""
@@ -126,6 +137,8 @@ class ProblemSpec:
     feet: FeetMode = FeetMode.FIXED
     scalar: Scalar = Scalar.DOUBLE
     solver: SolverKind = SolverKind.EXACT
+    #: None: the solver's default (riccati for exact, dense for admm)
+    factorization: Factorization | None = None
     robot: str = "mini_cheetah"
     dt: float = MIT_DT
     mass: float = MIT_MASS
@@ -150,6 +163,13 @@ class ProblemSpec:
         object.__setattr__(self, "feet", FeetMode(self.feet))
         object.__setattr__(self, "scalar", Scalar(self.scalar))
         object.__setattr__(self, "solver", SolverKind(self.solver))
+        if self.factorization is None:
+            fact = DEFAULT_FACTORIZATION if self.solver is SolverKind.EXACT else Factorization.DENSE
+        else:
+            fact = Factorization(self.factorization)
+        if self.solver is SolverKind.ADMM and fact is not Factorization.DENSE:
+            raise ValueError("the ADMM solver factorises H densely; factorization must be 'dense'")
+        object.__setattr__(self, "factorization", fact)
         object.__setattr__(self, "inertia", tuple(tuple(float(v) for v in row) for row in self.inertia))
         object.__setattr__(self, "weights", tuple(float(w) for w in self.weights))
 
@@ -214,6 +234,7 @@ class ProblemSpec:
             "feet": self.feet.value,
             "scalar": self.scalar.value,
             "solver": self.solver.value,
+            "factorization": self.factorization.value,
         }
 
     def options_hash(self) -> str:

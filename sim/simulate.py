@@ -67,16 +67,22 @@ __all__ = ["Push", "Scenario", "SCENARIOS", "load_log", "save_log", "simulate", 
 STATUS_CODES = {"solved": 0, "max_iter": 1, "numerical_error": 2, "invalid_input": 3}
 
 # MPC cost used by the simulation (per robot), and MIT's (mpcgen.problem.MIT_WEIGHTS).
-# Mini Cheetah: MIT's weights with roll, pitch and yaw rate raised (MIT: 0.25, 0.25,
-# 0.3). With MIT's values it runs 4-8 degrees nose-down at 1-1.5 m/s (the attitude
-# weight is weak against the unmodelled leg dynamics) and turns ~13 % slower than
-# commanded. go1 keeps MIT's weights: with the raised attitude weights its trot goes
-# unstable (growing roll / height oscillation). Both use alpha = 1e-5 (MIT 4e-5):
-# alpha's bias on the vertical force (FORMULATION.md) otherwise lifts the body 1-2 cm
-# above the reference. ``--mit-weights`` restores MIT's weights and alpha.
+# Weights: roll, pitch, yaw, x, y, z, roll rate, pitch rate, yaw rate, vx, vy, vz.
+# Mini Cheetah: MIT's weights with pitch 3, height 100 and yaw rate 2 (MIT 0.25, 50,
+# 0.3), roll and alpha MIT's. With MIT's values it runs 4-6 degrees nose-down at
+# 1-1.5 m/s (the attitude weight is weak against the unmodelled leg dynamics), turns
+# ~13 % slower than commanded and stands 1.5 cm high (alpha's bias on the vertical
+# force, FORMULATION.md; the height weight brings it to ~1 cm). Roll weight and alpha stay
+# MIT's: a roll weight of 2 on the small roll inertia (0.07 kg m^2) with alpha 1e-5 is
+# a near-deadbeat roll loop that chatters at the MPC rate (roll rate and first-step
+# forces flip sign every solve, |roll rate| ~5 rad/s at 1 m/s); roll-rate damping
+# weights (0.05-0.2) remove it without noise but it comes back with measurement noise
+# or sideways. go1 keeps MIT's weights: with raised attitude weights its trot goes
+# unstable (growing roll / height oscillation); alpha 1e-5 (MIT 4e-5) keeps it at the
+# reference height. ``--mit-weights`` restores MIT's weights and alpha.
 MIT_COST = (MIT_WEIGHTS, MIT_ALPHA)
 SIM_COST: dict[str, tuple[tuple[float, ...], float]] = {
-    "mini_cheetah": ((2.0, 2.0, 10.0, 2.0, 2.0, 50.0, 0.0, 0.0, 2.0, 0.2, 0.2, 0.1), 1e-5),
+    "mini_cheetah": ((0.25, 3.0, 10.0, 2.0, 2.0, 100.0, 0.0, 0.0, 2.0, 0.2, 0.2, 0.1), 4e-5),
     "go1": (MIT_WEIGHTS, 1e-5),
 }
 

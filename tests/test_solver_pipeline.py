@@ -177,15 +177,26 @@ def test_admm_within_documented_tolerance(horizon, n_cases, problem_builder):
 
 
 def test_warm_start_along_the_recorded_mujoco_trot(problem_builder):
-    """251 consecutive MPC problems recorded from the closed-loop MuJoCo trot at 1 m/s
-    (tests/data/trot_mujoco_sim.npz, the simulation's default weights, so friction rows
-    do bind): warm-started answers equal the cold ones. The iteration counts are printed
-    (the closing note reports them): here most active rows sit at the first steps and
-    leave the horizon when it shifts, so warm start saves little."""
-    data = np.load(Path(__file__).parent / "data" / "trot_mujoco_sim.npz")
+    """251 consecutive MPC problems recorded from the closed-loop MuJoCo trot at 1 m/s on a
+    mu = 0.3 floor with five alternating 30 N lateral pushes (tests/data/trot_mujoco_binding.npz,
+    its `note` holds the command that re-records it): friction rows bind on 156 ticks and
+    persist across the shift, so the warm start (previous active set, shifted one step)
+    gives the cold answers with fewer iterations."""
+    data = np.load(Path(__file__).parent / "data" / "trot_mujoco_binding.npz")
     spec = std_spec(10)
     it_warm, it_cold, worst = _warm_vs_cold(spec, data["params"], problem_builder)
-    print(f"MuJoCo trot, {len(data['params'])} updates: iterations warm {it_warm} vs cold {it_cold}, "
+    print(f"MuJoCo pushed trot, {len(data['params'])} updates: iterations warm {it_warm} vs cold {it_cold}, "
           f"max rel difference {worst:.1e}")
-    assert it_cold > 100  # the recording exercises the active set
+    assert it_cold > 500  # the recording exercises the active set
     assert worst <= 1e-9
+    assert it_warm < it_cold
+
+
+def test_warm_start_along_the_smooth_mujoco_trot(problem_builder):
+    """The default 1 m/s MuJoCo trot (tests/data/trot_mujoco_sim.npz): no constraint binds,
+    so warm and cold agree and neither iterates more than the other."""
+    data = np.load(Path(__file__).parent / "data" / "trot_mujoco_sim.npz")
+    it_warm, it_cold, worst = _warm_vs_cold(std_spec(10), data["params"], problem_builder)
+    print(f"MuJoCo trot, {len(data['params'])} updates: iterations warm {it_warm} vs cold {it_cold}")
+    assert worst <= 1e-9
+    assert it_warm <= it_cold

@@ -2,7 +2,7 @@
  * @file mini_cheetah_n10.h
  * @brief Public header of the generated MPC problem `mini_cheetah_n10` (mpcgen 0.1.0).
  *
- * Horizon N = 10, discretization zoh, feet fixed, scalar double, solver exact.
+ * Horizon N = 10, discretization zoh, feet fixed, scalar double, solver exact (riccati factorisation).
  * Layouts: the parameter vector is double[NP] with row-major arrays at the P_*
  * offsets below; forces U are leg-major, [step][leg][axis], world frame, ground on
  * robot; CasADi matrices are dense column-major unless a sparsity is given.
@@ -15,6 +15,7 @@ extern "C" {
 #endif
 
 /* ---- Dimensions and parameter layout ---- */
+#define MINI_CHEETAH_N10_EXACT_RICCATI 1 /**< H factorised stage-wise, never formed */
 #define MINI_CHEETAH_N10_N 10 /**< horizon length */
 #define MINI_CHEETAH_N10_NX 13 /**< state size */
 #define MINI_CHEETAH_N10_NU_STEP 12 /**< forces per step (4 legs x 3, leg-major) */
@@ -249,6 +250,8 @@ void mini_cheetah_n10_symv_upper(const mini_cheetah_n10_real *a, int n, const mi
  * s21 = sum_{s<n} (s + j - i + c0), K11 = P1_a' Q P1_b, K22 = P2_a' Q P2_b; the gradient
  * g_j = 2 [P1' E_j + P2' (F_j + c0 E_j)] with E_j = sum_{t>=j} Q e_t, F_j = sum_{t>=j} (t-j) Q e_t
  * and e_t = A_d^{t+1} x0 - x_ref_{t+1}. Cost: O(m^2) for H, m the number of stance feet.
+ * Stage-wise builds (MINI_CHEETAH_N10_EXACT_RICCATI) build only g and the stance list: their solver
+ * never forms H (mini_cheetah_n10_riccati.h).
  */
 
 
@@ -293,16 +296,20 @@ typedef struct {
 typedef struct {
     int m;                             /**< stance feet; the QP has 3 m variables */
     int foot[MINI_CHEETAH_N10_NFEET_MAX];          /**< m: 4 i + leg of each stance foot, ascending */
+#ifndef MINI_CHEETAH_N10_EXACT_RICCATI
     mini_cheetah_n10_real h[MINI_CHEETAH_N10_NV_MAX * MINI_CHEETAH_N10_NV_MAX]; /**< 3m x 3m row-major; upper triangle, or full if asked */
+#endif
     mini_cheetah_n10_real g[MINI_CHEETAH_N10_NV_MAX];          /**< 3m */
     mini_cheetah_n10_real fmax[MINI_CHEETAH_N10_NFEET_MAX];    /**< m: fz upper bound per stance foot */
     /* scratch */
+#ifndef MINI_CHEETAH_N10_EXACT_RICCATI
     mini_cheetah_n10_real w1[4 * MINI_CHEETAH_N10_N_FEET_SETS][3 * MINI_CHEETAH_N10_P1_NROWS];
     /**< per foot set: sqrt(Q) P1 on the P1 rows, [row][axis] */
     mini_cheetah_n10_real w2[4 * MINI_CHEETAH_N10_N_FEET_SETS][3 * MINI_CHEETAH_N10_P2_NROWS];
     /**< per foot set: sqrt(Q) P2 on the P2 rows */
     mini_cheetah_n10_real k11[16][9];              /**< fixed feet: K11 per leg pair, row-major 3 x 3 */
     mini_cheetah_n10_real k22[16][9];              /**< fixed feet: K22 per leg pair */
+#endif
     mini_cheetah_n10_real e_sum[MINI_CHEETAH_N10_N + 1][13];   /**< E_j */
     mini_cheetah_n10_real f_sum[MINI_CHEETAH_N10_N + 1][13];   /**< F_j */
 } mini_cheetah_n10_condensed;
@@ -312,6 +319,92 @@ typedef struct {
  * @return 0, or -1 if a weight is negative (sqrt(Q) is used).
  */
 int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in, mini_cheetah_n10_condensed *out);
+
+/* ---- riccati ---- */
+/**
+ * @file mini_cheetah_n10_riccati.h
+ * @brief The reduced MPC Hessian H as a stage-wise (Riccati) factorisation:
+ *        solves with H and products with H in O(N), without forming H.
+ *
+ * The reduced QP's Hessian is that of a linear-quadratic control problem over the
+ * horizon (swing-foot inputs removed, as MIT does):
+ * @code
+ *   1/2 z^T H z = sum_{t=1..N} x_t^T Q x_t + alpha sum_{t=0..N-1} u_t^T u_t,
+ *   x_{t+1} = A x_t + B_t u_t,  x_0 = 0,  z = [u_0; u_1; ...; u_{N-1}]
+ * @endcode
+ * with A the generated A_d and B_t the stance-leg columns of B_d, both restricted to
+ * the 12 physical states (the gravity state is constant and carries no weight), and
+ * u_t the forces of the stance feet of step t (3 per foot, legs ascending), so z is in
+ * the order of mini_cheetah_n10_condense's stance feet. This is exactly the H that mini_cheetah_n10_condense
+ * assembles densely (A_d^k B_d = P1 + (k + c0) P2), up to rounding.
+ *
+ * Factorisation (backward Riccati recursion, cost-to-go 1/2 x^T P_t x):
+ * @code
+ *   P_N = 2 Q
+ *   G_t = 2 alpha I + B_t^T P_{t+1} B_t = L_t L_t^T          (nu_t x nu_t Cholesky)
+ *   K_t = L_t^-1 B_t^T P_{t+1} A                                (nu_t x 12)
+ *   P_t = 2 Q + A^T P_{t+1} A - K_t^T K_t                       (t >= 1)
+ * @endcode
+ * With the states ordered [roll, pitch, yaw, p | w, v], A = [I F; 0 I] (F = dt diag(R_z^T,
+ * I), exact for ZOH and Euler: A_c^2 vanishes on these states), so A^T P A costs three
+ * 6 x 6 products. About 2.7 k multiply-adds per stage with two stance feet, against
+ * (3 m)^3 / 6 for a dense Cholesky of H: linear in N instead of cubic. A solve H z = v
+ * is one backward and one forward sweep (about 50 nu_t multiply-adds per stage) and
+ * starts its backward sweep at the last stage where v is non-zero.
+ *
+ * Memory: static, sized by MINI_CHEETAH_N10_N; nothing allocates, prints or exits.
+ */
+
+
+#define MINI_CHEETAH_N10_RIC_NX 12       /**< physical states (gravity state dropped) */
+#define MINI_CHEETAH_N10_RIC_NU_MAX 12   /**< inputs of one stage (four stance feet) */
+
+/** @brief A factorised stage-wise Hessian. Declare one (static is fine). */
+typedef struct mini_cheetah_n10_ric {
+    int n;                                  /**< stages (MINI_CHEETAH_N10_N) */
+    int m;                                  /**< stance feet; H is 3 m x 3 m */
+    int nu[MINI_CHEETAH_N10_N];                         /**< inputs of stage t (3 x stance feet) */
+    int off[MINI_CHEETAH_N10_N + 1];                    /**< offset of stage t in z; off[n] = 3 m */
+    int fstage[MINI_CHEETAH_N10_NFEET_MAX];             /**< stage of each stance foot */
+    mini_cheetah_n10_real f[36];                        /**< F, 6 x 6 row-major: A = [I F; 0 I] */
+    mini_cheetah_n10_real q2[MINI_CHEETAH_N10_RIC_NX];              /**< 2 Q (diagonal) */
+    mini_cheetah_n10_real alpha2;                       /**< 2 alpha */
+    mini_cheetah_n10_real bt[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_NU_MAX * MINI_CHEETAH_N10_RIC_NX]; /**< B_t^T, nu_t x 12 row-major */
+    mini_cheetah_n10_real l[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_NU_MAX * MINI_CHEETAH_N10_RIC_NU_MAX]; /**< L_t, row-major, lower */
+    mini_cheetah_n10_real ldinv[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_NU_MAX];  /**< 1 / L_t(i, i) */
+    mini_cheetah_n10_real k[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_NU_MAX * MINI_CHEETAH_N10_RIC_NX]; /**< K_t, nu_t x 12 row-major */
+    /* scratch */
+    mini_cheetah_n10_real x[(MINI_CHEETAH_N10_N + 1) * MINI_CHEETAH_N10_RIC_NX];           /**< states of a product */
+} mini_cheetah_n10_ric;
+
+/**
+ * @brief Loads the stage data of the reduced Hessian of the stance feet @p foot (m
+ *        entries, 4 t + leg, ascending, as mini_cheetah_n10_condense lists them): enough for
+ *        mini_cheetah_n10_ric_multiply(); mini_cheetah_n10_ric_factor() then factorises it.
+ * @param a_d   13 x 13 column-major discrete A (the generated model's output).
+ * @param b_d   13 x 12 S column-major discrete B, S = MINI_CHEETAH_N10_N_FEET_SETS foot sets
+ *              (column 12 s + 3 leg + axis; step t uses set t when S = N, else 0).
+ * @param q     13 state weights (the last, gravity, is ignored).
+ * @param alpha input weight.
+ */
+void mini_cheetah_n10_ric_setup(mini_cheetah_n10_ric *r, const double *a_d, const double *b_d, const double *q,
+                    double alpha, const int *foot, int m);
+
+/**
+ * @brief The backward Riccati recursion on the data of mini_cheetah_n10_ric_setup().
+ * @return 0, or -1 if a pivot of some G_t is not positive (non-finite data, alpha <= 0).
+ */
+int mini_cheetah_n10_ric_factor(mini_cheetah_n10_ric *r);
+
+/**
+ * @brief Solves H z = v in place (3 m entries, stage-major like z).
+ * @param last the last stage whose entries of v may be non-zero (n - 1 for a general
+ *             right-hand side); entries of later stages must be zero on entry.
+ */
+void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *v, int last);
+
+/** @brief out = H z (3 m entries each; out must not alias z). */
+void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *z, mini_cheetah_n10_real *out);
 
 /* ---- exact ---- */
 /**
@@ -355,6 +448,8 @@ int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in, mini_ch
  * start changes the work done, never the answer.
  */
 
+#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
+#endif
 
 /** Constraint rows per foot (4 pyramid faces, fz >= 0, fz <= fmax). */
 #define MINI_CHEETAH_N10_EXACT_ROWS_PER_FOOT 6
@@ -432,15 +527,21 @@ typedef struct mini_cheetah_n10_exact_info {
  * in float); sizeof(mini_cheetah_n10_exact_work) is authoritative.
  */
 typedef struct mini_cheetah_n10_exact_work {
+#ifndef MINI_CHEETAH_N10_EXACT_RICCATI
     mini_cheetah_n10_real u[MINI_CHEETAH_N10_NV_MAX * MINI_CHEETAH_N10_NV_MAX];  /**< nv x nv, row-major, leading dim nv:
-                                                  Cholesky factor, H = U^T U (upper). */
+                                                  Cholesky factor, H = U^T U (upper).
+                                                  (Stage-wise builds keep H's factor in
+                                                  an ::mini_cheetah_n10_ric instead.) */
+#endif
     mini_cheetah_n10_real wa[MINI_CHEETAH_N10_EXACT_NACT_MAX * MINI_CHEETAH_N10_NV_MAX]; /**< q x nv, row-major, leading dim
                                                   nv: row i = H^-1 n_{active[i]}. */
     mini_cheetah_n10_real r[MINI_CHEETAH_N10_EXACT_NACT_MAX * (MINI_CHEETAH_N10_EXACT_NACT_MAX + 1) / 2];
                                              /**< q x q upper triangular, packed by
                                                   columns (R(i,j) at j(j+1)/2 + i):
                                                   N_A^T H^-1 N_A = R^T R. */
+#ifndef MINI_CHEETAH_N10_EXACT_RICCATI
     mini_cheetah_n10_real udinv[MINI_CHEETAH_N10_NV_MAX];            /**< nv: 1 / U(i, i). */
+#endif
     mini_cheetah_n10_real z0[MINI_CHEETAH_N10_NV_MAX];               /**< nv: unconstrained minimiser -H^-1 g. */
     mini_cheetah_n10_real wp[MINI_CHEETAH_N10_NV_MAX];               /**< nv: H^-1 n_p of the row being added. */
     mini_cheetah_n10_real step[MINI_CHEETAH_N10_NV_MAX];             /**< nv: primal step direction; scratch. */
@@ -468,6 +569,7 @@ void mini_cheetah_n10_exact_default_settings(mini_cheetah_n10_exact_settings *s)
  *         Cost O(1) (only the counters are touched). */
 void mini_cheetah_n10_exact_init(mini_cheetah_n10_exact_work *w);
 
+#ifndef MINI_CHEETAH_N10_EXACT_RICCATI
 /**
  * @brief Solves the QP described in this file's header.
  *
@@ -493,6 +595,26 @@ int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m, const mi
                      const mini_cheetah_n10_real *g, mini_cheetah_n10_real mu, const mini_cheetah_n10_real *fmax,
                      const mini_cheetah_n10_exact_settings *s, mini_cheetah_n10_real *z,
                      mini_cheetah_n10_exact_info *info);
+#endif
+
+#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
+/**
+ * @brief Solves the same QP with H given by its stage-wise factorisation
+ *        (mini_cheetah_n10_ric_setup() + mini_cheetah_n10_ric_factor(), see mini_cheetah_n10_riccati.h) instead of a dense matrix: the same
+ *        dual active-set iterations, with every H^-1 v a Riccati sweep (O(N)) instead of
+ *        two dense triangular solves (O(nv^2)), and no O(nv^3) factorisation.
+ *
+ * Compiled instead of mini_cheetah_n10_exact_solve() when MINI_CHEETAH_N10_EXACT_RICCATI is defined (generated
+ * problems with the stage-wise factorisation). Arguments as mini_cheetah_n10_exact_solve(), with m = H->m; settings.reuse_factor
+ * is ignored (the caller owns the factorisation). @p H is not modified in value (its
+ * scratch arrays are used).
+ * @return The status (::mini_cheetah_n10_exact_status), 0 = solved.
+ */
+int mini_cheetah_n10_exact_solve_stagewise(mini_cheetah_n10_exact_work *w, mini_cheetah_n10_ric *H, const mini_cheetah_n10_real *g,
+                               mini_cheetah_n10_real mu, const mini_cheetah_n10_real *fmax,
+                               const mini_cheetah_n10_exact_settings *s, mini_cheetah_n10_real *z,
+                               mini_cheetah_n10_exact_info *info);
+#endif
 
 /**
  * @brief Sets the warm-start active set used by the next solve with
@@ -548,9 +670,11 @@ typedef enum mini_cheetah_n10_status {
 typedef struct mini_cheetah_n10_settings {
     int max_iter;   /**< iteration budget of the QP solver, 0 = its default. */
     int warm_start; /**< 1: seed the solver from the previous update's active set, shifted by
-                         warm_shift (default 0: on the recorded MuJoCo trot the seed's wrong rows
-                         cost more drops than its right rows save; on a disturbed
-                         single-rigid-body trot it saves about 25% of the iterations). */
+                         warm_shift. Default 0. Measured on MuJoCo trots: where lateral
+                         pushes on a mu = 0.3 floor make friction rows bind across the
+                         horizon, 13% fewer iterations (1431 vs 1639 over 251 ticks); where
+                         only step-0 rows bind (2.5 m/s) the shifted guess is wrong and costs
+                         more (160 vs 82); the smooth 1 m/s trot binds nothing. */
     int warm_shift; /**< MPC steps the horizon advanced since that update: the active
                          set of foot (step i, leg) seeds (i - warm_shift, leg). Default 1
                          (consecutive MPC ticks); 0 for the same problem again. */
@@ -587,6 +711,9 @@ typedef struct mini_cheetah_n10_workspace {
     mini_cheetah_n10_admm_work solver;                      /**< ADMM workspace */
 #else
     mini_cheetah_n10_exact_work solver;                     /**< active-set workspace */
+#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
+    mini_cheetah_n10_ric ric;                               /**< stage-wise factorisation of H */
+#endif
     int act[MINI_CHEETAH_N10_NV_MAX];                       /**< scratch: active ids */
 #endif
     int prev_m;                                 /**< stance feet of the previous update, 0 none */
@@ -617,8 +744,10 @@ int mini_cheetah_n10_solve(mini_cheetah_n10_workspace *ws, const double *p, cons
 
 /**
  * @brief The first half of mini_cheetah_n10_solve, exactly as it runs there: checks @p p and builds
- *        the reduced QP (upper triangle of H) into the workspace; read it with
- *        mini_cheetah_n10_get_reduced_qp. Also what benchmarks time as "build".
+ *        the reduced QP into the workspace (g, and H as its upper triangle or, in
+ *        stage-wise builds, as the stage data the Riccati factorisation starts from);
+ *        read it with mini_cheetah_n10_get_reduced_qp. Also what benchmarks time as "build"; the
+ *        rest of mini_cheetah_n10_solve (factorisation of H, dual active set) is the "solve".
  * @return 0, or MINI_CHEETAH_N10_INVALID_INPUT / MINI_CHEETAH_N10_NUMERICAL_ERROR.
  */
 int mini_cheetah_n10_build_qp(mini_cheetah_n10_workspace *ws, const double *p);
@@ -626,10 +755,12 @@ int mini_cheetah_n10_build_qp(mini_cheetah_n10_workspace *ws, const double *p);
 /**
  * @brief Copies the reduced QP of the last build: @p foot (m ints, 4 i + leg of each
  *        stance foot), @p h (3m x 3m row-major, full symmetric) and @p g (3m); any may
- *        be NULL.
+ *        be NULL. Stage-wise builds never form H: @p h is then computed column by
+ *        column from the factorisation (H e_j, O(N) each), so it is exactly the H the
+ *        solver used; the solver's scratch vectors are overwritten.
  * @return m, the number of stance feet.
  */
-int mini_cheetah_n10_get_reduced_qp(const mini_cheetah_n10_workspace *ws, int *foot, double *h, double *g);
+int mini_cheetah_n10_get_reduced_qp(mini_cheetah_n10_workspace *ws, int *foot, double *h, double *g);
 
 /** @brief Short English description of a status (never NULL). */
 const char *mini_cheetah_n10_status_message(int status);

@@ -21,6 +21,7 @@ static const double *pcol(const double *p, int set, int leg, int axis)
     return p + (12 * set + 3 * leg + axis) * NXS;
 }
 
+#ifndef MINI_CHEETAH_N10_EXACT_RICCATI
 /* 3 x 3 block a' b of two [row][axis] weighted factors with nrows rows. */
 static void kblock(const mini_cheetah_n10_real *a, const mini_cheetah_n10_real *b, int nrows, mini_cheetah_n10_real *out)
 {
@@ -36,7 +37,9 @@ static void kblock(const mini_cheetah_n10_real *a, const mini_cheetah_n10_real *
     }
 }
 
-#if MINI_CHEETAH_N10_P_CROSS
+#endif
+
+#if MINI_CHEETAH_N10_P_CROSS && !defined(MINI_CHEETAH_N10_EXACT_RICCATI)
 /* 3 x 3 block P1_a' Q P2_b from raw columns. */
 static void cross_block(const double *p1, int set_a, int leg_a, const double *p2, int set_b, int leg_b,
                         const double *q, mini_cheetah_n10_real *out)
@@ -56,32 +59,15 @@ static void cross_block(const double *p1, int set_a, int leg_a, const double *p2
 }
 #endif
 
-int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in, mini_cheetah_n10_condensed *out)
+#ifndef MINI_CHEETAH_N10_EXACT_RICCATI
+/* H (upper block triangle, mirrored if in->full) of the stance feet already listed in out. */
+static void build_hessian(const mini_cheetah_n10_condense_input *in, mini_cheetah_n10_condensed *out, const mini_cheetah_n10_real *sq)
 {
     const int n = MINI_CHEETAH_N10_N;
     const double c0 = MINI_CHEETAH_N10_ZOH_OFFSET;
-    mini_cheetah_n10_real sq[NXS];
-    int i, j, k, r, leg, set, fa, fb, m = 0;
     const int nsets = 4 * MINI_CHEETAH_N10_N_FEET_SETS;
-    const int nv_guard = MINI_CHEETAH_N10_NV_MAX;
-
-    for (k = 0; k < NXS; ++k) {
-        if (!(in->q[k] >= 0.0)) {
-            return -1;
-        }
-        sq[k] = (mini_cheetah_n10_real)sqrt(in->q[k]);
-    }
-    /* Stance feet, in (step, leg) order. */
-    for (i = 0; i < n; ++i) {
-        for (leg = 0; leg < 4; ++leg) {
-            if (in->contacts[4 * i + leg] > 0.5 && 3 * (m + 1) <= nv_guard) {
-                out->foot[m] = 4 * i + leg;
-                out->fmax[m] = (mini_cheetah_n10_real)in->f_max;
-                ++m;
-            }
-        }
-    }
-    out->m = m;
+    const int m = out->m;
+    int i, j, k, r, set, fa, fb;
     /* Weighted factors per foot set (leg, or step and leg with per-step feet). */
     for (set = 0; set < nsets; ++set) {
         for (k = 0; k < 3; ++k) {
@@ -163,6 +149,40 @@ int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in, mini_ch
             }
         }
     }
+}
+#endif
+
+int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in, mini_cheetah_n10_condensed *out)
+{
+    const int n = MINI_CHEETAH_N10_N;
+    const double c0 = MINI_CHEETAH_N10_ZOH_OFFSET;
+    mini_cheetah_n10_real sq[NXS];
+    int i, k, r, leg, fa, m = 0;
+    const int nv_guard = MINI_CHEETAH_N10_NV_MAX;
+
+    for (k = 0; k < NXS; ++k) {
+        if (!(in->q[k] >= 0.0)) {
+            return -1;
+        }
+        sq[k] = (mini_cheetah_n10_real)sqrt(in->q[k]);
+    }
+#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
+    (void)sq;
+#endif
+    /* Stance feet, in (step, leg) order. */
+    for (i = 0; i < n; ++i) {
+        for (leg = 0; leg < 4; ++leg) {
+            if (in->contacts[4 * i + leg] > 0.5 && 3 * (m + 1) <= nv_guard) {
+                out->foot[m] = 4 * i + leg;
+                out->fmax[m] = (mini_cheetah_n10_real)in->f_max;
+                ++m;
+            }
+        }
+    }
+    out->m = m;
+#ifndef MINI_CHEETAH_N10_EXACT_RICCATI /* stage-wise builds never form H (mini_cheetah_n10_riccati.h) */
+    build_hessian(in, out, sq);
+#endif
     /* Gradient: free response, then backward sums E_j, F_j. */
     {
         double x[NXS], xn[NXS];

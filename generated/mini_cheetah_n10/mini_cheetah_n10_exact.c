@@ -61,6 +61,9 @@ typedef struct exact_prob {
     mini_cheetah_n10_real c;           /* 1 / mu */
     mini_cheetah_n10_real pscale;      /* 1 / |pyramid normal| = 1 / sqrt(1 + c^2) */
     const mini_cheetah_n10_real *fmax; /* m */
+#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
+    mini_cheetah_n10_ric *ric;         /* stage-wise H, or 0: the dense factor in the work */
+#endif
 } exact_prob;
 
 static int exact_is_finite(mini_cheetah_n10_real x)
@@ -138,8 +141,13 @@ static void exact_hinv_normal(const mini_cheetah_n10_exact_work *w, const exact_
         out[i] = 0;
     }
     exact_row_axpy(id % MINI_CHEETAH_N10_EXACT_ROWS, p->c, (mini_cheetah_n10_real)1, out + base);
+#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
+    (void)w;
+    mini_cheetah_n10_ric_solve(p->ric, out, p->ric->fstage[id / MINI_CHEETAH_N10_EXACT_ROWS]);
+#else
     mini_cheetah_n10_trsv_upper_t(w->u, w->udinv, p->nv, base, out);
     mini_cheetah_n10_trsv_upper(w->u, w->udinv, p->nv, out);
+#endif
 }
 
 static void exact_copy(mini_cheetah_n10_real *dst, const mini_cheetah_n10_real *src, int n)
@@ -632,6 +640,56 @@ static int exact_most_violated(const mini_cheetah_n10_exact_work *w, const exact
     return best_id;
 }
 
+static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr, const mini_cheetah_n10_real *H,
+                      const mini_cheetah_n10_real *g, const mini_cheetah_n10_exact_settings *sp, mini_cheetah_n10_real *z,
+                      mini_cheetah_n10_exact_info *info);
+
+/* Checks the arguments both entry points share and fills prob and set; returns -1 if
+ * they are valid, else the status already reported through exact_fail. */
+static int exact_setup(mini_cheetah_n10_exact_work *w, int m, const void *h, const mini_cheetah_n10_real *g,
+                       mini_cheetah_n10_real mu, const mini_cheetah_n10_real *fmax, const mini_cheetah_n10_exact_settings *s,
+                       mini_cheetah_n10_real *z, mini_cheetah_n10_exact_info *info, exact_prob *prob,
+                       mini_cheetah_n10_exact_settings *set)
+{
+    int nv, i, k, bad = 0;
+    if (s != 0) {
+        *set = *s;
+    } else {
+        mini_cheetah_n10_exact_default_settings(set);
+    }
+    if (m < 1 || m > MINI_CHEETAH_N10_EXACT_M_MAX) {
+        return exact_fail(MINI_CHEETAH_N10_EXACT_INVALID_INPUT, 0, z, info);
+    }
+    nv = 3 * m;
+    if (w == 0 || h == 0 || g == 0 || fmax == 0 || z == 0) {
+        return exact_fail(MINI_CHEETAH_N10_EXACT_INVALID_INPUT, nv, z, info);
+    }
+    if (!(mu > (mini_cheetah_n10_real)0) || !exact_is_finite(mu)) {
+        return exact_fail(MINI_CHEETAH_N10_EXACT_INVALID_INPUT, nv, z, info);
+    }
+    for (k = 0; k < m; ++k) {
+        bad |= !(fmax[k] > (mini_cheetah_n10_real)0) || !exact_is_finite(fmax[k]);
+    }
+    for (i = 0; i < nv; ++i) {
+        bad |= !exact_is_finite(g[i]);
+    }
+    /* H is checked by its factorisation (a non-finite entry always makes a pivot
+     * fail), and scanned only then. */
+    if (bad) {
+        return exact_fail(MINI_CHEETAH_N10_EXACT_INVALID_INPUT, nv, z, info);
+    }
+    prob->m = m;
+    prob->nv = nv;
+    prob->c = (mini_cheetah_n10_real)1 / mu;
+    prob->pscale = (mini_cheetah_n10_real)1 / MINI_CHEETAH_N10_EXACT_SQRT((mini_cheetah_n10_real)1 + prob->c * prob->c);
+    prob->fmax = fmax;
+    if (set->max_iter < 0) {
+        set->max_iter = 0;
+    }
+    return -1;
+}
+
+#ifndef MINI_CHEETAH_N10_EXACT_RICCATI
 int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m, const mini_cheetah_n10_real *H,
                      const mini_cheetah_n10_real *g, mini_cheetah_n10_real mu, const mini_cheetah_n10_real *fmax,
                      const mini_cheetah_n10_exact_settings *s, mini_cheetah_n10_real *z,
@@ -639,50 +697,13 @@ int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m, const mi
 {
     mini_cheetah_n10_exact_settings set;
     exact_prob prob;
-    int nv, i, j, k, iter = 0, status = MINI_CHEETAH_N10_EXACT_SOLVED;
-    int pend_id = -1;          /* row being added when the budget ran out */
-    mini_cheetah_n10_real pend_lam = 0;
-
-    if (s != 0) {
-        set = *s;
-    } else {
-        mini_cheetah_n10_exact_default_settings(&set);
+    int nv, i, j;
+    const int st = exact_setup(w, m, H, g, mu, fmax, s, z, info, &prob, &set);
+    if (st >= 0) {
+        return st;
     }
-    /* ---- validate ---- */
-    if (m < 1 || m > MINI_CHEETAH_N10_EXACT_M_MAX) {
-        return exact_fail(MINI_CHEETAH_N10_EXACT_INVALID_INPUT, 0, z, info);
-    }
-    nv = 3 * m;
-    if (w == 0 || H == 0 || g == 0 || fmax == 0 || z == 0) {
-        return exact_fail(MINI_CHEETAH_N10_EXACT_INVALID_INPUT, nv, z, info);
-    }
-    if (!(mu > (mini_cheetah_n10_real)0) || !exact_is_finite(mu)) {
-        return exact_fail(MINI_CHEETAH_N10_EXACT_INVALID_INPUT, nv, z, info);
-    }
-    {
-        int bad = 0;
-        for (k = 0; k < m; ++k) {
-            bad |= !(fmax[k] > (mini_cheetah_n10_real)0) || !exact_is_finite(fmax[k]);
-        }
-        for (i = 0; i < nv; ++i) {
-            bad |= !exact_is_finite(g[i]);
-        }
-        /* H is checked by its Cholesky factorisation (a non-finite entry of the
-         * upper triangle always makes a pivot fail), and scanned only then. */
-        if (bad) {
-            return exact_fail(MINI_CHEETAH_N10_EXACT_INVALID_INPUT, nv, z, info);
-        }
-    }
-    prob.m = m;
-    prob.nv = nv;
-    prob.c = (mini_cheetah_n10_real)1 / mu;
-    prob.pscale = (mini_cheetah_n10_real)1 / MINI_CHEETAH_N10_EXACT_SQRT((mini_cheetah_n10_real)1 + prob.c * prob.c);
-    prob.fmax = fmax;
-    if (set.max_iter < 0) {
-        set.max_iter = 0;
-    }
-
-    /* ---- factor H = U^T U and z0 = -H^-1 g ---- */
+    nv = prob.nv;
+    /* ---- factor H = U^T U ---- */
     if (!(set.reuse_factor && w->factor_nv == nv)) {
         w->factor_nv = 0;
         for (i = 0; i < nv; ++i) {
@@ -707,11 +728,48 @@ int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m, const mi
         }
         w->factor_nv = nv;
     }
+    return exact_core(w, &prob, H, g, &set, z, info);
+}
+#else
+int mini_cheetah_n10_exact_solve_stagewise(mini_cheetah_n10_exact_work *w, mini_cheetah_n10_ric *H, const mini_cheetah_n10_real *g,
+                               mini_cheetah_n10_real mu, const mini_cheetah_n10_real *fmax,
+                               const mini_cheetah_n10_exact_settings *s, mini_cheetah_n10_real *z,
+                               mini_cheetah_n10_exact_info *info)
+{
+    mini_cheetah_n10_exact_settings set;
+    exact_prob prob;
+    const int st = exact_setup(w, H ? H->m : 0, H, g, mu, fmax, s, z, info, &prob, &set);
+    if (st >= 0) {
+        return st;
+    }
+    prob.ric = H;
+    return exact_core(w, &prob, 0, g, &set, z, info);
+}
+#endif
+
+/* The dual active-set loop and the report, once H's factor (dense or stage-wise) is in
+ * place. */
+static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr, const mini_cheetah_n10_real *H,
+                      const mini_cheetah_n10_real *g, const mini_cheetah_n10_exact_settings *sp, mini_cheetah_n10_real *z,
+                      mini_cheetah_n10_exact_info *info)
+{
+    const exact_prob prob = *pr;
+    const mini_cheetah_n10_exact_settings set = *sp;
+    const int m = prob.m, nv = prob.nv;
+    int i, j, k, iter = 0, status = MINI_CHEETAH_N10_EXACT_SOLVED;
+    int pend_id = -1;          /* row being added when the budget ran out */
+    mini_cheetah_n10_real pend_lam = 0;
+
     for (i = 0; i < nv; ++i) {
         w->z0[i] = -g[i];
     }
+#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
+    (void)H;
+    mini_cheetah_n10_ric_solve(prob.ric, w->z0, prob.ric->n - 1);
+#else
     mini_cheetah_n10_trsv_upper_t(w->u, w->udinv, nv, 0, w->z0);
     mini_cheetah_n10_trsv_upper(w->u, w->udinv, nv, w->z0);
+#endif
 
     /* ---- start: warm (stored active set) or cold (z = z0) ---- */
     w->n_active = 0;
@@ -874,7 +932,11 @@ int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m, const mi
         if (set.compute_residuals) {
             /* step <- H z; wp <- H z + g - N^T lambda. */
             mini_cheetah_n10_real dres = 0, obj = 0;
+#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
+            mini_cheetah_n10_ric_multiply(prob.ric, z, w->step);
+#else
             mini_cheetah_n10_symv_upper(H, nv, z, w->step);
+#endif
             for (i = 0; i < nv; ++i) {
                 obj += z[i] * ((mini_cheetah_n10_real)0.5 * w->step[i] + g[i]);
                 w->wp[i] = w->step[i] + g[i];

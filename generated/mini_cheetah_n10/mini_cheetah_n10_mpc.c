@@ -9,8 +9,8 @@
 void mini_cheetah_n10_default_settings(mini_cheetah_n10_settings *s)
 {
     s->max_iter = 0;
-    s->warm_start = 0; /* measured: on the recorded MuJoCo trot a shifted warm start costs more
-                          iterations than it saves (tests/test_solver_pipeline.py) */
+    s->warm_start = 0; /* measured (see mini_cheetah_n10_settings): saves iterations only when active rows
+                          persist across the shift */
     s->warm_shift = 1;
 }
 
@@ -167,6 +167,9 @@ static int build(mini_cheetah_n10_workspace *ws, const double *p, int *bad)
     if (mini_cheetah_n10_condense(&in, &ws->qp) != 0) {
         return MINI_CHEETAH_N10_INVALID_INPUT;
     }
+#ifdef MINI_CHEETAH_N10_EXACT_RICCATI /* the stage data of H (H itself is never formed) */
+    mini_cheetah_n10_ric_setup(&ws->ric, ws->a_d, ws->b_d, ws->q, in.alpha, ws->qp.foot, ws->qp.m);
+#endif
     return 0;
 }
 
@@ -181,19 +184,35 @@ int mini_cheetah_n10_build_qp(mini_cheetah_n10_workspace *ws, const double *p)
     return status;
 }
 
-int mini_cheetah_n10_get_reduced_qp(const mini_cheetah_n10_workspace *ws, int *foot, double *h, double *g)
+int mini_cheetah_n10_get_reduced_qp(mini_cheetah_n10_workspace *ws, int *foot, double *h, double *g)
 {
     const int m = ws->qp.m, nv = 3 * ws->qp.m;
     int i;
     for (i = 0; i < m && foot; ++i) {
         foot[i] = ws->qp.foot[i];
     }
+#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
+    /* H is never formed: column j is H e_j from the stage-wise factorisation's product
+     * (the solver's scratch vectors hold e_j and the column). */
+    for (i = 0; i < nv && h; ++i) {
+        mini_cheetah_n10_real *e = ws->solver.wp, *col = ws->solver.step;
+        int j;
+        for (j = 0; j < nv; ++j) {
+            e[j] = (mini_cheetah_n10_real)(j == i);
+        }
+        mini_cheetah_n10_ric_multiply(&ws->ric, e, col);
+        for (j = 0; j < nv; ++j) {
+            h[j * nv + i] = (double)col[j];
+        }
+    }
+#else
     for (i = 0; i < nv && h; ++i) { /* the build holds the upper triangle: mirror it */
         int j;
         for (j = 0; j < nv; ++j) {
             h[i * nv + j] = (double)(j >= i ? ws->qp.h[i * nv + j] : ws->qp.h[j * nv + i]);
         }
     }
+#endif
     for (i = 0; i < nv && g; ++i) {
         g[i] = (double)ws->qp.g[i];
     }
@@ -261,7 +280,17 @@ int mini_cheetah_n10_solve(mini_cheetah_n10_workspace *ws, const double *p, cons
             seed_active(ws, s->warm_shift);
             es.warm_start = 1;
         }
+#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
+        if (mini_cheetah_n10_ric_factor(&ws->ric) != 0) { /* inputs are checked: only rounding can do this */
+            ws->prev_m = 0;
+            mini_cheetah_n10_exact_init(&ws->solver);
+            return finish(info, &loc, MINI_CHEETAH_N10_NUMERICAL_ERROR);
+        }
+        st = mini_cheetah_n10_exact_solve_stagewise(&ws->solver, &ws->ric, ws->qp.g, mu, ws->qp.fmax, &es, ws->z,
+                                        &ei);
+#else
         st = mini_cheetah_n10_exact_solve(&ws->solver, m, ws->qp.h, ws->qp.g, mu, ws->qp.fmax, &es, ws->z, &ei);
+#endif
         loc.iterations = ei.iterations;
         loc.n_active = ei.n_active;
         loc.primal_residual = (double)ei.primal_residual;

@@ -10,6 +10,8 @@
  * s21 = sum_{s<n} (s + j - i + c0), K11 = P1_a' Q P1_b, K22 = P2_a' Q P2_b; the gradient
  * g_j = 2 [P1' E_j + P2' (F_j + c0 E_j)] with E_j = sum_{t>=j} Q e_t, F_j = sum_{t>=j} (t-j) Q e_t
  * and e_t = A_d^{t+1} x0 - x_ref_{t+1}. Cost: O(m^2) for H, m the number of stance feet.
+ * Stage-wise builds (MPCG_EXACT_RICCATI) build only g and the stance list: their solver
+ * never forms H (mpcg_riccati.h).
  */
 #ifndef MPCG_CONDENSE_H
 #define MPCG_CONDENSE_H
@@ -57,16 +59,20 @@ typedef struct {
 typedef struct {
     int m;                             /**< stance feet; the QP has 3 m variables */
     int foot[MPCG_NFEET_MAX];          /**< m: 4 i + leg of each stance foot, ascending */
+#ifndef MPCG_EXACT_RICCATI
     mpcg_real h[MPCG_NV_MAX * MPCG_NV_MAX]; /**< 3m x 3m row-major; upper triangle, or full if asked */
+#endif
     mpcg_real g[MPCG_NV_MAX];          /**< 3m */
     mpcg_real fmax[MPCG_NFEET_MAX];    /**< m: fz upper bound per stance foot */
     /* scratch */
+#ifndef MPCG_EXACT_RICCATI
     mpcg_real w1[4 * MPCG_N_FEET_SETS][3 * MPCG_P1_NROWS];
     /**< per foot set: sqrt(Q) P1 on the P1 rows, [row][axis] */
     mpcg_real w2[4 * MPCG_N_FEET_SETS][3 * MPCG_P2_NROWS];
     /**< per foot set: sqrt(Q) P2 on the P2 rows */
     mpcg_real k11[16][9];              /**< fixed feet: K11 per leg pair, row-major 3 x 3 */
     mpcg_real k22[16][9];              /**< fixed feet: K22 per leg pair */
+#endif
     mpcg_real e_sum[MPCG_N + 1][13];   /**< E_j */
     mpcg_real f_sum[MPCG_N + 1][13];   /**< F_j */
 } mpcg_condensed;

@@ -62,6 +62,9 @@ typedef struct exact_prob {
     mpcg_real c;           /* 1 / mu */
     mpcg_real pscale;      /* 1 / |pyramid normal| = 1 / sqrt(1 + c^2) */
     const mpcg_real *fmax; /* m */
+#ifdef MPCG_EXACT_RICCATI
+    mpcg_ric *ric;         /* stage-wise H, or 0: the dense factor in the work */
+#endif
 } exact_prob;
 
 static int exact_is_finite(mpcg_real x)
@@ -139,8 +142,13 @@ static void exact_hinv_normal(const mpcg_exact_work *w, const exact_prob *p, int
         out[i] = 0;
     }
     exact_row_axpy(id % MPCG_EXACT_ROWS, p->c, (mpcg_real)1, out + base);
+#ifdef MPCG_EXACT_RICCATI
+    (void)w;
+    mpcg_ric_solve(p->ric, out, p->ric->fstage[id / MPCG_EXACT_ROWS]);
+#else
     mpcg_trsv_upper_t(w->u, w->udinv, p->nv, base, out);
     mpcg_trsv_upper(w->u, w->udinv, p->nv, out);
+#endif
 }
 
 static void exact_copy(mpcg_real *dst, const mpcg_real *src, int n)
@@ -633,6 +641,56 @@ static int exact_most_violated(const mpcg_exact_work *w, const exact_prob *p,
     return best_id;
 }
 
+static int exact_core(mpcg_exact_work *w, const exact_prob *pr, const mpcg_real *H,
+                      const mpcg_real *g, const mpcg_exact_settings *sp, mpcg_real *z,
+                      mpcg_exact_info *info);
+
+/* Checks the arguments both entry points share and fills prob and set; returns -1 if
+ * they are valid, else the status already reported through exact_fail. */
+static int exact_setup(mpcg_exact_work *w, int m, const void *h, const mpcg_real *g,
+                       mpcg_real mu, const mpcg_real *fmax, const mpcg_exact_settings *s,
+                       mpcg_real *z, mpcg_exact_info *info, exact_prob *prob,
+                       mpcg_exact_settings *set)
+{
+    int nv, i, k, bad = 0;
+    if (s != 0) {
+        *set = *s;
+    } else {
+        mpcg_exact_default_settings(set);
+    }
+    if (m < 1 || m > MPCG_EXACT_M_MAX) {
+        return exact_fail(MPCG_EXACT_INVALID_INPUT, 0, z, info);
+    }
+    nv = 3 * m;
+    if (w == 0 || h == 0 || g == 0 || fmax == 0 || z == 0) {
+        return exact_fail(MPCG_EXACT_INVALID_INPUT, nv, z, info);
+    }
+    if (!(mu > (mpcg_real)0) || !exact_is_finite(mu)) {
+        return exact_fail(MPCG_EXACT_INVALID_INPUT, nv, z, info);
+    }
+    for (k = 0; k < m; ++k) {
+        bad |= !(fmax[k] > (mpcg_real)0) || !exact_is_finite(fmax[k]);
+    }
+    for (i = 0; i < nv; ++i) {
+        bad |= !exact_is_finite(g[i]);
+    }
+    /* H is checked by its factorisation (a non-finite entry always makes a pivot
+     * fail), and scanned only then. */
+    if (bad) {
+        return exact_fail(MPCG_EXACT_INVALID_INPUT, nv, z, info);
+    }
+    prob->m = m;
+    prob->nv = nv;
+    prob->c = (mpcg_real)1 / mu;
+    prob->pscale = (mpcg_real)1 / MPCG_EXACT_SQRT((mpcg_real)1 + prob->c * prob->c);
+    prob->fmax = fmax;
+    if (set->max_iter < 0) {
+        set->max_iter = 0;
+    }
+    return -1;
+}
+
+#ifndef MPCG_EXACT_RICCATI
 int mpcg_exact_solve(mpcg_exact_work *w, int m, const mpcg_real *H,
                      const mpcg_real *g, mpcg_real mu, const mpcg_real *fmax,
                      const mpcg_exact_settings *s, mpcg_real *z,
@@ -640,50 +698,13 @@ int mpcg_exact_solve(mpcg_exact_work *w, int m, const mpcg_real *H,
 {
     mpcg_exact_settings set;
     exact_prob prob;
-    int nv, i, j, k, iter = 0, status = MPCG_EXACT_SOLVED;
-    int pend_id = -1;          /* row being added when the budget ran out */
-    mpcg_real pend_lam = 0;
-
-    if (s != 0) {
-        set = *s;
-    } else {
-        mpcg_exact_default_settings(&set);
+    int nv, i, j;
+    const int st = exact_setup(w, m, H, g, mu, fmax, s, z, info, &prob, &set);
+    if (st >= 0) {
+        return st;
     }
-    /* ---- validate ---- */
-    if (m < 1 || m > MPCG_EXACT_M_MAX) {
-        return exact_fail(MPCG_EXACT_INVALID_INPUT, 0, z, info);
-    }
-    nv = 3 * m;
-    if (w == 0 || H == 0 || g == 0 || fmax == 0 || z == 0) {
-        return exact_fail(MPCG_EXACT_INVALID_INPUT, nv, z, info);
-    }
-    if (!(mu > (mpcg_real)0) || !exact_is_finite(mu)) {
-        return exact_fail(MPCG_EXACT_INVALID_INPUT, nv, z, info);
-    }
-    {
-        int bad = 0;
-        for (k = 0; k < m; ++k) {
-            bad |= !(fmax[k] > (mpcg_real)0) || !exact_is_finite(fmax[k]);
-        }
-        for (i = 0; i < nv; ++i) {
-            bad |= !exact_is_finite(g[i]);
-        }
-        /* H is checked by its Cholesky factorisation (a non-finite entry of the
-         * upper triangle always makes a pivot fail), and scanned only then. */
-        if (bad) {
-            return exact_fail(MPCG_EXACT_INVALID_INPUT, nv, z, info);
-        }
-    }
-    prob.m = m;
-    prob.nv = nv;
-    prob.c = (mpcg_real)1 / mu;
-    prob.pscale = (mpcg_real)1 / MPCG_EXACT_SQRT((mpcg_real)1 + prob.c * prob.c);
-    prob.fmax = fmax;
-    if (set.max_iter < 0) {
-        set.max_iter = 0;
-    }
-
-    /* ---- factor H = U^T U and z0 = -H^-1 g ---- */
+    nv = prob.nv;
+    /* ---- factor H = U^T U ---- */
     if (!(set.reuse_factor && w->factor_nv == nv)) {
         w->factor_nv = 0;
         for (i = 0; i < nv; ++i) {
@@ -708,11 +729,48 @@ int mpcg_exact_solve(mpcg_exact_work *w, int m, const mpcg_real *H,
         }
         w->factor_nv = nv;
     }
+    return exact_core(w, &prob, H, g, &set, z, info);
+}
+#else
+int mpcg_exact_solve_stagewise(mpcg_exact_work *w, mpcg_ric *H, const mpcg_real *g,
+                               mpcg_real mu, const mpcg_real *fmax,
+                               const mpcg_exact_settings *s, mpcg_real *z,
+                               mpcg_exact_info *info)
+{
+    mpcg_exact_settings set;
+    exact_prob prob;
+    const int st = exact_setup(w, H ? H->m : 0, H, g, mu, fmax, s, z, info, &prob, &set);
+    if (st >= 0) {
+        return st;
+    }
+    prob.ric = H;
+    return exact_core(w, &prob, 0, g, &set, z, info);
+}
+#endif
+
+/* The dual active-set loop and the report, once H's factor (dense or stage-wise) is in
+ * place. */
+static int exact_core(mpcg_exact_work *w, const exact_prob *pr, const mpcg_real *H,
+                      const mpcg_real *g, const mpcg_exact_settings *sp, mpcg_real *z,
+                      mpcg_exact_info *info)
+{
+    const exact_prob prob = *pr;
+    const mpcg_exact_settings set = *sp;
+    const int m = prob.m, nv = prob.nv;
+    int i, j, k, iter = 0, status = MPCG_EXACT_SOLVED;
+    int pend_id = -1;          /* row being added when the budget ran out */
+    mpcg_real pend_lam = 0;
+
     for (i = 0; i < nv; ++i) {
         w->z0[i] = -g[i];
     }
+#ifdef MPCG_EXACT_RICCATI
+    (void)H;
+    mpcg_ric_solve(prob.ric, w->z0, prob.ric->n - 1);
+#else
     mpcg_trsv_upper_t(w->u, w->udinv, nv, 0, w->z0);
     mpcg_trsv_upper(w->u, w->udinv, nv, w->z0);
+#endif
 
     /* ---- start: warm (stored active set) or cold (z = z0) ---- */
     w->n_active = 0;
@@ -875,7 +933,11 @@ int mpcg_exact_solve(mpcg_exact_work *w, int m, const mpcg_real *H,
         if (set.compute_residuals) {
             /* step <- H z; wp <- H z + g - N^T lambda. */
             mpcg_real dres = 0, obj = 0;
+#ifdef MPCG_EXACT_RICCATI
+            mpcg_ric_multiply(prob.ric, z, w->step);
+#else
             mpcg_symv_upper(H, nv, z, w->step);
+#endif
             for (i = 0; i < nv; ++i) {
                 obj += z[i] * ((mpcg_real)0.5 * w->step[i] + g[i]);
                 w->wp[i] = w->step[i] + g[i];

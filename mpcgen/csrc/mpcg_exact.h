@@ -42,6 +42,9 @@
 #define MPCG_EXACT_H
 
 #include "mpcg_config.h"
+#ifdef MPCG_EXACT_RICCATI
+#include "mpcg_riccati.h"
+#endif
 
 /** Constraint rows per foot (4 pyramid faces, fz >= 0, fz <= fmax). */
 #define MPCG_EXACT_ROWS_PER_FOOT 6
@@ -119,15 +122,21 @@ typedef struct mpcg_exact_info {
  * in float); sizeof(mpcg_exact_work) is authoritative.
  */
 typedef struct mpcg_exact_work {
+#ifndef MPCG_EXACT_RICCATI
     mpcg_real u[MPCG_NV_MAX * MPCG_NV_MAX];  /**< nv x nv, row-major, leading dim nv:
-                                                  Cholesky factor, H = U^T U (upper). */
+                                                  Cholesky factor, H = U^T U (upper).
+                                                  (Stage-wise builds keep H's factor in
+                                                  an ::mpcg_ric instead.) */
+#endif
     mpcg_real wa[MPCG_EXACT_NACT_MAX * MPCG_NV_MAX]; /**< q x nv, row-major, leading dim
                                                   nv: row i = H^-1 n_{active[i]}. */
     mpcg_real r[MPCG_EXACT_NACT_MAX * (MPCG_EXACT_NACT_MAX + 1) / 2];
                                              /**< q x q upper triangular, packed by
                                                   columns (R(i,j) at j(j+1)/2 + i):
                                                   N_A^T H^-1 N_A = R^T R. */
+#ifndef MPCG_EXACT_RICCATI
     mpcg_real udinv[MPCG_NV_MAX];            /**< nv: 1 / U(i, i). */
+#endif
     mpcg_real z0[MPCG_NV_MAX];               /**< nv: unconstrained minimiser -H^-1 g. */
     mpcg_real wp[MPCG_NV_MAX];               /**< nv: H^-1 n_p of the row being added. */
     mpcg_real step[MPCG_NV_MAX];             /**< nv: primal step direction; scratch. */
@@ -155,6 +164,7 @@ void mpcg_exact_default_settings(mpcg_exact_settings *s);
  *         Cost O(1) (only the counters are touched). */
 void mpcg_exact_init(mpcg_exact_work *w);
 
+#ifndef MPCG_EXACT_RICCATI
 /**
  * @brief Solves the QP described in this file's header.
  *
@@ -180,6 +190,26 @@ int mpcg_exact_solve(mpcg_exact_work *w, int m, const mpcg_real *H,
                      const mpcg_real *g, mpcg_real mu, const mpcg_real *fmax,
                      const mpcg_exact_settings *s, mpcg_real *z,
                      mpcg_exact_info *info);
+#endif
+
+#ifdef MPCG_EXACT_RICCATI
+/**
+ * @brief Solves the same QP with H given by its stage-wise factorisation
+ *        (mpcg_ric_setup() + mpcg_ric_factor(), see mpcg_riccati.h) instead of a dense matrix: the same
+ *        dual active-set iterations, with every H^-1 v a Riccati sweep (O(N)) instead of
+ *        two dense triangular solves (O(nv^2)), and no O(nv^3) factorisation.
+ *
+ * Compiled instead of mpcg_exact_solve() when MPCG_EXACT_RICCATI is defined (generated
+ * problems with the stage-wise factorisation). Arguments as mpcg_exact_solve(), with m = H->m; settings.reuse_factor
+ * is ignored (the caller owns the factorisation). @p H is not modified in value (its
+ * scratch arrays are used).
+ * @return The status (::mpcg_exact_status), 0 = solved.
+ */
+int mpcg_exact_solve_stagewise(mpcg_exact_work *w, mpcg_ric *H, const mpcg_real *g,
+                               mpcg_real mu, const mpcg_real *fmax,
+                               const mpcg_exact_settings *s, mpcg_real *z,
+                               mpcg_exact_info *info);
+#endif
 
 /**
  * @brief Sets the warm-start active set used by the next solve with

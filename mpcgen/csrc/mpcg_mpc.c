@@ -9,8 +9,8 @@
 void mpcg_default_settings(mpcg_settings *s)
 {
     s->max_iter = 0;
-    s->warm_start = 0; /* measured: on the recorded MuJoCo trot a shifted warm start costs more
-                          iterations than it saves (tests/test_solver_pipeline.py) */
+    s->warm_start = 0; /* measured (see mpcg_settings): saves iterations only when active rows
+                          persist across the shift */
     s->warm_shift = 1;
 }
 
@@ -167,6 +167,9 @@ static int build(mpcg_workspace *ws, const double *p, int *bad)
     if (mpcg_condense(&in, &ws->qp) != 0) {
         return MPCG_INVALID_INPUT;
     }
+#ifdef MPCG_EXACT_RICCATI /* the stage data of H (H itself is never formed) */
+    mpcg_ric_setup(&ws->ric, ws->a_d, ws->b_d, ws->q, in.alpha, ws->qp.foot, ws->qp.m);
+#endif
     return 0;
 }
 
@@ -181,19 +184,35 @@ int mpcg_build_qp(mpcg_workspace *ws, const double *p)
     return status;
 }
 
-int mpcg_get_reduced_qp(const mpcg_workspace *ws, int *foot, double *h, double *g)
+int mpcg_get_reduced_qp(mpcg_workspace *ws, int *foot, double *h, double *g)
 {
     const int m = ws->qp.m, nv = 3 * ws->qp.m;
     int i;
     for (i = 0; i < m && foot; ++i) {
         foot[i] = ws->qp.foot[i];
     }
+#ifdef MPCG_EXACT_RICCATI
+    /* H is never formed: column j is H e_j from the stage-wise factorisation's product
+     * (the solver's scratch vectors hold e_j and the column). */
+    for (i = 0; i < nv && h; ++i) {
+        mpcg_real *e = ws->solver.wp, *col = ws->solver.step;
+        int j;
+        for (j = 0; j < nv; ++j) {
+            e[j] = (mpcg_real)(j == i);
+        }
+        mpcg_ric_multiply(&ws->ric, e, col);
+        for (j = 0; j < nv; ++j) {
+            h[j * nv + i] = (double)col[j];
+        }
+    }
+#else
     for (i = 0; i < nv && h; ++i) { /* the build holds the upper triangle: mirror it */
         int j;
         for (j = 0; j < nv; ++j) {
             h[i * nv + j] = (double)(j >= i ? ws->qp.h[i * nv + j] : ws->qp.h[j * nv + i]);
         }
     }
+#endif
     for (i = 0; i < nv && g; ++i) {
         g[i] = (double)ws->qp.g[i];
     }
@@ -261,7 +280,17 @@ int mpcg_solve(mpcg_workspace *ws, const double *p, const mpcg_settings *s, doub
             seed_active(ws, s->warm_shift);
             es.warm_start = 1;
         }
+#ifdef MPCG_EXACT_RICCATI
+        if (mpcg_ric_factor(&ws->ric) != 0) { /* inputs are checked: only rounding can do this */
+            ws->prev_m = 0;
+            mpcg_exact_init(&ws->solver);
+            return finish(info, &loc, MPCG_NUMERICAL_ERROR);
+        }
+        st = mpcg_exact_solve_stagewise(&ws->solver, &ws->ric, ws->qp.g, mu, ws->qp.fmax, &es, ws->z,
+                                        &ei);
+#else
         st = mpcg_exact_solve(&ws->solver, m, ws->qp.h, ws->qp.g, mu, ws->qp.fmax, &es, ws->z, &ei);
+#endif
         loc.iterations = ei.iterations;
         loc.n_active = ei.n_active;
         loc.primal_residual = (double)ei.primal_residual;

@@ -27,9 +27,11 @@ typedef enum mpcg_status {
 typedef struct mpcg_settings {
     int max_iter;   /**< iteration budget of the QP solver, 0 = its default. */
     int warm_start; /**< 1: seed the solver from the previous update's active set, shifted by
-                         warm_shift (default 0: on the recorded MuJoCo trot the seed's wrong rows
-                         cost more drops than its right rows save; on a disturbed
-                         single-rigid-body trot it saves about 25% of the iterations). */
+                         warm_shift. Default 0. Measured on MuJoCo trots: where lateral
+                         pushes on a mu = 0.3 floor make friction rows bind across the
+                         horizon, 13% fewer iterations (1431 vs 1639 over 251 ticks); where
+                         only step-0 rows bind (2.5 m/s) the shifted guess is wrong and costs
+                         more (160 vs 82); the smooth 1 m/s trot binds nothing. */
     int warm_shift; /**< MPC steps the horizon advanced since that update: the active
                          set of foot (step i, leg) seeds (i - warm_shift, leg). Default 1
                          (consecutive MPC ticks); 0 for the same problem again. */
@@ -66,6 +68,9 @@ typedef struct mpcg_workspace {
     mpcg_admm_work solver;                      /**< ADMM workspace */
 #else
     mpcg_exact_work solver;                     /**< active-set workspace */
+#ifdef MPCG_EXACT_RICCATI
+    mpcg_ric ric;                               /**< stage-wise factorisation of H */
+#endif
     int act[MPCG_NV_MAX];                       /**< scratch: active ids */
 #endif
     int prev_m;                                 /**< stance feet of the previous update, 0 none */
@@ -96,8 +101,10 @@ int mpcg_solve(mpcg_workspace *ws, const double *p, const mpcg_settings *s, doub
 
 /**
  * @brief The first half of mpcg_solve, exactly as it runs there: checks @p p and builds
- *        the reduced QP (upper triangle of H) into the workspace; read it with
- *        mpcg_get_reduced_qp. Also what benchmarks time as "build".
+ *        the reduced QP into the workspace (g, and H as its upper triangle or, in
+ *        stage-wise builds, as the stage data the Riccati factorisation starts from);
+ *        read it with mpcg_get_reduced_qp. Also what benchmarks time as "build"; the
+ *        rest of mpcg_solve (factorisation of H, dual active set) is the "solve".
  * @return 0, or MPCG_INVALID_INPUT / MPCG_NUMERICAL_ERROR.
  */
 int mpcg_build_qp(mpcg_workspace *ws, const double *p);
@@ -105,10 +112,12 @@ int mpcg_build_qp(mpcg_workspace *ws, const double *p);
 /**
  * @brief Copies the reduced QP of the last build: @p foot (m ints, 4 i + leg of each
  *        stance foot), @p h (3m x 3m row-major, full symmetric) and @p g (3m); any may
- *        be NULL.
+ *        be NULL. Stage-wise builds never form H: @p h is then computed column by
+ *        column from the factorisation (H e_j, O(N) each), so it is exactly the H the
+ *        solver used; the solver's scratch vectors are overwritten.
  * @return m, the number of stance feet.
  */
-int mpcg_get_reduced_qp(const mpcg_workspace *ws, int *foot, double *h, double *g);
+int mpcg_get_reduced_qp(mpcg_workspace *ws, int *foot, double *h, double *g);
 
 /** @brief Short English description of a status (never NULL). */
 const char *mpcg_status_message(int status);

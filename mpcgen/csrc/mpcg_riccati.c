@@ -1,0 +1,341 @@
+/**
+ * @file mpcg_riccati.c
+ * @brief Stage-wise (Riccati) factorisation of the reduced MPC Hessian (see mpcg_riccati.h).
+ */
+#include "mpcg_riccati.h"
+
+#include <math.h>
+
+#ifdef MPCG_USE_FLOAT
+#define MPCG_RIC_SQRT(x) sqrtf(x)
+#else
+#define MPCG_RIC_SQRT(x) sqrt(x)
+#endif
+#define NX MPCG_RIC_NX
+#define NXS 13 /* rows of the generated a_d / b_d (12 states + gravity) */
+
+/* The 12 states split as [first-order (roll, pitch, yaw, p) | their rates (w, v)]:
+ * A = [I F; 0 I] with F = dt [R_z^T 0; 0 I] (6 x 6), exactly, for both discretisations
+ * (A_c^2 vanishes on the physical states; codegen checks the structure of A_d). */
+#define NH 6
+
+/* acc[0..11] += a x[0..11] (or 0..5), written out with constant indices so that the
+ * accumulator stays in registers (scalar replacement) and GCC's SLP vectoriser pairs
+ * the statements even at -O2; a loop over c would keep acc in memory. */
+#define RIC_AXPY6(acc, a, x)                                                              \
+    do {                                                                                 \
+        const mpcg_real a_ = (a);                                                        \
+        const mpcg_real *x_ = (x);                                                       \
+        (acc)[0] += a_ * x_[0]; (acc)[1] += a_ * x_[1];                                  \
+        (acc)[2] += a_ * x_[2]; (acc)[3] += a_ * x_[3];                                  \
+        (acc)[4] += a_ * x_[4]; (acc)[5] += a_ * x_[5];                                  \
+    } while (0)
+/* x[0..11] . y[0..11] with four independent partial sums (short dependency chains). */
+static mpcg_real ric_dot12(const mpcg_real *x, const mpcg_real *y)
+{
+    const mpcg_real s0 = x[0] * y[0] + x[4] * y[4] + x[8] * y[8];
+    const mpcg_real s1 = x[1] * y[1] + x[5] * y[5] + x[9] * y[9];
+    const mpcg_real s2 = x[2] * y[2] + x[6] * y[6] + x[10] * y[10];
+    const mpcg_real s3 = x[3] * y[3] + x[7] * y[7] + x[11] * y[11];
+    return (s0 + s1) + (s2 + s3);
+}
+#define RIC_AXPY12(acc, a, x)                                                             \
+    do {                                                                                 \
+        RIC_AXPY6(acc, a, x);                                                            \
+        RIC_AXPY6((acc) + 6, a, (x) + 6);                                                \
+    } while (0)
+
+void mpcg_ric_setup(mpcg_ric *r, const double *a_d, const double *b_d, const double *q,
+                    double alpha, const int *foot, int m)
+{
+    const int n = MPCG_N;
+    int t, i, c, f;
+
+    r->n = n;
+    r->m = m;
+    r->alpha2 = (mpcg_real)(2.0 * alpha);
+    for (i = 0; i < NX; ++i) {
+        r->q2[i] = (mpcg_real)(2.0 * q[i]);
+    }
+    for (i = 0; i < NH; ++i) {
+        for (c = 0; c < NH; ++c) {
+            r->f[NH * i + c] = (mpcg_real)a_d[NXS * (NH + c) + i];
+        }
+    }
+    /* Stages and offsets from the stance list. */
+    for (t = 0; t < n; ++t) {
+        r->nu[t] = 0;
+    }
+    for (f = 0; f < m; ++f) {
+        r->fstage[f] = foot[f] / 4;
+        r->nu[foot[f] / 4] += 3;
+    }
+    r->off[0] = 0;
+    for (t = 0; t < n; ++t) {
+        r->off[t + 1] = r->off[t] + r->nu[t];
+    }
+    /* B_t^T: one row per stance input. */
+    for (f = 0; f < m; ++f) {
+        const int st = foot[f] / 4, leg = foot[f] % 4;
+        const int set = MPCG_N_FEET_SETS == 1 ? 0 : st;
+        const int j0 = 3 * f - r->off[st];
+        int axis;
+        for (axis = 0; axis < 3; ++axis) {
+            const double *col = b_d + NXS * (12 * set + 3 * leg + axis);
+            mpcg_real *row = r->bt[st] + NX * (j0 + axis);
+            for (i = 0; i < NX; ++i) {
+                row[i] = (mpcg_real)col[i];
+            }
+        }
+    }
+}
+
+int mpcg_ric_factor(mpcg_ric *r)
+{
+    const int n = r->n;
+    mpcg_real P[NX * NX]; /* P_{t+1}, full symmetric; local, so it aliases nothing */
+    int t, i, j, c, e;
+    /* P_N = 2 Q. */
+    for (i = 0; i < NX * NX; ++i) {
+        P[i] = 0;
+    }
+    for (i = 0; i < NX; ++i) {
+        P[NX * i + i] = r->q2[i];
+    }
+    for (t = n - 1; t >= 0; --t) {
+        const int nu = r->nu[t];
+        const mpcg_real *bt = r->bt[t];
+        mpcg_real *l = r->l[t], *kt = r->k[t], *ld = r->ldinv[t];
+        for (j = 0; j < nu; ++j) {
+            /* bp_j = B_j^T P (P symmetric), then K_j = (bp_j A - sum_e L_je K_e) / L_jj. */
+            mpcg_real acc[NX], mk[NX];
+            const mpcg_real *bj = bt + NX * j;
+            for (c = 0; c < NX; ++c) {
+                acc[c] = 0;
+            }
+            for (i = 0; i < NX; ++i) {
+                RIC_AXPY12(acc, bj[i], P + NX * i);
+            }
+            /* Row j of G = 2 alpha I + B^T P B (columns 0..j), Cholesky row j. */
+            for (c = 0; c <= j; ++c) {
+                const mpcg_real *bc = bt + NX * c;
+                mpcg_real s = ric_dot12(acc, bc) + ((j == c) ? r->alpha2 : (mpcg_real)0);
+                for (e = 0; e < c; ++e) {
+                    s -= l[nu * j + e] * l[nu * c + e];
+                }
+                if (j == c) {
+                    if (!(s > (mpcg_real)0)) {
+                        return -1;
+                    }
+                    ld[j] = (mpcg_real)1 / MPCG_RIC_SQRT(s);
+                    l[nu * j + j] = s * ld[j];
+                } else {
+                    l[nu * j + c] = s * ld[c];
+                }
+            }
+            /* bp_j A = [bp1, bp1 F + bp2]. */
+            for (c = 0; c < NH; ++c) {
+                mk[c] = acc[c];
+                mk[NH + c] = acc[NH + c];
+            }
+            for (i = 0; i < NH; ++i) {
+                RIC_AXPY6(mk + NH, acc[i], r->f + NH * i);
+            }
+            for (e = 0; e < j; ++e) {
+                RIC_AXPY12(mk, -l[nu * j + e], kt + NX * e);
+            }
+            for (c = 0; c < NX; ++c) {
+                kt[NX * j + c] = mk[c] * ld[j];
+            }
+        }
+        if (t == 0) {
+            break;
+        }
+        /* P <- A^T P A - K^T K + 2 Q with A = [I F; 0 I]:
+         *   (A^T P A)_11 = P11, _12 = P11 F + P12, _22 = F^T (P11 F + P12) + P21 F + P22. */
+        {
+            mpcg_real n12[NH * NH], n22[NH * NH];
+            for (i = 0; i < NH; ++i) {
+                mpcg_real acc[NH];
+                for (c = 0; c < NH; ++c) {
+                    acc[c] = P[NX * i + NH + c];
+                }
+                for (e = 0; e < NH; ++e) {
+                    RIC_AXPY6(acc, P[NX * i + e], r->f + NH * e);
+                }
+                for (c = 0; c < NH; ++c) {
+                    n12[NH * i + c] = acc[c];
+                }
+            }
+            for (i = 0; i < NH; ++i) {
+                mpcg_real acc[NH];
+                for (c = 0; c < NH; ++c) {
+                    acc[c] = P[NX * (NH + i) + NH + c];
+                }
+                for (e = 0; e < NH; ++e) {
+                    RIC_AXPY6(acc, r->f[NH * e + i], n12 + NH * e);   /* F^T (i, e) */
+                    RIC_AXPY6(acc, P[NX * (NH + i) + e], r->f + NH * e); /* P21 (i, e) */
+                }
+                for (c = 0; c < NH; ++c) {
+                    n22[NH * i + c] = acc[c];
+                }
+            }
+            for (i = 0; i < NH; ++i) {
+                for (c = 0; c < NH; ++c) {
+                    P[NX * i + NH + c] = n12[NH * i + c];
+                    P[NX * (NH + c) + i] = n12[NH * i + c];
+                    /* symmetrise the rounding of the 22 block */
+                    P[NX * (NH + i) + NH + c] = (mpcg_real)0.5 * (n22[NH * i + c] + n22[NH * c + i]);
+                }
+            }
+        }
+        /* P -= K^T K: upper triangle (row i from column i), then mirrored. */
+        for (i = 0; i < NX; ++i) {
+            mpcg_real acc[NX];
+            for (c = 0; c < NX; ++c) {
+                acc[c] = P[NX * i + c];
+            }
+            for (j = 0; j < nu; ++j) {
+                RIC_AXPY12(acc, -kt[NX * j + i], kt + NX * j);
+            }
+            acc[i] += r->q2[i];
+            for (c = i; c < NX; ++c) {
+                P[NX * i + c] = acc[c];
+                P[NX * c + i] = acc[c];
+            }
+        }
+    }
+    return 0;
+}
+
+/* y = A x = [x1 + F x2; x2]. */
+static void ric_ax(const mpcg_ric *r, const mpcg_real *x, mpcg_real *y)
+{
+    int i, c;
+    for (i = 0; i < NH; ++i) {
+        const mpcg_real *fi = r->f + NH * i;
+        mpcg_real s = x[i];
+        for (c = 0; c < NH; ++c) {
+            s += fi[c] * x[NH + c];
+        }
+        y[i] = s;
+        y[NH + i] = x[NH + i];
+    }
+}
+
+/* y = A^T x = [x1; F^T x1 + x2]. */
+static void ric_atx(const mpcg_ric *r, const mpcg_real *x, mpcg_real *y)
+{
+    int i, c;
+    for (c = 0; c < NH; ++c) {
+        y[c] = x[c];
+        y[NH + c] = x[NH + c];
+    }
+    for (i = 0; i < NH; ++i) {
+        const mpcg_real *fi = r->f + NH * i;
+        const mpcg_real xi = x[i];
+        for (c = 0; c < NH; ++c) {
+            y[NH + c] += fi[c] * xi;
+        }
+    }
+}
+void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
+{
+    mpcg_real p[NX], pn[NX], x[NX], xn[NX];
+    int t, i, j, e;
+    for (i = 0; i < NX; ++i) {
+        p[i] = 0;
+        x[i] = 0;
+    }
+    /* Backward: y_t = L_t^-1 (B_t^T p_{t+1} - v_t) into v_t; p_t = A^T p_{t+1} - K_t^T y_t. */
+    for (t = last; t >= 0; --t) {
+        const int nu = r->nu[t];
+        const mpcg_real *bt = r->bt[t], *l = r->l[t], *ld = r->ldinv[t], *kt = r->k[t];
+        mpcg_real *vt = v + r->off[t];
+        for (j = 0; j < nu; ++j) {
+            mpcg_real s = ric_dot12(bt + NX * j, p) - vt[j];
+            for (e = 0; e < j; ++e) {
+                s -= l[nu * j + e] * vt[e];
+            }
+            vt[j] = s * ld[j];
+        }
+        if (t == 0) {
+            break;
+        }
+        ric_atx(r, p, pn);
+        for (j = 0; j < nu; ++j) {
+            RIC_AXPY12(pn, -vt[j], kt + NX * j);
+        }
+        for (i = 0; i < NX; ++i) {
+            p[i] = pn[i];
+        }
+    }
+    /* Forward: u_t = -L_t^-T (K_t x_t + y_t); x_{t+1} = A x_t + B_t u_t. */
+    for (t = 0; t < r->n; ++t) {
+        const int nu = r->nu[t];
+        const mpcg_real *bt = r->bt[t], *l = r->l[t], *ld = r->ldinv[t], *kt = r->k[t];
+        mpcg_real *vt = v + r->off[t];
+        if (nu > 0) {
+            for (j = 0; j < nu; ++j) { /* stages after `last` hold y = 0 already */
+                vt[j] += ric_dot12(kt + NX * j, x);
+            }
+            for (j = nu - 1; j >= 0; --j) {
+                mpcg_real s = vt[j];
+                for (e = j + 1; e < nu; ++e) {
+                    s -= l[nu * e + j] * vt[e];
+                }
+                vt[j] = s * ld[j];
+            }
+            for (j = 0; j < nu; ++j) {
+                vt[j] = -vt[j];
+            }
+        }
+        if (t == r->n - 1) {
+            break;
+        }
+        ric_ax(r, x, xn);
+        for (j = 0; j < nu; ++j) {
+            RIC_AXPY12(xn, vt[j], bt + NX * j);
+        }
+        for (i = 0; i < NX; ++i) {
+            x[i] = xn[i];
+        }
+    }
+}
+
+void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out)
+{
+    const int n = r->n;
+    mpcg_real lam[NX], ln[NX];
+    int t, i, j;
+    /* Forward: x_{t+1} = A x_t + B_t z_t, x_0 = 0. */
+    for (i = 0; i < NX; ++i) {
+        r->x[i] = 0;
+    }
+    for (t = 0; t < n; ++t) {
+        const mpcg_real *bt = r->bt[t], *zt = z + r->off[t];
+        mpcg_real *xn = r->x + NX * (t + 1);
+        ric_ax(r, r->x + NX * t, xn);
+        for (j = 0; j < r->nu[t]; ++j) {
+            RIC_AXPY12(xn, zt[j], bt + NX * j);
+        }
+    }
+    /* Backward (adjoint): lam_{t+1} = 2 Q x_{t+1} + A^T lam_{t+2}; out_t = 2 alpha z_t + B_t^T lam_{t+1}. */
+    for (i = 0; i < NX; ++i) {
+        lam[i] = r->q2[i] * r->x[NX * n + i];
+    }
+    for (t = n - 1; t >= 0; --t) {
+        const mpcg_real *bt = r->bt[t], *zt = z + r->off[t];
+        mpcg_real *ot = out + r->off[t];
+        for (j = 0; j < r->nu[t]; ++j) {
+            ot[j] = r->alpha2 * zt[j] + ric_dot12(bt + NX * j, lam);
+        }
+        if (t == 0) {
+            break;
+        }
+        ric_atx(r, lam, ln);
+        for (i = 0; i < NX; ++i) {
+            lam[i] = ln[i] + r->q2[i] * r->x[NX * t + i];
+        }
+    }
+}

@@ -1,0 +1,90 @@
+/**
+ * @file mpcg_riccati.h
+ * @brief The reduced MPC Hessian H as a stage-wise (Riccati) factorisation:
+ *        solves with H and products with H in O(N), without forming H.
+ *
+ * The reduced QP's Hessian is that of a linear-quadratic control problem over the
+ * horizon (swing-foot inputs removed, as MIT does):
+ * @code
+ *   1/2 z^T H z = sum_{t=1..N} x_t^T Q x_t + alpha sum_{t=0..N-1} u_t^T u_t,
+ *   x_{t+1} = A x_t + B_t u_t,  x_0 = 0,  z = [u_0; u_1; ...; u_{N-1}]
+ * @endcode
+ * with A the generated A_d and B_t the stance-leg columns of B_d, both restricted to
+ * the 12 physical states (the gravity state is constant and carries no weight), and
+ * u_t the forces of the stance feet of step t (3 per foot, legs ascending), so z is in
+ * the order of mpcg_condense's stance feet. This is exactly the H that mpcg_condense
+ * assembles densely (A_d^k B_d = P1 + (k + c0) P2), up to rounding.
+ *
+ * Factorisation (backward Riccati recursion, cost-to-go 1/2 x^T P_t x):
+ * @code
+ *   P_N = 2 Q
+ *   G_t = 2 alpha I + B_t^T P_{t+1} B_t = L_t L_t^T          (nu_t x nu_t Cholesky)
+ *   K_t = L_t^-1 B_t^T P_{t+1} A                                (nu_t x 12)
+ *   P_t = 2 Q + A^T P_{t+1} A - K_t^T K_t                       (t >= 1)
+ * @endcode
+ * With the states ordered [roll, pitch, yaw, p | w, v], A = [I F; 0 I] (F = dt diag(R_z^T,
+ * I), exact for ZOH and Euler: A_c^2 vanishes on these states), so A^T P A costs three
+ * 6 x 6 products. About 2.7 k multiply-adds per stage with two stance feet, against
+ * (3 m)^3 / 6 for a dense Cholesky of H: linear in N instead of cubic. A solve H z = v
+ * is one backward and one forward sweep (about 50 nu_t multiply-adds per stage) and
+ * starts its backward sweep at the last stage where v is non-zero.
+ *
+ * Memory: static, sized by MPCG_N; nothing allocates, prints or exits.
+ */
+#ifndef MPCG_RICCATI_H
+#define MPCG_RICCATI_H
+
+#include "mpcg_config.h"
+#include "mpcg_condense.h"
+
+#define MPCG_RIC_NX 12       /**< physical states (gravity state dropped) */
+#define MPCG_RIC_NU_MAX 12   /**< inputs of one stage (four stance feet) */
+
+/** @brief A factorised stage-wise Hessian. Declare one (static is fine). */
+typedef struct mpcg_ric {
+    int n;                                  /**< stages (MPCG_N) */
+    int m;                                  /**< stance feet; H is 3 m x 3 m */
+    int nu[MPCG_N];                         /**< inputs of stage t (3 x stance feet) */
+    int off[MPCG_N + 1];                    /**< offset of stage t in z; off[n] = 3 m */
+    int fstage[MPCG_NFEET_MAX];             /**< stage of each stance foot */
+    mpcg_real f[36];                        /**< F, 6 x 6 row-major: A = [I F; 0 I] */
+    mpcg_real q2[MPCG_RIC_NX];              /**< 2 Q (diagonal) */
+    mpcg_real alpha2;                       /**< 2 alpha */
+    mpcg_real bt[MPCG_N][MPCG_RIC_NU_MAX * MPCG_RIC_NX]; /**< B_t^T, nu_t x 12 row-major */
+    mpcg_real l[MPCG_N][MPCG_RIC_NU_MAX * MPCG_RIC_NU_MAX]; /**< L_t, row-major, lower */
+    mpcg_real ldinv[MPCG_N][MPCG_RIC_NU_MAX];  /**< 1 / L_t(i, i) */
+    mpcg_real k[MPCG_N][MPCG_RIC_NU_MAX * MPCG_RIC_NX]; /**< K_t, nu_t x 12 row-major */
+    /* scratch */
+    mpcg_real x[(MPCG_N + 1) * MPCG_RIC_NX];           /**< states of a product */
+} mpcg_ric;
+
+/**
+ * @brief Loads the stage data of the reduced Hessian of the stance feet @p foot (m
+ *        entries, 4 t + leg, ascending, as mpcg_condense lists them): enough for
+ *        mpcg_ric_multiply(); mpcg_ric_factor() then factorises it.
+ * @param a_d   13 x 13 column-major discrete A (the generated model's output).
+ * @param b_d   13 x 12 S column-major discrete B, S = MPCG_N_FEET_SETS foot sets
+ *              (column 12 s + 3 leg + axis; step t uses set t when S = N, else 0).
+ * @param q     13 state weights (the last, gravity, is ignored).
+ * @param alpha input weight.
+ */
+void mpcg_ric_setup(mpcg_ric *r, const double *a_d, const double *b_d, const double *q,
+                    double alpha, const int *foot, int m);
+
+/**
+ * @brief The backward Riccati recursion on the data of mpcg_ric_setup().
+ * @return 0, or -1 if a pivot of some G_t is not positive (non-finite data, alpha <= 0).
+ */
+int mpcg_ric_factor(mpcg_ric *r);
+
+/**
+ * @brief Solves H z = v in place (3 m entries, stage-major like z).
+ * @param last the last stage whose entries of v may be non-zero (n - 1 for a general
+ *             right-hand side); entries of later stages must be zero on entry.
+ */
+void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last);
+
+/** @brief out = H z (3 m entries each; out must not alias z). */
+void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out);
+
+#endif /* MPCG_RICCATI_H */

@@ -1,0 +1,85 @@
+"""The stage-wise (Riccati) factorisation of the reduced Hessian against the dense one:
+same H, same forces, any horizon (N = 50 included, where the dense path is O(N^3))."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from mpcgen import build, cases, codegen
+from mpcgen.binding import Solver
+from mpcgen.problem import FeetMode, ProblemSpec
+from specs import std_spec
+
+KINDS = ("standing", "trotting", "bounding", "pronking", "galloping", "random", "flight")
+
+
+def _update_lib(spec: ProblemSpec, root) -> Solver:
+    """The MPC update alone (no CasADi full-QP file, whose compile takes minutes at N = 50)."""
+    folder = codegen.generate(spec, root / spec.name)
+    srcs = [s for s in build.problem_sources(folder) if not s.name.endswith("_qp_data.c")]
+    lib = build.compile_shared(srcs, root / f"lib{spec.name}.so", include_dirs=[folder])
+    return Solver(lib, spec)
+
+
+@pytest.mark.parametrize("horizon,kw,n_cases,tol", [
+    (5, {"discretization": "euler"}, 80, 1e-9),
+    (10, {}, 150, 1e-9),
+    (16, {"feet": "per_step"}, 80, 1e-9),
+    (30, {}, 60, 1e-9),
+    (50, {}, 40, 1e-8),
+    (10, {"scalar": "float"}, 80, 2e-3),
+])
+def test_riccati_equals_dense(horizon, kw, n_cases, tol, tmp_path_factory):
+    root = tmp_path_factory.mktemp("ric")
+    spec_r = std_spec(horizon, **kw)
+    spec_d = std_spec(horizon, factorization="dense", **kw)
+    assert spec_r.factorization.value == "riccati" and spec_d.factorization.value == "dense"
+    ric, dense = _update_lib(spec_r, root), _update_lib(spec_d, root)
+    rng = np.random.default_rng(300 + horizon)
+    worst_u = worst_h = 0.0
+    iters = [0, 0]
+    for i in range(n_cases):
+        case = cases.random_case(rng, horizon=horizon, kind=KINDS[i % len(KINDS)],
+                                 discretization=spec_r.discretization.value,
+                                 per_step_feet=spec_r.feet is FeetMode.PER_STEP)
+        p = case.params(spec_r)
+        a, b = ric.solve(p, warm_start=False), dense.solve(p, warm_start=False)
+        assert a.status == b.status == "solved"
+        worst_u = max(worst_u, float(np.abs(a.u - b.u).max() / max(1.0, np.abs(b.u).max())))
+        iters[0] += a.iterations
+        iters[1] += b.iterations
+        if i % 10 == 0:  # the H the stage-wise solver works with (H e_j products) vs the dense build
+            _, feet_r, h_r, g_r = ric.build_qp(p)
+            _, feet_d, h_d, g_d = dense.build_qp(p)
+            assert np.array_equal(feet_r, feet_d)
+            if h_d.size:
+                worst_h = max(worst_h, float(np.abs(h_r - h_d).max() / np.abs(h_d).max()))
+                assert np.abs(g_r - g_d).max() <= 1e-12 * max(1.0, np.abs(g_d).max())
+    print(f"{spec_r.name}: {n_cases} cases, max rel U difference riccati vs dense {worst_u:.1e}, "
+          f"H {worst_h:.1e}, iterations {iters[0]} vs {iters[1]}")
+    assert worst_u <= tol
+    assert worst_h <= (1e-5 if spec_r.scalar.value == "float" else 1e-13)
+
+
+def test_admm_rejects_stagewise():
+    with pytest.raises(ValueError, match="dense"):
+        std_spec(10, solver="admm", factorization="riccati")
+    assert std_spec(10, solver="admm").factorization.value == "dense"
+
+
+def test_generated_riccati_problem_has_no_dense_hessian(tmp_path):
+    """A stage-wise problem never forms H: no nv x nv array in its workspace, no Cholesky."""
+    spec = std_spec(10)
+    folder = codegen.generate(spec, tmp_path / spec.name)
+    header = (folder / f"{spec.name}.h").read_text()
+    assert f"#define {spec.name.upper()}_EXACT_RICCATI 1" in header
+    assert (folder / f"{spec.name}_riccati.c").exists()
+    dense = codegen.generate(dataclasses.replace(spec, name="t10_dd", factorization="dense"), tmp_path / "t10_dd")
+    assert not (dense / "t10_dd_riccati.c").exists()
+    r, d = _update_lib(spec, tmp_path), _update_lib(dataclasses.replace(spec, name="t10_dd", factorization="dense"),
+                                                      tmp_path)
+    size = lambda s: int(getattr(s.lib, f"{s.spec.name}_workspace_size")())  # noqa: E731
+    # the dense build holds H and its factor (2 nv_max^2 doubles) that the stage-wise one does not
+    assert size(d) - size(r) >= 2 * 120 * 120 * 8 - 64 * 1024
