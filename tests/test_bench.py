@@ -48,7 +48,8 @@ def test_every_solver_and_horizon(results):
             assert r["n_problems"] > 0
             want = expected_others if kind == "trot" else {k for k in expected_others if k.endswith("/cold")}
             assert set(r["others"]) == want, (n, kind)
-            ours = {"exact/cold/O2", "admm/cold/O2"} | ({"exact/warm/O2", "admm/warm/O2"} if kind == "trot" else set())
+            ours = {"exact/cold/O2", "admm/cold/O2", "exact_dense/cold/O2"} \
+                | ({"exact/warm/O2", "admm/warm/O2"} if kind == "trot" else set())
             assert set(r["ours"]) == ours
             for key, e in {**r["others"], **r["ours"]}.items():
                 assert "error" not in e, (key, e.get("error"))
