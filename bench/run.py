@@ -548,7 +548,7 @@ def plot(results: dict, path: Path) -> Path | None:
     for n in ns:
         r = hz[str(n)]["trot"]
         for key, what in (("exact/warm/O2", "update"), ("exact/warm/O2", "solve"), ("admm/warm/O2", "update"),
-                          ("exact/warm/O3native", "update")):
+                          ("exact/warm/O3native", "update"), ("exact_dense/cold/O2", "update")):
             if key in r["ours"]:
                 ours.setdefault(f"ours {key} ({'QP solve' if what == 'solve' else 'whole update'})", []).append(
                     (n, r["ours"][key][what]["median_us"]))
@@ -566,7 +566,7 @@ def plot(results: dict, path: Path) -> Path | None:
         xs = sorted(pts)
         ax.plot(xs, [pts[x][0] for x in xs], "--", marker=markers[i % len(markers)], ms=4, lw=1.0,
                 color=cmap(i % 20), label=label)
-    ours_colors = ("black", "tab:red", "tab:blue", "tab:gray")
+    ours_colors = ("black", "tab:red", "tab:blue", "tab:gray", "tab:purple")
     for i, (label, pts) in enumerate(sorted(ours.items())):
         xs, ys = zip(*pts)
         ax.plot(xs, ys, "-o", lw=2.5, color=ours_colors[i % len(ours_colors)], label=label)

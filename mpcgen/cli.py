@@ -66,6 +66,8 @@ def _add_problem_args(p: argparse.ArgumentParser) -> None:
 
 
 def _spec_from_args(a: argparse.Namespace) -> ProblemSpec:
+    if a.solver == "admm" and a.factorization == "riccati":
+        raise SystemExit("mpcgen: --factorization riccati is for the exact solver (ADMM factorises H densely)")
     return spec_for_robot(a.robot, horizon=a.horizon, dt=a.dt, name=a.name, urdf=a.urdf, srdf=a.srdf,
                           discretization=a.discretization, feet=a.feet, scalar=a.scalar, solver=a.solver,
                           factorization=a.factorization, mass=a.mass, inertia=a.inertia, q_standing=a.q_standing)

@@ -143,15 +143,20 @@ def check_stagewise_structure(spec: ProblemSpec) -> None:
     12 physical states being exactly [I F; 0 I] with F 6 x 6 ([roll, pitch, yaw, p] driven
     by [w, v]). Raise ValueError if the model does not have that structure."""
     sp = SymbolicParams.of(spec)
-    a_d = build_model(spec, sp).a_d
-    for r, c in a_d_nonzeros(spec):
-        if r >= 12 or c >= 12:
-            continue
-        if r == c:
-            if not (a_d[r, c].is_constant() and float(a_d[r, c]) == 1.0):
-                raise ValueError(f"stage-wise factorisation needs A_d[{r},{r}] = 1")
-        elif not (r < 6 <= c):
+    model = build_model(spec, sp)
+    a_d = model.a_d
+    nz = set(a_d_nonzeros(spec))
+    for r in range(12):
+        if (r, r) not in nz or not (a_d[r, r].is_constant() and float(a_d[r, r]) == 1.0):
+            raise ValueError(f"stage-wise factorisation needs A_d[{r},{r}] = 1")
+    for r, c in nz:
+        if r == 12 and c != 12:  # the gravity state must stay constant
+            raise ValueError(f"stage-wise factorisation needs a constant gravity state; A_d[12,{c}] is non-zero")
+        if r < 12 and c < 12 and r != c and not (r < 6 <= c):
             raise ValueError(f"stage-wise factorisation needs A_d = [I F; 0 I]; A_d[{r},{c}] is non-zero")
+    for b in model.b_d:
+        if any(int(r) == 12 for r in b.sparsity().row()):
+            raise ValueError("stage-wise factorisation needs B_d's gravity row to be zero")
 
 
 def power_factor_rows(spec: ProblemSpec) -> tuple[list[int], list[int]]:

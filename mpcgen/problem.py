@@ -137,7 +137,7 @@ class ProblemSpec:
     feet: FeetMode = FeetMode.FIXED
     scalar: Scalar = Scalar.DOUBLE
     solver: SolverKind = SolverKind.EXACT
-    #: None: the solver's default (riccati for exact, dense for admm)
+    #: exact solver only; None: the default (riccati). ADMM is always dense.
     factorization: Factorization | None = None
     robot: str = "mini_cheetah"
     dt: float = MIT_DT
@@ -163,12 +163,12 @@ class ProblemSpec:
         object.__setattr__(self, "feet", FeetMode(self.feet))
         object.__setattr__(self, "scalar", Scalar(self.scalar))
         object.__setattr__(self, "solver", SolverKind(self.solver))
-        if self.factorization is None:
+        # ADMM always factorises H + sigma I + rho A'A densely (so dataclasses.replace of an
+        # exact spec with solver="admm" stays valid); the CLI rejects asking for both.
+        if self.factorization is None or self.solver is SolverKind.ADMM:
             fact = DEFAULT_FACTORIZATION if self.solver is SolverKind.EXACT else Factorization.DENSE
         else:
             fact = Factorization(self.factorization)
-        if self.solver is SolverKind.ADMM and fact is not Factorization.DENSE:
-            raise ValueError("the ADMM solver factorises H densely; factorization must be 'dense'")
         object.__setattr__(self, "factorization", fact)
         object.__setattr__(self, "inertia", tuple(tuple(float(v) for v in row) for row in self.inertia))
         object.__setattr__(self, "weights", tuple(float(w) for w in self.weights))

@@ -61,12 +61,36 @@ def test_riccati_equals_dense(horizon, kw, n_cases, tol, tmp_path_factory):
           f"H {worst_h:.1e}, iterations {iters[0]} vs {iters[1]}")
     assert worst_u <= tol
     assert worst_h <= (1e-5 if spec_r.scalar.value == "float" else 1e-13)
+    assert iters[0] == iters[1]  # the same active-set path, only H^-1 computed differently
 
 
-def test_admm_rejects_stagewise():
-    with pytest.raises(ValueError, match="dense"):
-        std_spec(10, solver="admm", factorization="riccati")
+def test_overflow_is_invalid_input_on_both_paths(tmp_path_factory):
+    """Finite parameters whose model data overflow (2 alpha = inf) are invalid input with
+    zero forces on the stage-wise path, as they are on the dense one (non-finite H)."""
+    root = tmp_path_factory.mktemp("ovf")
+    spec = std_spec(10)
+    ric = _update_lib(spec, root)
+    dense = _update_lib(std_spec(10, factorization="dense"), root)
+    case = cases.random_case(np.random.default_rng(5), horizon=10, kind="trotting")
+    p = case.params(spec)
+    off = spec.layout.offsets()["alpha"][0]
+    p[off] = 1.5e308
+    for s in (ric, dense):
+        res = s.solve(p, warm_start=False)
+        assert res.status == "invalid_input", s.spec.name
+        assert np.all(res.u == 0.0)
+    p[off] = 4e-5
+    assert ric.solve(p).status == dense.solve(p).status == "solved"  # and both recover
+
+
+def test_admm_is_always_dense(tmp_path):
+    from mpcgen import cli
+
     assert std_spec(10, solver="admm").factorization.value == "dense"
+    assert std_spec(10, solver="admm", factorization="riccati").factorization.value == "dense"
+    assert dataclasses.replace(std_spec(10), solver="admm").factorization.value == "dense"
+    with pytest.raises(SystemExit, match="exact solver"):
+        cli.main(["generate", "--solver", "admm", "--factorization", "riccati", "--out", str(tmp_path / "x")])
 
 
 def test_generated_riccati_problem_has_no_dense_hessian(tmp_path):

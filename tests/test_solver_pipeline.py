@@ -106,11 +106,16 @@ def test_invalid_inputs_give_invalid_input_and_zero_forces(solver_kind, problem_
 
 
 def test_generated_objects_need_no_allocator(problem_builder, tmp_path):
-    """Strict flags incl. -Wconversion (the builder uses them) and no malloc/printf in nm."""
-    for kind in SolverKind:
-        spec = std_spec(10, solver=kind)
+    """Strict flags incl. -Wconversion (the builder uses them) and no malloc/printf in nm:
+    both solvers, the dense exact build and the float stage-wise build (whose CasADi
+    full-QP file is the same as the first one's, so it is compiled once)."""
+    variants = [(std_spec(10, solver=kind), True) for kind in SolverKind] + [
+        (std_spec(10, factorization="dense"), False), (std_spec(10, scalar="float"), False)]
+    for spec, with_qp_data in variants:
         folder, lib = problem_builder(spec)
         for src in sorted(folder.glob("*.c")):
+            if src.name.endswith("_qp_data.c") and not with_qp_data:
+                continue
             obj = tmp_path / (src.stem + ".o")
             subprocess.run(["cc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion", "-O2",
                             "-c", str(src), "-I", str(folder), "-o", str(obj)], check=True)

@@ -347,9 +347,10 @@ int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in, mini_ch
  * @endcode
  * With the states ordered [roll, pitch, yaw, p | w, v], A = [I F; 0 I] (F = dt diag(R_z^T,
  * I), exact for ZOH and Euler: A_c^2 vanishes on these states), so A^T P A costs three
- * 6 x 6 products. About 2.7 k multiply-adds per stage with two stance feet, against
+ * 6 x 6 products. About 3 k multiply-adds per stage with two stance feet, against
  * (3 m)^3 / 6 for a dense Cholesky of H: linear in N instead of cubic. A solve H z = v
- * is one backward and one forward sweep (about 50 nu_t multiply-adds per stage) and
+ * is one backward and one forward sweep (about (48 + nu_t) nu_t + 72 multiply-adds per
+ * stage) and
  * starts its backward sweep at the last stage where v is non-zero.
  *
  * Memory: static, sized by MINI_CHEETAH_N10_N; nothing allocates, prints or exits.
@@ -362,6 +363,7 @@ int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in, mini_ch
 /** @brief A factorised stage-wise Hessian. Declare one (static is fine). */
 typedef struct mini_cheetah_n10_ric {
     int n;                                  /**< stages (MINI_CHEETAH_N10_N) */
+    int factored;                           /**< 1 after a successful mini_cheetah_n10_ric_factor() */
     int m;                                  /**< stance feet; H is 3 m x 3 m */
     int nu[MINI_CHEETAH_N10_N];                         /**< inputs of stage t (3 x stance feet) */
     int off[MINI_CHEETAH_N10_N + 1];                    /**< offset of stage t in z; off[n] = 3 m */
@@ -386,24 +388,33 @@ typedef struct mini_cheetah_n10_ric {
  *              (column 12 s + 3 leg + axis; step t uses set t when S = N, else 0).
  * @param q     13 state weights (the last, gravity, is ignored).
  * @param alpha input weight.
+ * @return 0, or -1 (and m = 0) if m is out of 0..MINI_CHEETAH_N10_NFEET_MAX or @p foot is not
+ *         ascending within 0..4 N - 1.
  */
-void mini_cheetah_n10_ric_setup(mini_cheetah_n10_ric *r, const double *a_d, const double *b_d, const double *q,
-                    double alpha, const int *foot, int m);
+int mini_cheetah_n10_ric_setup(mini_cheetah_n10_ric *r, const double *a_d, const double *b_d, const double *q,
+                   double alpha, const int *foot, int m);
 
 /**
  * @brief The backward Riccati recursion on the data of mini_cheetah_n10_ric_setup().
- * @return 0, or -1 if a pivot of some G_t is not positive (non-finite data, alpha <= 0).
+ * @return 0 (and r->factored = 1), or -1 if a pivot of some G_t is not positive and
+ *         finite: H is not numerically positive definite, or the data is not finite
+ *         (tell the two apart with mini_cheetah_n10_ric_finite()).
  */
 int mini_cheetah_n10_ric_factor(mini_cheetah_n10_ric *r);
+
+/** @brief 1 if every datum loaded by mini_cheetah_n10_ric_setup() is finite, else 0. */
+int mini_cheetah_n10_ric_finite(const mini_cheetah_n10_ric *r);
 
 /**
  * @brief Solves H z = v in place (3 m entries, stage-major like z).
  * @param last the last stage whose entries of v may be non-zero (n - 1 for a general
- *             right-hand side); entries of later stages must be zero on entry.
+ *             right-hand side; larger values are taken as n - 1); entries of later
+ *             stages must be zero on entry. Requires a successful mini_cheetah_n10_ric_factor().
  */
 void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *v, int last);
 
-/** @brief out = H z (3 m entries each; out must not alias z). */
+/** @brief out = H z (3 m entries each; out must not alias z). Needs only
+ *         mini_cheetah_n10_ric_setup(). */
 void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *z, mini_cheetah_n10_real *out);
 
 /* ---- exact ---- */
@@ -605,9 +616,10 @@ int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m, const mi
  *        two dense triangular solves (O(nv^2)), and no O(nv^3) factorisation.
  *
  * Compiled instead of mini_cheetah_n10_exact_solve() when MINI_CHEETAH_N10_EXACT_RICCATI is defined (generated
- * problems with the stage-wise factorisation). Arguments as mini_cheetah_n10_exact_solve(), with m = H->m; settings.reuse_factor
- * is ignored (the caller owns the factorisation). @p H is not modified in value (its
- * scratch arrays are used).
+ * problems with the stage-wise factorisation). Arguments as mini_cheetah_n10_exact_solve(), with
+ * m = H->m; settings.reuse_factor is ignored (the caller owns the factorisation).
+ * INVALID_INPUT also when H is NULL or not factored (H->factored = 0). @p H keeps its
+ * values (only its scratch arrays are written).
  * @return The status (::mini_cheetah_n10_exact_status), 0 = solved.
  */
 int mini_cheetah_n10_exact_solve_stagewise(mini_cheetah_n10_exact_work *w, mini_cheetah_n10_ric *H, const mini_cheetah_n10_real *g,

@@ -5,7 +5,8 @@
  *        MPC QP (see mini_cheetah_n10_exact.h for the problem and DESIGN_exact.md for the
  *        reasoning).
  *
- * Range-space form: with H = U^T U, the solver keeps, for the active rows A
+ * Range-space form: with H = U^T U (or, in stage-wise builds, H^-1 v from the
+ * Riccati factorisation of mini_cheetah_n10_riccati.h), the solver keeps, for the active rows A
  * (ordered), W = H^-1 N_A (one row of `wa` per active row) and the Cholesky
  * factor R of the q x q matrix S = N_A^T H^-1 N_A = R^T R. Because every
  * constraint normal touches only the 3 forces of one foot, an entry of S costs
@@ -62,7 +63,7 @@ typedef struct exact_prob {
     mini_cheetah_n10_real pscale;      /* 1 / |pyramid normal| = 1 / sqrt(1 + c^2) */
     const mini_cheetah_n10_real *fmax; /* m */
 #ifdef MINI_CHEETAH_N10_EXACT_RICCATI
-    mini_cheetah_n10_ric *ric;         /* stage-wise H, or 0: the dense factor in the work */
+    mini_cheetah_n10_ric *ric;         /* stage-wise factorisation of H (stage-wise builds) */
 #endif
 } exact_prob;
 
@@ -741,6 +742,9 @@ int mini_cheetah_n10_exact_solve_stagewise(mini_cheetah_n10_exact_work *w, mini_
     const int st = exact_setup(w, H ? H->m : 0, H, g, mu, fmax, s, z, info, &prob, &set);
     if (st >= 0) {
         return st;
+    }
+    if (!H->factored) { /* mini_cheetah_n10_ric_factor() not run or failed */
+        return exact_fail(MINI_CHEETAH_N10_EXACT_INVALID_INPUT, prob.nv, z, info);
     }
     prob.ric = H;
     return exact_core(w, &prob, 0, g, &set, z, info);

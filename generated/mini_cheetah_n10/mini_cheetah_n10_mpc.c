@@ -168,7 +168,9 @@ static int build(mini_cheetah_n10_workspace *ws, const double *p, int *bad)
         return MINI_CHEETAH_N10_INVALID_INPUT;
     }
 #ifdef MINI_CHEETAH_N10_EXACT_RICCATI /* the stage data of H (H itself is never formed) */
-    mini_cheetah_n10_ric_setup(&ws->ric, ws->a_d, ws->b_d, ws->q, in.alpha, ws->qp.foot, ws->qp.m);
+    if (mini_cheetah_n10_ric_setup(&ws->ric, ws->a_d, ws->b_d, ws->q, in.alpha, ws->qp.foot, ws->qp.m) != 0) {
+        return MINI_CHEETAH_N10_NUMERICAL_ERROR; /* cannot happen: mini_cheetah_n10_condense lists the feet */
+    }
 #endif
     return 0;
 }
@@ -281,10 +283,12 @@ int mini_cheetah_n10_solve(mini_cheetah_n10_workspace *ws, const double *p, cons
             es.warm_start = 1;
         }
 #ifdef MINI_CHEETAH_N10_EXACT_RICCATI
-        if (mini_cheetah_n10_ric_factor(&ws->ric) != 0) { /* inputs are checked: only rounding can do this */
+        if (mini_cheetah_n10_ric_factor(&ws->ric) != 0) {
+            /* finite parameters can still overflow in the model (e.g. a huge alpha or dt):
+             * invalid input, as the dense build reports a non-finite H */
             ws->prev_m = 0;
             mini_cheetah_n10_exact_init(&ws->solver);
-            return finish(info, &loc, MINI_CHEETAH_N10_NUMERICAL_ERROR);
+            return finish(info, &loc, mini_cheetah_n10_ric_finite(&ws->ric) ? MINI_CHEETAH_N10_NUMERICAL_ERROR : MINI_CHEETAH_N10_INVALID_INPUT);
         }
         st = mini_cheetah_n10_exact_solve_stagewise(&ws->solver, &ws->ric, ws->qp.g, mu, ws->qp.fmax, &es, ws->z,
                                         &ei);

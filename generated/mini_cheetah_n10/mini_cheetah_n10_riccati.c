@@ -45,13 +45,24 @@ static mini_cheetah_n10_real ric_dot12(const mini_cheetah_n10_real *x, const min
         RIC_AXPY6((acc) + 6, a, (x) + 6);                                                \
     } while (0)
 
-void mini_cheetah_n10_ric_setup(mini_cheetah_n10_ric *r, const double *a_d, const double *b_d, const double *q,
-                    double alpha, const int *foot, int m)
+int mini_cheetah_n10_ric_setup(mini_cheetah_n10_ric *r, const double *a_d, const double *b_d, const double *q,
+                   double alpha, const int *foot, int m)
 {
     const int n = MINI_CHEETAH_N10_N;
     int t, i, c, f;
 
+    r->factored = 0;
     r->n = n;
+    r->m = 0;
+    if (m < 0 || m > MINI_CHEETAH_N10_NFEET_MAX) {
+        return -1;
+    }
+    for (f = 0; f < m; ++f) { /* ascending, in range: at most 4 feet a stage */
+        if (foot[f] < 0 || foot[f] >= 4 * n || (f > 0 && foot[f] <= foot[f - 1])) {
+            return -1;
+        }
+    }
+
     r->m = m;
     r->alpha2 = (mini_cheetah_n10_real)(2.0 * alpha);
     for (i = 0; i < NX; ++i) {
@@ -88,6 +99,7 @@ void mini_cheetah_n10_ric_setup(mini_cheetah_n10_ric *r, const double *a_d, cons
             }
         }
     }
+    return 0;
 }
 
 int mini_cheetah_n10_ric_factor(mini_cheetah_n10_ric *r)
@@ -95,6 +107,7 @@ int mini_cheetah_n10_ric_factor(mini_cheetah_n10_ric *r)
     const int n = r->n;
     mini_cheetah_n10_real P[NX * NX]; /* P_{t+1}, full symmetric; local, so it aliases nothing */
     int t, i, j, c, e;
+    r->factored = 0;
     /* P_N = 2 Q. */
     for (i = 0; i < NX * NX; ++i) {
         P[i] = 0;
@@ -124,7 +137,7 @@ int mini_cheetah_n10_ric_factor(mini_cheetah_n10_ric *r)
                     s -= l[nu * j + e] * l[nu * c + e];
                 }
                 if (j == c) {
-                    if (!(s > (mini_cheetah_n10_real)0)) {
+                    if (!(s > (mini_cheetah_n10_real)0) || !(s - s == (mini_cheetah_n10_real)0)) { /* <= 0, inf or NaN */
                         return -1;
                     }
                     ld[j] = (mini_cheetah_n10_real)1 / MINI_CHEETAH_N10_RIC_SQRT(s);
@@ -205,6 +218,7 @@ int mini_cheetah_n10_ric_factor(mini_cheetah_n10_ric *r)
             }
         }
     }
+    r->factored = 1;
     return 0;
 }
 
@@ -243,6 +257,9 @@ void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *
 {
     mini_cheetah_n10_real p[NX], pn[NX], x[NX], xn[NX];
     int t, i, j, e;
+    if (last >= r->n) {
+        last = r->n - 1;
+    }
     for (i = 0; i < NX; ++i) {
         p[i] = 0;
         x[i] = 0;
@@ -338,4 +355,22 @@ void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n
             lam[i] = ln[i] + r->q2[i] * r->x[NX * t + i];
         }
     }
+}
+
+int mini_cheetah_n10_ric_finite(const mini_cheetah_n10_ric *r)
+{
+    int t, i;
+    mini_cheetah_n10_real acc = r->alpha2 - r->alpha2;
+    for (i = 0; i < NX; ++i) {
+        acc += r->q2[i] - r->q2[i];
+    }
+    for (i = 0; i < NH * NH; ++i) {
+        acc += r->f[i] - r->f[i];
+    }
+    for (t = 0; t < r->n; ++t) {
+        for (i = 0; i < r->nu[t] * NX; ++i) {
+            acc += r->bt[t][i] - r->bt[t][i];
+        }
+    }
+    return acc == (mini_cheetah_n10_real)0; /* x - x is NaN exactly when x is not finite */
 }

@@ -200,9 +200,10 @@ int mpcg_exact_solve(mpcg_exact_work *w, int m, const mpcg_real *H,
  *        two dense triangular solves (O(nv^2)), and no O(nv^3) factorisation.
  *
  * Compiled instead of mpcg_exact_solve() when MPCG_EXACT_RICCATI is defined (generated
- * problems with the stage-wise factorisation). Arguments as mpcg_exact_solve(), with m = H->m; settings.reuse_factor
- * is ignored (the caller owns the factorisation). @p H is not modified in value (its
- * scratch arrays are used).
+ * problems with the stage-wise factorisation). Arguments as mpcg_exact_solve(), with
+ * m = H->m; settings.reuse_factor is ignored (the caller owns the factorisation).
+ * INVALID_INPUT also when H is NULL or not factored (H->factored = 0). @p H keeps its
+ * values (only its scratch arrays are written).
  * @return The status (::mpcg_exact_status), 0 = solved.
  */
 int mpcg_exact_solve_stagewise(mpcg_exact_work *w, mpcg_ric *H, const mpcg_real *g,

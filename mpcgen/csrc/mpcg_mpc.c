@@ -168,7 +168,9 @@ static int build(mpcg_workspace *ws, const double *p, int *bad)
         return MPCG_INVALID_INPUT;
     }
 #ifdef MPCG_EXACT_RICCATI /* the stage data of H (H itself is never formed) */
-    mpcg_ric_setup(&ws->ric, ws->a_d, ws->b_d, ws->q, in.alpha, ws->qp.foot, ws->qp.m);
+    if (mpcg_ric_setup(&ws->ric, ws->a_d, ws->b_d, ws->q, in.alpha, ws->qp.foot, ws->qp.m) != 0) {
+        return MPCG_NUMERICAL_ERROR; /* cannot happen: mpcg_condense lists the feet */
+    }
 #endif
     return 0;
 }
@@ -281,10 +283,12 @@ int mpcg_solve(mpcg_workspace *ws, const double *p, const mpcg_settings *s, doub
             es.warm_start = 1;
         }
 #ifdef MPCG_EXACT_RICCATI
-        if (mpcg_ric_factor(&ws->ric) != 0) { /* inputs are checked: only rounding can do this */
+        if (mpcg_ric_factor(&ws->ric) != 0) {
+            /* finite parameters can still overflow in the model (e.g. a huge alpha or dt):
+             * invalid input, as the dense build reports a non-finite H */
             ws->prev_m = 0;
             mpcg_exact_init(&ws->solver);
-            return finish(info, &loc, MPCG_NUMERICAL_ERROR);
+            return finish(info, &loc, mpcg_ric_finite(&ws->ric) ? MPCG_NUMERICAL_ERROR : MPCG_INVALID_INPUT);
         }
         st = mpcg_exact_solve_stagewise(&ws->solver, &ws->ric, ws->qp.g, mu, ws->qp.fmax, &es, ws->z,
                                         &ei);

@@ -45,13 +45,24 @@ static mpcg_real ric_dot12(const mpcg_real *x, const mpcg_real *y)
         RIC_AXPY6((acc) + 6, a, (x) + 6);                                                \
     } while (0)
 
-void mpcg_ric_setup(mpcg_ric *r, const double *a_d, const double *b_d, const double *q,
-                    double alpha, const int *foot, int m)
+int mpcg_ric_setup(mpcg_ric *r, const double *a_d, const double *b_d, const double *q,
+                   double alpha, const int *foot, int m)
 {
     const int n = MPCG_N;
     int t, i, c, f;
 
+    r->factored = 0;
     r->n = n;
+    r->m = 0;
+    if (m < 0 || m > MPCG_NFEET_MAX) {
+        return -1;
+    }
+    for (f = 0; f < m; ++f) { /* ascending, in range: at most 4 feet a stage */
+        if (foot[f] < 0 || foot[f] >= 4 * n || (f > 0 && foot[f] <= foot[f - 1])) {
+            return -1;
+        }
+    }
+
     r->m = m;
     r->alpha2 = (mpcg_real)(2.0 * alpha);
     for (i = 0; i < NX; ++i) {
@@ -88,6 +99,7 @@ void mpcg_ric_setup(mpcg_ric *r, const double *a_d, const double *b_d, const dou
             }
         }
     }
+    return 0;
 }
 
 int mpcg_ric_factor(mpcg_ric *r)
@@ -95,6 +107,7 @@ int mpcg_ric_factor(mpcg_ric *r)
     const int n = r->n;
     mpcg_real P[NX * NX]; /* P_{t+1}, full symmetric; local, so it aliases nothing */
     int t, i, j, c, e;
+    r->factored = 0;
     /* P_N = 2 Q. */
     for (i = 0; i < NX * NX; ++i) {
         P[i] = 0;
@@ -124,7 +137,7 @@ int mpcg_ric_factor(mpcg_ric *r)
                     s -= l[nu * j + e] * l[nu * c + e];
                 }
                 if (j == c) {
-                    if (!(s > (mpcg_real)0)) {
+                    if (!(s > (mpcg_real)0) || !(s - s == (mpcg_real)0)) { /* <= 0, inf or NaN */
                         return -1;
                     }
                     ld[j] = (mpcg_real)1 / MPCG_RIC_SQRT(s);
@@ -205,6 +218,7 @@ int mpcg_ric_factor(mpcg_ric *r)
             }
         }
     }
+    r->factored = 1;
     return 0;
 }
 
@@ -243,6 +257,9 @@ void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
 {
     mpcg_real p[NX], pn[NX], x[NX], xn[NX];
     int t, i, j, e;
+    if (last >= r->n) {
+        last = r->n - 1;
+    }
     for (i = 0; i < NX; ++i) {
         p[i] = 0;
         x[i] = 0;
@@ -338,4 +355,22 @@ void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out)
             lam[i] = ln[i] + r->q2[i] * r->x[NX * t + i];
         }
     }
+}
+
+int mpcg_ric_finite(const mpcg_ric *r)
+{
+    int t, i;
+    mpcg_real acc = r->alpha2 - r->alpha2;
+    for (i = 0; i < NX; ++i) {
+        acc += r->q2[i] - r->q2[i];
+    }
+    for (i = 0; i < NH * NH; ++i) {
+        acc += r->f[i] - r->f[i];
+    }
+    for (t = 0; t < r->n; ++t) {
+        for (i = 0; i < r->nu[t] * NX; ++i) {
+            acc += r->bt[t][i] - r->bt[t][i];
+        }
+    }
+    return acc == (mpcg_real)0; /* x - x is NaN exactly when x is not finite */
 }

@@ -24,9 +24,10 @@
  * @endcode
  * With the states ordered [roll, pitch, yaw, p | w, v], A = [I F; 0 I] (F = dt diag(R_z^T,
  * I), exact for ZOH and Euler: A_c^2 vanishes on these states), so A^T P A costs three
- * 6 x 6 products. About 2.7 k multiply-adds per stage with two stance feet, against
+ * 6 x 6 products. About 3 k multiply-adds per stage with two stance feet, against
  * (3 m)^3 / 6 for a dense Cholesky of H: linear in N instead of cubic. A solve H z = v
- * is one backward and one forward sweep (about 50 nu_t multiply-adds per stage) and
+ * is one backward and one forward sweep (about (48 + nu_t) nu_t + 72 multiply-adds per
+ * stage) and
  * starts its backward sweep at the last stage where v is non-zero.
  *
  * Memory: static, sized by MPCG_N; nothing allocates, prints or exits.
@@ -43,6 +44,7 @@
 /** @brief A factorised stage-wise Hessian. Declare one (static is fine). */
 typedef struct mpcg_ric {
     int n;                                  /**< stages (MPCG_N) */
+    int factored;                           /**< 1 after a successful mpcg_ric_factor() */
     int m;                                  /**< stance feet; H is 3 m x 3 m */
     int nu[MPCG_N];                         /**< inputs of stage t (3 x stance feet) */
     int off[MPCG_N + 1];                    /**< offset of stage t in z; off[n] = 3 m */
@@ -67,24 +69,33 @@ typedef struct mpcg_ric {
  *              (column 12 s + 3 leg + axis; step t uses set t when S = N, else 0).
  * @param q     13 state weights (the last, gravity, is ignored).
  * @param alpha input weight.
+ * @return 0, or -1 (and m = 0) if m is out of 0..MPCG_NFEET_MAX or @p foot is not
+ *         ascending within 0..4 N - 1.
  */
-void mpcg_ric_setup(mpcg_ric *r, const double *a_d, const double *b_d, const double *q,
-                    double alpha, const int *foot, int m);
+int mpcg_ric_setup(mpcg_ric *r, const double *a_d, const double *b_d, const double *q,
+                   double alpha, const int *foot, int m);
 
 /**
  * @brief The backward Riccati recursion on the data of mpcg_ric_setup().
- * @return 0, or -1 if a pivot of some G_t is not positive (non-finite data, alpha <= 0).
+ * @return 0 (and r->factored = 1), or -1 if a pivot of some G_t is not positive and
+ *         finite: H is not numerically positive definite, or the data is not finite
+ *         (tell the two apart with mpcg_ric_finite()).
  */
 int mpcg_ric_factor(mpcg_ric *r);
+
+/** @brief 1 if every datum loaded by mpcg_ric_setup() is finite, else 0. */
+int mpcg_ric_finite(const mpcg_ric *r);
 
 /**
  * @brief Solves H z = v in place (3 m entries, stage-major like z).
  * @param last the last stage whose entries of v may be non-zero (n - 1 for a general
- *             right-hand side); entries of later stages must be zero on entry.
+ *             right-hand side; larger values are taken as n - 1); entries of later
+ *             stages must be zero on entry. Requires a successful mpcg_ric_factor().
  */
 void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last);
 
-/** @brief out = H z (3 m entries each; out must not alias z). */
+/** @brief out = H z (3 m entries each; out must not alias z). Needs only
+ *         mpcg_ric_setup(). */
 void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out);
 
 #endif /* MPCG_RICCATI_H */
