@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 BENCH_DIR = Path(__file__).resolve().parent
-HORIZONS = (5, 10, 20, 30, 50)
+HORIZONS = (5, 10, 16, 20, 30, 50)
 
 
 def add_arguments(ap: argparse.ArgumentParser) -> argparse.ArgumentParser:

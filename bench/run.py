@@ -77,17 +77,17 @@ class Config:
 
 FULL = Config(
     name="full", horizons=HORIZONS,
-    n_trot={5: 520, 10: 520, 20: 200, 30: 120, 50: 60},
-    reps={5: 200, 10: 200, 20: 100, 30: 60, 50: 30},
+    n_trot={5: 520, 10: 520, 16: 200, 20: 200, 30: 120, 50: 60},
+    reps={5: 200, 10: 200, 16: 100, 20: 100, 30: 60, 50: 30},
     random_per_kind=6, repeats_cold=3,
-    budget_s={5: 2.5, 10: 8.0, 20: 2.5, 30: 2.5, 50: 2.5}, budget_random_s=1.0, callgrind_cases=100,
+    budget_s={5: 2.5, 10: 8.0, 16: 4.0, 20: 2.5, 30: 2.5, 50: 2.5}, budget_random_s=1.0, callgrind_cases=100,
 )
 QUICK = Config(
     name="quick", horizons=HORIZONS,
-    n_trot={5: 20, 10: 60, 20: 10, 30: 6, 50: 4},
-    reps={5: 20, 10: 20, 20: 10, 30: 10, 50: 5},
+    n_trot={5: 20, 10: 60, 16: 10, 20: 10, 30: 6, 50: 4},
+    reps={5: 20, 10: 20, 16: 10, 20: 10, 30: 10, 50: 5},
     random_per_kind=1, repeats_cold=1,
-    budget_s={5: 0.25, 10: 0.6, 20: 0.25, 30: 0.25, 50: 0.25}, budget_random_s=0.1, callgrind_cases=5,
+    budget_s={5: 0.25, 10: 0.6, 16: 0.25, 20: 0.25, 30: 0.25, 50: 0.25}, budget_random_s=0.1, callgrind_cases=5,
     callgrind_horizons=(10,), min_problems=1,
 )
 
@@ -381,6 +381,24 @@ def evaluate_targets(results: dict) -> list[dict]:
             add(f"whole MPC update faster than {s}'s solve alone on the reduced QP (N = 10)",
                 update < b[1]["median_us"],
                 f"ours update {update:.2f} us vs {b[0]} {b[1]['median_us']:.2f} us ({b[1]['median_us'] / update:.1f}x)")
+    t16 = hz.get("16", {}).get("trot")
+    if t16 and HEADLINE in t16["ours"]:  # the solver issue's second horizon: same two targets
+        o16 = t16["ours"][HEADLINE]
+        s16, u16 = o16["solve"]["median_us"], o16["update"]["median_us"]
+        b = _best_other(t16["others"], "reduced")
+        if b:
+            add(">= 2x faster than the fastest other solver on the reduced QP (N = 16, trot)",
+                b[1]["median_us"] / s16 >= 2,
+                f"ours exact warm QP solve {s16:.2f} us (update {u16:.2f} us) vs {b[0]} {b[1]['median_us']:.2f} us: "
+                f"{b[1]['median_us'] / s16:.1f}x")
+        for s in ("qpoases", "daqp"):
+            for form in ("reduced", "full"):
+                b = _best_other(t16["others"], form, [s])
+                if b:
+                    add(f"whole MPC update faster than {s}'s solve alone on the {form} QP (N = 16)",
+                        u16 < b[1]["median_us"],
+                        f"ours update {u16:.2f} us vs {b[0]} {b[1]['median_us']:.2f} us "
+                        f"({b[1]['median_us'] / u16:.1f}x)")
     for n in ("30", "50"):
         tn = hz.get(n, {}).get("trot")
         if not tn or HEADLINE not in tn["ours"]:
