@@ -71,17 +71,19 @@ def update_sources(folder: Path) -> tuple[list[Path], list[Path]]:
     return [s for s in srcs if s not in optional], optional
 
 
-def _compile_objects(cmd: Sequence[str], sources: Sequence[Path], objdir: Path) -> list[Path]:
-    objs, procs = [], []
-    for src in sources:  # units in parallel: the CasADi file dominates
-        obj = objdir / (src.stem + ".o")
-        procs.append((subprocess.Popen([*cmd, "-c", str(src), "-o", str(obj)], stdout=subprocess.PIPE,
-                                       stderr=subprocess.PIPE, text=True), src))
-        objs.append(obj)
+def _compile_jobs(jobs: Sequence[tuple[Sequence[str], Path, Path]]) -> None:
+    """Compile (cmd, source, object) jobs, all at once (the CasADi file dominates)."""
+    procs = [(subprocess.Popen([*cmd, "-c", str(src), "-o", str(obj)], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True), src) for cmd, src, obj in jobs]
     for proc, src in procs:
         _, err = proc.communicate()
         if proc.returncode != 0:
             raise HarnessError(f"compiling {src} failed:\n{err[-3000:]}")
+
+
+def _compile_objects(cmd: Sequence[str], sources: Sequence[Path], objdir: Path) -> list[Path]:
+    objs = [objdir / (src.stem + ".o") for src in sources]
+    _compile_jobs([(cmd, src, obj) for src, obj in zip(sources, objs)])
     return objs
 
 
@@ -181,14 +183,12 @@ def code_size(spec: ProblemSpec, folder: Path, opt: str = "O2") -> dict:
     sections = ["-ffunction-sections", "-fdata-sections"]
     objects: dict[str, dict[str, int]] = {}
     with tempfile.TemporaryDirectory(dir=bench_dir()) as tmp:
-        objs = []
-        for src in needed:
-            obj = Path(tmp, src.stem + ".o")
-            _run([cc, *cflags, "-c", str(src), "-o", str(obj)])
+        plain = [Path(tmp, src.stem + ".o") for src in needed]
+        objs = [Path(tmp, src.stem + ".gc.o") for src in needed]
+        _compile_jobs([([cc, *cflags], src, obj) for src, obj in zip(needed, plain)]
+                      + [([cc, *cflags, *sections], src, obj) for src, obj in zip(needed, objs)])
+        for src, obj in zip(needed, plain):
             objects[src.name] = _size_of(obj)
-            objs_gc = Path(tmp, src.stem + ".gc.o")
-            _run([cc, *cflags, *sections, "-c", str(src), "-o", str(objs_gc)])
-            objs.append(objs_gc)
         prog, base = Path(tmp, "prog"), Path(tmp, "base")
         _run([cc, *cflags, *sections, str(SIZE_MAIN_C), *map(str, objs), "-Wl,--gc-sections", "-o", str(prog), "-lm"])
         _run([cc, *cflags, *sections, "-DBASELINE", str(SIZE_MAIN_C), "-Wl,--gc-sections", "-o", str(base), "-lm"])

@@ -62,6 +62,7 @@ class Config:
     budget_random_s: float
     callgrind_cases: int
     opts: tuple[str, ...] = ("O2", "O3native")
+    dense_exact: bool = True  # also time the exact solver on a dense Cholesky of H
     callgrind_horizons: tuple[int, ...] = HORIZONS
     min_problems: int = 3  # an other-solver variant solves at least this many before its budget stops it
 
@@ -89,6 +90,7 @@ QUICK = Config(
     random_per_kind=1, repeats_cold=1,
     budget_s={5: 0.25, 10: 0.6, 16: 0.25, 20: 0.25, 30: 0.25, 50: 0.25}, budget_random_s=0.1, callgrind_cases=5,
     callgrind_horizons=(10,), min_problems=1,
+    opts=("O2",), dense_exact=False,  # information only: the full run measures both
 )
 
 
@@ -230,6 +232,8 @@ def run_ours(pset: ProblemSet, cfg: Config, u_ref: np.ndarray, progress: Progres
     entries, sizes = {}, {}
     opts = cfg.opts if not random else ("O2",)
     for solver, (kind, suffix, fact) in OURS_SPECS.items():
+        if solver == "exact_dense" and not cfg.dense_exact:
+            continue
         spec = record.spec_for(n, solver=kind, suffix=suffix, factorization=fact)
         folder = problem_folder(spec)
         for opt in (opts if solver != "exact_dense" else ("O2",)):

@@ -17,7 +17,7 @@ from mpcgen.bench import others, record, run  # noqa: E402
 TINY = dataclasses.replace(
     run.QUICK, name="test", horizons=(4, 5), n_trot={4: 4, 5: 4}, reps={4: 3, 5: 3}, random_per_kind=1,
     repeats_cold=1, budget_s={4: 0.05, 5: 0.05}, budget_random_s=0.02, callgrind_cases=2,
-    callgrind_horizons=(5,), opts=("O2",),
+    callgrind_horizons=(5,), opts=("O2",), dense_exact=True,
 )
 
 
