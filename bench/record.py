@@ -20,14 +20,13 @@ writes ``bench/data/trot_<source>.npz``.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import dataclasses
 import json
 import math
 import sys
 import time
 from pathlib import Path
-from typing import Callable, Iterator, Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -123,12 +122,10 @@ def sim_available() -> tuple[bool, str]:
     return True, "ok"
 
 
-@contextlib.contextmanager
-def _recording_stage(sink: list, shadows: dict, horizons: Sequence[int]) -> Iterator[None]:
-    """Replace the simulation's MpcStage by one that records ``params()`` after each solve
-    (and runs shadow runtimes at other horizons on the same inputs)."""
+def _recording_stage(sink: list, shadows: dict, horizons: Sequence[int]) -> type:
+    """An MpcStage for ``simulate(..., stage_factory=)`` that records ``params()`` after
+    each solve (and runs shadow runtimes at other horizons on the same inputs)."""
     from mpcgen.runtime import Runtime
-    from mpcgen.sim import simulate as sim_mod
     from mpcgen.sim.mpc_stage import MpcStage
 
     class RecordingStage(MpcStage):
@@ -177,12 +174,7 @@ def _recording_stage(sink: list, shadows: dict, horizons: Sequence[int]) -> Iter
                 shadows[h].append(rt.params())
             return status
 
-    saved = sim_mod.MpcStage
-    sim_mod.MpcStage = RecordingStage
-    try:
-        yield
-    finally:
-        sim_mod.MpcStage = saved
+    return RecordingStage
 
 
 def record_mujoco(n_problems: int = 520, *, vx: float = 1.0, settle: float = 2.0,
@@ -197,8 +189,7 @@ def record_mujoco(n_problems: int = 520, *, vx: float = 1.0, settle: float = 2.0
     sink: list[np.ndarray] = []
     shadows: dict[int, list[np.ndarray]] = {}
     t0 = time.perf_counter()
-    with _recording_stage(sink, shadows, check_horizons):
-        log = simulate(scenario, progress=progress)
+    log = simulate(scenario, progress=progress, stage_factory=_recording_stage(sink, shadows, check_horizons))
     solve_t = np.asarray(log["solve_t"])
     if len(solve_t) != len(sink):
         raise RuntimeError(f"{len(sink)} recorded solves but the log has {len(solve_t)}")

@@ -1,7 +1,7 @@
 """Record the MPC parameter vectors a simulation run solves: ``python -m mpcgen.sim.record``.
 
 :func:`record_params` runs :func:`~mpcgen.sim.simulate.simulate` with the simulation's
-:class:`~mpcgen.sim.mpc_stage.MpcStage` replaced by a subclass that reads the C
+:class:`~mpcgen.sim.mpc_stage.MpcStage` subclass (``stage_factory``) that reads the C
 runtime's ``Runtime.params()`` (the exact parameter vector of the problem just solved,
 ``ProblemSpec.layout``) after every solve: the MPC standing phase and the gait, in
 order. The default (the 1 m/s Mini Cheetah trot, 6 s of gait, the default weights
@@ -34,11 +34,10 @@ after the trot starts, plus shadow runtimes at other horizons).
 from __future__ import annotations
 
 import argparse
-import contextlib
 import shlex
 import sys
 from pathlib import Path
-from typing import Iterator, Sequence
+from typing import Sequence
 
 import numpy as np
 
@@ -48,9 +47,9 @@ from .mpc_stage import MpcStage
 __all__ = ["record_params", "recording_stage", "save_params", "main"]
 
 
-@contextlib.contextmanager
-def recording_stage(sink: list) -> Iterator[None]:
-    """While active, every MPC solve of :func:`simulate` appends ``Runtime.params()`` to ``sink``."""
+def recording_stage(sink: list) -> type[MpcStage]:
+    """An :class:`MpcStage` whose every solve appends ``Runtime.params()`` to ``sink``
+    (pass it as ``simulate(..., stage_factory=recording_stage(sink))``)."""
 
     class RecordingStage(MpcStage):
         def solve(self) -> str:
@@ -58,12 +57,7 @@ def recording_stage(sink: list) -> Iterator[None]:
             sink.append(self._rt.params())
             return status
 
-    saved = sim_mod.MpcStage
-    sim_mod.MpcStage = RecordingStage
-    try:
-        yield
-    finally:
-        sim_mod.MpcStage = saved
+    return RecordingStage
 
 
 def record_params(scenario: str = "trot", *, vx: float = 1.0, duration: float = 6.0,
@@ -74,8 +68,7 @@ def record_params(scenario: str = "trot", *, vx: float = 1.0, duration: float = 
     ...): one row per MPC solve (standing phase included), in order."""
     sc = sim_mod.SCENARIOS[scenario].with_(vx=vx, duration=duration, **changes)
     sink: list[np.ndarray] = []
-    with recording_stage(sink):
-        log = sim_mod.simulate(sc)
+    log = sim_mod.simulate(sc, stage_factory=recording_stage(sink))
     if len(sink) != len(log["solve_t"]):
         raise RuntimeError(f"{len(sink)} recorded solves but the log has {len(log['solve_t'])}")
     return np.stack(sink).astype(np.float64), log

@@ -55,7 +55,7 @@ import mujoco
 import numpy as np
 
 from mpcgen.cli import spec_for_robot
-from mpcgen.problem import MIT_ALPHA, MIT_WEIGHTS
+from mpcgen.problem import MIT_ALPHA, MIT_WEIGHTS, ProblemSpec
 
 from .controller import Controller, ControllerConfig, default_config
 from .kinematics import LegKinematics, quat_to_rotation
@@ -262,18 +262,20 @@ HookFactory = Callable[[mujoco.MjModel, mujoco.MjData], Callable[[mujoco.MjModel
 
 
 def simulate(scenario: Scenario, *, progress: Callable[[str], None] | None = None,
-             hooks: Sequence[HookFactory] = ()) -> dict:
+             hooks: Sequence[HookFactory] = (),
+             stage_factory: Callable[[ProblemSpec], MpcStage] = MpcStage) -> dict:
     """Run ``scenario``; returns the log (see the module docstring). ``progress`` gets a
     status line about once per simulated second. Each of ``hooks`` is called with
     (model, data) once the model is built and returns a callable ``hook(model, data, t)``
     run after every physics step (video, viewer); a hook's ``close()`` is called at the
-    end."""
+    end. ``stage_factory`` builds the MPC stage from the problem spec (a subclass of
+    :class:`MpcStage` can observe every solve, as the recorders do)."""
     sim = build_sim_model(scenario.robot, foot_friction=scenario.foot_friction)
     model = sim.model
     data = mujoco.MjData(model)
     robot = sim.robot
     spec = spec_for_robot(scenario.robot, horizon=scenario.horizon, dt=scenario.dt_mpc)
-    stage = MpcStage(spec)
+    stage = stage_factory(spec)
     stage.set_robot(**_robot_mpc_params(scenario, spec))
     kin = LegKinematics(sim)
     config = scenario.controller or default_config(scenario.robot, robot.base_height)
