@@ -28,7 +28,7 @@ import re
 import sys
 import time
 from pathlib import Path
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -353,6 +353,35 @@ def _best_other(entries: dict, form: str | None, solvers: Sequence[str] | None =
     return best
 
 
+def _speed_targets(add: Callable[[str, bool | None, str], None], tn: dict, n: int, *,
+                   full_ratio: Sequence[str], update_forms: Sequence[str]) -> None:
+    """At horizon n (trot set): our QP solve >= 2x the fastest other on the reduced QP,
+    >= 20x each of ``full_ratio`` on the full QP, and our whole update faster than
+    qpOASES' and DAQP's solve alone on each of ``update_forms``."""
+    ours = tn["ours"][HEADLINE]
+    solve, update = ours["solve"]["median_us"], ours["update"]["median_us"]
+    b = _best_other(tn["others"], "reduced")
+    if b:
+        ratio = b[1]["median_us"] / solve
+        add(f">= 2x faster than the fastest other solver on the reduced QP (N = {n}, trot)", ratio >= 2,
+            f"ours exact warm QP solve {solve:.2f} us (update {update:.2f} us) vs {b[0]} {b[1]['median_us']:.2f} us: "
+            f"{ratio:.1f}x")
+    for s in full_ratio:
+        b = _best_other(tn["others"], "full", [s])
+        if b:
+            ratio = b[1]["median_us"] / solve
+            add(f">= 20x faster than {s} on the full QP (N = {n}, trot)", ratio >= 20,
+                f"ours QP solve {solve:.2f} us vs {b[0]} {b[1]['median_us']:.1f} us: {ratio:.0f}x")
+    for s in ("qpoases", "daqp"):
+        for form in update_forms:
+            b = _best_other(tn["others"], form, [s])
+            if b:
+                add(f"whole MPC update faster than {s}'s solve alone on the {form} QP (N = {n})",
+                    update < b[1]["median_us"],
+                    f"ours update {update:.2f} us vs {b[0]} {b[1]['median_us']:.2f} us "
+                    f"({b[1]['median_us'] / update:.1f}x)")
+
+
 def evaluate_targets(results: dict) -> list[dict]:
     """The brief's targets, each with the numbers it was judged on."""
     out = []
@@ -365,44 +394,11 @@ def evaluate_targets(results: dict) -> list[dict]:
     if not t10 or HEADLINE not in t10["ours"]:
         add("N = 10 targets", None, "N = 10 not in this run")
         return out
-    ours = t10["ours"][HEADLINE]
-    solve, update = ours["solve"]["median_us"], ours["update"]["median_us"]
-    b = _best_other(t10["others"], "reduced")
-    if b:
-        ratio = b[1]["median_us"] / solve
-        add(">= 2x faster than the fastest other solver on the reduced QP (N = 10, trot)", ratio >= 2,
-            f"ours exact warm QP solve {solve:.2f} us (update {update:.2f} us) vs {b[0]} {b[1]['median_us']:.2f} us: "
-            f"{ratio:.1f}x")
-    for s in ("qpoases", "osqp"):
-        b = _best_other(t10["others"], "full", [s])
-        if b:
-            ratio = b[1]["median_us"] / solve
-            add(f">= 20x faster than {s} on the full QP (N = 10, trot)", ratio >= 20,
-                f"ours QP solve {solve:.2f} us vs {b[0]} {b[1]['median_us']:.1f} us: {ratio:.0f}x")
-    for s in ("qpoases", "daqp"):
-        b = _best_other(t10["others"], "reduced", [s])
-        if b:
-            add(f"whole MPC update faster than {s}'s solve alone on the reduced QP (N = 10)",
-                update < b[1]["median_us"],
-                f"ours update {update:.2f} us vs {b[0]} {b[1]['median_us']:.2f} us ({b[1]['median_us'] / update:.1f}x)")
+    _speed_targets(add, t10, 10, full_ratio=("qpoases", "osqp"), update_forms=("reduced",))
     t16 = hz.get("16", {}).get("trot")
-    if t16 and HEADLINE in t16["ours"]:  # the solver issue's second horizon: same two targets
-        o16 = t16["ours"][HEADLINE]
-        s16, u16 = o16["solve"]["median_us"], o16["update"]["median_us"]
-        b = _best_other(t16["others"], "reduced")
-        if b:
-            add(">= 2x faster than the fastest other solver on the reduced QP (N = 16, trot)",
-                b[1]["median_us"] / s16 >= 2,
-                f"ours exact warm QP solve {s16:.2f} us (update {u16:.2f} us) vs {b[0]} {b[1]['median_us']:.2f} us: "
-                f"{b[1]['median_us'] / s16:.1f}x")
-        for s in ("qpoases", "daqp"):
-            for form in ("reduced", "full"):
-                b = _best_other(t16["others"], form, [s])
-                if b:
-                    add(f"whole MPC update faster than {s}'s solve alone on the {form} QP (N = 16)",
-                        u16 < b[1]["median_us"],
-                        f"ours update {u16:.2f} us vs {b[0]} {b[1]['median_us']:.2f} us "
-                        f"({b[1]['median_us'] / u16:.1f}x)")
+    if t16 and HEADLINE in t16["ours"]:  # the solver issue's second horizon
+        _speed_targets(add, t16, 16, full_ratio=(), update_forms=("reduced", "full"))
+    solve, update = (t10["ours"][HEADLINE][k]["median_us"] for k in ("solve", "update"))
     for n in ("30", "50"):
         tn = hz.get(n, {}).get("trot")
         if not tn or HEADLINE not in tn["ours"]:
