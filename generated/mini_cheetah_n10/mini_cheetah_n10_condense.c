@@ -61,13 +61,17 @@ static void cross_block(const double *p1, int set_a, int leg_a, const double *p2
 
 #ifndef MINI_CHEETAH_N10_EXACT_RICCATI
 /* H (upper block triangle, mirrored if in->full) of the stance feet already listed in out. */
-static void build_hessian(const mini_cheetah_n10_condense_input *in, mini_cheetah_n10_condensed *out, const mini_cheetah_n10_real *sq)
+static void build_hessian(const mini_cheetah_n10_condense_input *in, mini_cheetah_n10_condensed *out)
 {
     const int n = MINI_CHEETAH_N10_N;
     const double c0 = MINI_CHEETAH_N10_ZOH_OFFSET;
     const int nsets = 4 * MINI_CHEETAH_N10_N_FEET_SETS;
     const int m = out->m;
     int i, j, k, r, set, fa, fb;
+    mini_cheetah_n10_real sq[NXS]; /* sqrt(Q): the weighted factors are sqrt(Q) P */
+    for (k = 0; k < NXS; ++k) {
+        sq[k] = (mini_cheetah_n10_real)sqrt(in->q[k]);
+    }
     /* Weighted factors per foot set (leg, or step and leg with per-step feet). */
     for (set = 0; set < nsets; ++set) {
         for (k = 0; k < 3; ++k) {
@@ -156,7 +160,6 @@ int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in, mini_ch
 {
     const int n = MINI_CHEETAH_N10_N;
     const double c0 = MINI_CHEETAH_N10_ZOH_OFFSET;
-    mini_cheetah_n10_real sq[NXS];
     int i, k, r, leg, fa, m = 0;
     const int nv_guard = MINI_CHEETAH_N10_NV_MAX;
 
@@ -164,11 +167,7 @@ int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in, mini_ch
         if (!(in->q[k] >= 0.0)) {
             return -1;
         }
-        sq[k] = (mini_cheetah_n10_real)sqrt(in->q[k]);
     }
-#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
-    (void)sq;
-#endif
     /* Stance feet, in (step, leg) order. */
     for (i = 0; i < n; ++i) {
         for (leg = 0; leg < 4; ++leg) {
@@ -181,7 +180,7 @@ int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in, mini_ch
     }
     out->m = m;
 #ifndef MINI_CHEETAH_N10_EXACT_RICCATI /* stage-wise builds never form H (mini_cheetah_n10_riccati.h) */
-    build_hessian(in, out, sq);
+    build_hessian(in, out);
 #endif
     /* Gradient: free response, then backward sums E_j, F_j. */
     {

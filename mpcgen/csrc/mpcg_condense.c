@@ -61,13 +61,17 @@ static void cross_block(const double *p1, int set_a, int leg_a, const double *p2
 
 #ifndef MPCG_EXACT_RICCATI
 /* H (upper block triangle, mirrored if in->full) of the stance feet already listed in out. */
-static void build_hessian(const mpcg_condense_input *in, mpcg_condensed *out, const mpcg_real *sq)
+static void build_hessian(const mpcg_condense_input *in, mpcg_condensed *out)
 {
     const int n = MPCG_N;
     const double c0 = MPCG_ZOH_OFFSET;
     const int nsets = 4 * MPCG_N_FEET_SETS;
     const int m = out->m;
     int i, j, k, r, set, fa, fb;
+    mpcg_real sq[NXS]; /* sqrt(Q): the weighted factors are sqrt(Q) P */
+    for (k = 0; k < NXS; ++k) {
+        sq[k] = (mpcg_real)sqrt(in->q[k]);
+    }
     /* Weighted factors per foot set (leg, or step and leg with per-step feet). */
     for (set = 0; set < nsets; ++set) {
         for (k = 0; k < 3; ++k) {
@@ -156,7 +160,6 @@ int mpcg_condense(const mpcg_condense_input *in, mpcg_condensed *out)
 {
     const int n = MPCG_N;
     const double c0 = MPCG_ZOH_OFFSET;
-    mpcg_real sq[NXS];
     int i, k, r, leg, fa, m = 0;
     const int nv_guard = MPCG_NV_MAX;
 
@@ -164,11 +167,7 @@ int mpcg_condense(const mpcg_condense_input *in, mpcg_condensed *out)
         if (!(in->q[k] >= 0.0)) {
             return -1;
         }
-        sq[k] = (mpcg_real)sqrt(in->q[k]);
     }
-#ifdef MPCG_EXACT_RICCATI
-    (void)sq;
-#endif
     /* Stance feet, in (step, leg) order. */
     for (i = 0; i < n; ++i) {
         for (leg = 0; leg < 4; ++leg) {
@@ -181,7 +180,7 @@ int mpcg_condense(const mpcg_condense_input *in, mpcg_condensed *out)
     }
     out->m = m;
 #ifndef MPCG_EXACT_RICCATI /* stage-wise builds never form H (mpcg_riccati.h) */
-    build_hessian(in, out, sq);
+    build_hessian(in, out);
 #endif
     /* Gradient: free response, then backward sums E_j, F_j. */
     {
