@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # System packages mpcgen needs beyond Python: a C compiler, make, valgrind (memcheck in
 # the tests), cmocka (the C unit-test framework of tests/c) and an offscreen GL for
-# MuJoCo videos. Installs only what is missing; needs root (or sudo) for apt-get.
+# MuJoCo videos; clang + libFuzzer (the fuzz targets), cmake (the generated folders'
+# CMakeLists.txt), the Arm bare-metal toolchain and QEMU (the Cortex-M builds and the
+# emulated-board runs). Installs only what is missing; needs root (or sudo) for apt-get.
 # Safe to run repeatedly.
 set -euo pipefail
 need=()
@@ -10,6 +12,11 @@ command -v make >/dev/null 2>&1 || need+=(make)
 command -v valgrind >/dev/null 2>&1 || need+=(valgrind)
 [ -e /usr/include/cmocka.h ] || need+=(libcmocka-dev)
 [ -e /usr/lib/x86_64-linux-gnu/libOSMesa.so.8 ] || [ -e /usr/lib/aarch64-linux-gnu/libOSMesa.so.8 ] || need+=(libosmesa6)
+command -v clang >/dev/null 2>&1 || need+=(clang)
+[ -e /usr/lib/llvm-14/lib/libFuzzer.a ] || ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a >/dev/null 2>&1 || need+=(libfuzzer-14-dev)
+command -v cmake >/dev/null 2>&1 || need+=(cmake)
+command -v arm-none-eabi-gcc >/dev/null 2>&1 || need+=(gcc-arm-none-eabi libnewlib-arm-none-eabi)
+command -v qemu-system-arm >/dev/null 2>&1 || need+=(qemu-system-arm)
 python3 -c 'import venv, ensurepip' >/dev/null 2>&1 || need+=(python3-venv)
 if [ ${#need[@]} -eq 0 ]; then
   echo "system dependencies: all present"
