@@ -1,70 +1,54 @@
-"""Compile mpcgen's C sources into shared libraries for ctypes-based tests.
+"""Compile mpcgen's C sources into shared libraries and programs for the tests.
 
-Used by tests/test_exact_solver.py (not a pytest plugin). Builds are cached by a
-hash of the sources, the flags and the compiler, under the system temp folder.
+Used by tests/test_exact_solver.py, tests/test_admm_solver.py (not a pytest plugin).
+The flags and the cache are mpcgen.build's (one compile module for the package, the
+tests, the Makefiles and the bench).
 """
 from __future__ import annotations
 
 import ctypes
-import hashlib
-import os
-import shutil
 import subprocess
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from mpcgen import build
+
 REPO = Path(__file__).resolve().parents[1]
 CSRC = REPO / "mpcgen" / "csrc"
 
-# Strict flags every solver source must build under (see the task brief / STYLE.md).
-STRICT_FLAGS = (
-    "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion",
-    "-fPIC", "-shared",
-)
+# Strict flags every solver source must build under (see STYLE.md), at -O2.
+STRICT_FLAGS = (*build.STRICT_CFLAGS, "-O2")
 
 
 def compiler() -> str:
-    """The C compiler: $CC, else cc."""
-    return os.environ.get("CC", "cc")
+    """The C compiler (mpcgen.build's choice: $CC, else cc)."""
+    return build.compiler()
 
 
-def have_compiler() -> bool:
-    return shutil.which(compiler()) is not None
+def _defines(defines: dict[str, str | None] | None) -> list[str]:
+    return [k if v is None else f"{k}={v}" for k, v in sorted((defines or {}).items())]
 
 
 def build_shared(sources: list[Path], *, defines: dict[str, str | None] | None = None,
                  extra_flags: tuple[str, ...] = (), name: str = "lib") -> Path:
-    """Compiles `sources` into one shared library and returns its path.
+    """Compiles `sources` (with -I mpcgen/csrc) into one shared library and returns its path.
 
-    `defines` maps macro names to values (None for a bare -DNAME). The library is
-    rebuilt only when the sources, flags or compiler change.
+    `defines` maps macro names to values (None for a bare -DNAME). Cached by content in
+    mpcgen.build's cache.
     """
-    defines = dict(defines or {})
-    flags = list(STRICT_FLAGS) + list(extra_flags)
-    flags += [f"-D{k}" if v is None else f"-D{k}={v}" for k, v in sorted(defines.items())]
-    flags += [f"-I{CSRC}"]
-    h = hashlib.sha256()
-    h.update(compiler().encode())
-    h.update(" ".join(flags).encode())
-    for src in sources:
-        h.update(str(src).encode())
-        h.update(Path(src).read_bytes())
-    for hdr in sorted(CSRC.glob("*.h")):
-        h.update(hdr.read_bytes())
-    out_dir = Path(tempfile.gettempdir()) / "mpcgen_cbuild" / h.hexdigest()[:16]
-    out = out_dir / f"{name}.so"
-    if out.exists():
-        return out
-    out_dir.mkdir(parents=True, exist_ok=True)
-    tmp = out_dir / f"{name}.{os.getpid()}.so"
-    cmd = [compiler(), *flags, *[str(s) for s in sources], "-o", str(tmp), "-lm"]
-    res = subprocess.run(cmd, capture_output=True, text=True)
-    if res.returncode != 0:
-        raise RuntimeError(f"compilation failed: {' '.join(cmd)}\n{res.stdout}\n{res.stderr}")
-    os.replace(tmp, out)
-    return out
+    return build.compile_shared(sources, include_dirs=[CSRC], cflags=(*STRICT_FLAGS, *extra_flags),
+                                defines=_defines(defines), name=name)
+
+
+def run_c_program(sources: list[Path], *, name: str, defines: dict[str, str | None] | None = None,
+                  include_dirs: tuple[Path, ...] = (CSRC,), cflags: tuple[str, ...] = STRICT_FLAGS,
+                  ldflags: tuple[str, ...] = (), env: dict[str, str] | None = None,
+                  timeout: float = 300) -> subprocess.CompletedProcess:
+    """Builds a C test program with the strict flags (cached) and runs it."""
+    exe = build.compile_executable(sources, name=name, include_dirs=include_dirs, cflags=cflags,
+                                   defines=_defines(defines), ldflags=ldflags)
+    return subprocess.run([str(exe)], capture_output=True, text=True, timeout=timeout, env=env)
 
 
 # --------------------------------------------------------------------------
@@ -104,11 +88,9 @@ class ExactLib:
         defines: dict[str, str | None] = {"MPCG_NV_MAX": str(nv_max)}
         if use_float:
             defines["MPCG_USE_FLOAT"] = None
-        shim_dir = Path(tempfile.gettempdir()) / "mpcgen_cbuild"
-        shim_dir.mkdir(parents=True, exist_ok=True)
-        shim = shim_dir / "exact_sizeof_shim.c"
+        shim = build.cache_dir() / "exact_sizeof_shim.c"
         if not shim.exists() or shim.read_text() != _SIZEOF_SHIM:
-            shim.write_text(_SIZEOF_SHIM)
+            build.atomic_write_text(shim, _SIZEOF_SHIM)
         path = build_shared([CSRC / "mpcg_exact.c", CSRC / "mpcg_linalg.c", shim],
                             defines=defines, extra_flags=extra_flags,
                             name="exact_f" if use_float else "exact_d")

@@ -1,7 +1,15 @@
-"""Shared fixtures: generated and compiled problems, cached per session."""
+"""Shared fixtures: generated and compiled problems, cached per session.
+
+The suite builds into a fresh cache folder of its own (``MPCGEN_CACHE``, set here before
+any test module is imported, removed at the end), so a run never reuses a build made by
+another version of the generator, and never fills the user's ~/.cache/mpcgen.
+"""
 from __future__ import annotations
 
+import os
+import shutil
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -10,6 +18,14 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from mpcgen import build, codegen  # noqa: E402
 from mpcgen.problem import ProblemSpec  # noqa: E402
+
+_SESSION_CACHE = tempfile.mkdtemp(prefix="mpcgen-test-cache-")
+os.environ["MPCGEN_CACHE"] = _SESSION_CACHE
+
+
+def pytest_unconfigure(config):
+    shutil.rmtree(_SESSION_CACHE, ignore_errors=True)
+
 
 _BUILT: dict[ProblemSpec, tuple[Path, Path]] = {}
 

@@ -1,7 +1,7 @@
 """Tests of the ADMM QP solver (mpcgen/csrc/mpcg_admm.c) through ctypes.
 
-The C sources are compiled here into temporary shared libraries (double and float
-builds, strict warnings as errors). Problems are the reduced MIT Cheetah MPC QP,
+The C sources are compiled here into shared libraries (double and float builds, strict
+warnings as errors, through mpcgen.build's cache); tests/c/test_admm.c runs in both. Problems are the reduced MIT Cheetah MPC QP,
 built independently in numpy from docs FORMULATION.md (swing-foot variables
 removed), and compared with daqp (exact dual active set; proxsuite at eps_abs = 1e-12 as a
 cross-check).
@@ -10,15 +10,15 @@ from __future__ import annotations
 
 import ctypes
 import pathlib
-import subprocess
+import re
 import tempfile
 
 import numpy as np
 import pytest
 
-CSRC = pathlib.Path(__file__).resolve().parents[1] / "mpcgen" / "csrc"
-CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion",
-          "-fPIC", "-shared"]
+import cbuild
+
+CSRC = cbuild.CSRC
 NV_MAX = 192            # workspace size of the test builds (MPCG_NV_MAX)
 TOL_Z = 1e-3            # documented accuracy of the default settings (relative, inf-norm)
 
@@ -39,14 +39,11 @@ size_t test_admm_work_size(void) { return sizeof(mpcg_admm_work); }
 def compile_solver(out_dir: pathlib.Path, use_float: bool, nv_max: int = NV_MAX) -> pathlib.Path:
     shim = out_dir / "shim.c"
     shim.write_text(SHIM)
-    lib = out_dir / ("libadmm_f.so" if use_float else "libadmm_d.so")
-    cmd = ["cc", *CFLAGS, f"-DMPCG_NV_MAX={nv_max}", f"-I{CSRC}"]
+    defines: dict[str, str | None] = {"MPCG_NV_MAX": str(nv_max)}
     if use_float:
-        cmd.append("-DMPCG_USE_FLOAT")
-    cmd += [str(CSRC / "mpcg_admm.c"), str(CSRC / "mpcg_linalg.c"), str(shim), "-o", str(lib),
-            "-lm"]
-    subprocess.run(cmd, check=True, capture_output=True, text=True)
-    return lib
+        defines["MPCG_USE_FLOAT"] = None
+    return cbuild.build_shared([CSRC / "mpcg_admm.c", CSRC / "mpcg_linalg.c", shim], defines=defines,
+                               name="libadmm_f" if use_float else "libadmm_d")
 
 
 def _settings_type(real):
@@ -608,3 +605,21 @@ def test_zero_gradient_and_degenerate_apex(builds):
     assert np.all(np.abs(z) <= 1e-12)
     z_ref = reference_solve(h, g_up, mu, fmax)
     assert rel_err(z, z_ref) <= 1e-8
+
+
+@pytest.mark.parametrize("use_float", [False, True], ids=["double", "float"])
+def test_c_unit_test_program(use_float):
+    """tests/c/test_admm.c (random problems against their own KKT conditions, warm start,
+    invalid inputs) builds under the strict flags and passes every check."""
+    defines: dict[str, str | None] = {"MPCG_NV_MAX": str(NV_MAX)}
+    if use_float:
+        defines["MPCG_USE_FLOAT"] = None
+    res = cbuild.run_c_program([cbuild.REPO / "tests" / "c" / "test_admm.c", CSRC / "mpcg_admm.c",
+                                CSRC / "mpcg_linalg.c"], name=f"test_admm_{'f' if use_float else 'd'}",
+                               defines=defines)
+    out = res.stdout + res.stderr
+    assert res.returncode == 0, out[-4000:]
+    m = re.search(r"(\d+) checks, (\d+) failures \((\w+) build", res.stdout)
+    assert m, out[-4000:]
+    assert int(m.group(2)) == 0 and m.group(3) == ("float" if use_float else "double")
+    assert int(m.group(1)) >= 1000, "test_admm.c ran far fewer checks than it holds"

@@ -15,8 +15,6 @@ import pytest
 
 import cbuild
 
-pytestmark = pytest.mark.skipif(not cbuild.have_compiler(), reason="no C compiler")
-
 NV_MAX = 360
 
 # ---------------------------------------------------------------------------
@@ -480,23 +478,28 @@ def test_lower_triangle_ignored(lib_d):
     assert np.array_equal(z, z2)
 
 
-@pytest.mark.parametrize("use_float", [False, True])
-def test_c_unit_test_program(tmp_path, use_float):
+@pytest.mark.parametrize("use_float", [False, True], ids=["double", "float"])
+def test_c_unit_test_program(use_float):
     """tests/c/test_exact.c builds under the strict flags and passes."""
-    import subprocess
-    exe = tmp_path / "test_exact"
-    cmd = [cbuild.compiler(), *[f for f in cbuild.STRICT_FLAGS if f not in ("-fPIC", "-shared")],
-           f"-I{cbuild.CSRC}", *(["-DMPCG_USE_FLOAT"] if use_float else []),
-           str(cbuild.REPO / "tests" / "c" / "test_exact.c"), str(cbuild.CSRC / "mpcg_exact.c"),
-           str(cbuild.CSRC / "mpcg_linalg.c"), "-lm", "-o", str(exe)]
-    res = subprocess.run(cmd, capture_output=True, text=True)
-    assert res.returncode == 0, res.stderr
-    res = subprocess.run([str(exe)], capture_output=True, text=True, timeout=120)
+    res = cbuild.run_c_program([cbuild.REPO / "tests" / "c" / "test_exact.c", cbuild.CSRC / "mpcg_exact.c",
+                                cbuild.CSRC / "mpcg_linalg.c"], name=f"test_exact_{'f' if use_float else 'd'}",
+                               defines={"MPCG_USE_FLOAT": None} if use_float else {}, timeout=120)
     assert res.returncode == 0, res.stdout + res.stderr
     assert "0 failures" in res.stdout
 
 
-def test_report_stats():
-    """Prints the worst errors seen (run with -s to see them)."""
+#: Bound of each statistic noted by the tests above (key prefix -> worst allowed).
+STAT_BOUNDS = {"cold rel err": 1e-6, "warm rel err": 1e-6, "kkt stationarity": 1e-8,
+               "kkt complementarity": 1e-8, "kkt feasibility": 1e-8, "float vs double rel err": 1e-3}
+
+
+def test_report_stats(lib_d):
+    """The worst errors the tests above saw are finite and within their bounds (printed with
+    -s); run alone, it first solves the nv = 60 MPC cases itself."""
+    if not any(k.startswith("cold rel err") for k in STATS):
+        test_random_against_reference(lib_d, 60, "mpc")
+    assert any(k.startswith("kkt stationarity") for k in STATS), STATS
     for k in sorted(STATS):
         print(f"{k}: {STATS[k]:.3e}")
+        bound = next(b for prefix, b in STAT_BOUNDS.items() if k.startswith(prefix))
+        assert math.isfinite(STATS[k]) and 0.0 <= STATS[k] <= bound, (k, STATS[k], bound)
