@@ -39,7 +39,7 @@ import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Iterator, Sequence
 
-from . import __version__
+from ._version import __version__
 
 if TYPE_CHECKING:
     from .problem import ProblemSpec
