@@ -15,6 +15,9 @@ Examples::
     mpcgen sim --scenario trot --vx 1.5 --log run.npz --plot run.png
     mpcgen sim --robot go1 --scenario trot --vx 0.5 --video go1.mp4
     mpcgen sim --scenario push --push 5:0,30,0:0.1
+    mpcgen sim --gait gallop                      # the gallop at its natural speed (2 m/s)
+    mpcgen sim --terrain slope:15 --vx 0.5 --floor-friction 0.6
+    mpcgen sim --motor-model --payload 2.5 --latency-ms 2 --mpc-latency-ticks 13 --vx 2
 """
 from __future__ import annotations
 
@@ -32,9 +35,12 @@ GAIT_CHOICES = ("trot", "trotting", "trot_running", "bound", "bounding", "pronk"
 def add_sim_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """Add the simulation options to ``parser`` (a sub-command parser)."""
     parser.add_argument("--robot", choices=("mini_cheetah", "go1"), default="mini_cheetah")
-    parser.add_argument("--scenario", choices=SCENARIO_NAMES, default="trot",
-                        help="preset (gait, command, duration, push); explicit options override it")
-    parser.add_argument("--gait", choices=GAIT_CHOICES, help="gait (default: the scenario's)")
+    parser.add_argument("--scenario", choices=SCENARIO_NAMES,
+                        help="preset (gait, command, duration, push); explicit options override it "
+                             "(default: trot, or with --gait alone that gait at its natural speed)")
+    parser.add_argument("--gait", choices=GAIT_CHOICES,
+                        help="gait (default: the scenario's); given without --scenario and without a "
+                             "velocity it runs at the gait's natural speed (mpcgen.sim.gaits)")
     parser.add_argument("--vx", type=float, help="forward velocity command [m/s], body frame")
     parser.add_argument("--vy", type=float, help="lateral velocity command [m/s], body frame")
     parser.add_argument("--yaw-rate", type=float, help="yaw rate command [rad/s]")
@@ -45,6 +51,24 @@ def add_sim_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
     parser.add_argument("--noise", type=float, default=0.0, metavar="SIGMA",
                         help="measurement noise scale (1 = 3 mm, 0.005 rad, 0.03 m/s, 0.03 rad/s, ...)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--terrain", default="flat", metavar="flat|slope:DEG|step:HEIGHT|rough:AMPLITUDE",
+                        help="ground: a ramp up and down at DEG degrees, a block HEIGHT m high (step up and "
+                             "down), random heights +-AMPLITUDE m; all 1 m ahead of the start, walked blind")
+    parser.add_argument("--floor-friction", type=float, metavar="MU", help="ground friction (default 0.9)")
+    parser.add_argument("--mu", type=float, help="the MPC's friction coefficient (default 0.4)")
+    parser.add_argument("--inscribed-pyramid", action="store_true",
+                        help="MPC friction pyramid inscribed in the cone (mu / sqrt 2 to the runtime)")
+    parser.add_argument("--motor-model", action="store_true",
+                        help="actuator torque-speed limits (back-EMF on the 24 V bus; mpcgen.sim.motors)")
+    parser.add_argument("--payload", type=float, default=0.0, metavar="KG",
+                        help="hidden mass on the base, 3 cm ahead of the CoM (not told to the MPC)")
+    parser.add_argument("--latency-ms", type=float, default=0.0, metavar="MS",
+                        help="delay of the leg torque commands (2 ms = one control tick)")
+    parser.add_argument("--mpc-latency-ticks", type=int, default=0, metavar="TICKS",
+                        help="the MPC solves with the state this many 2 ms ticks old (13 = one MPC step)")
+    parser.add_argument("--follow-ground", action=argparse.BooleanOptionalAction, default=None,
+                        help="MPC reference on the ground plane estimated from the feet (default: on when "
+                             "--terrain is not flat)")
     parser.add_argument("--horizon", type=int, default=10, help="MPC horizon N")
     parser.add_argument("--mit-weights", action="store_true",
                         help="MIT's MPC weights and alpha instead of the simulation's tuned ones")
@@ -60,13 +84,26 @@ def scenario_from_args(args: argparse.Namespace):
     """The :class:`~mpcgen.sim.simulate.Scenario` the options describe."""
     from mpcgen.problem import MIT_ALPHA, MIT_WEIGHTS
 
+    from .gaits import gait_profile
     from .mpc_stage import gait_name
     from .simulate import SCENARIOS, Push
+    from .terrain import Terrain
 
-    sc = SCENARIOS[args.scenario].with_(robot=args.robot, noise=args.noise, seed=args.seed, horizon=args.horizon)
-    changes = {}
+    Terrain.parse(args.terrain)  # fail early on a bad --terrain
+    preset = args.scenario or "trot"
+    sc = SCENARIOS[preset].with_(robot=args.robot, noise=args.noise, seed=args.seed, horizon=args.horizon)
+    changes = {"terrain": args.terrain, "floor_friction": args.floor_friction,
+               "inscribed_pyramid": args.inscribed_pyramid, "motor_model": args.motor_model,
+               "payload": args.payload, "latency_ms": args.latency_ms,
+               "mpc_latency_ticks": args.mpc_latency_ticks, "follow_ground": args.follow_ground}
+    if args.mu is not None:
+        changes["mu"] = args.mu
     if args.gait is not None:
         changes["gait"] = gait_name(args.gait)
+        if args.scenario is None:  # a gait given alone: its own name and natural speed
+            profile = gait_profile(changes["gait"])
+            natural = profile.go1_natural_vx if args.robot == "go1" and profile.go1_natural_vx else profile.natural_vx
+            changes.update(name=changes["gait"], vx=natural, vy=0.0, yaw_rate=0.0)
     for name in ("vx", "vy", "yaw_rate", "duration"):
         value = getattr(args, name)
         if value is not None:
@@ -85,7 +122,7 @@ def run_from_args(args: argparse.Namespace) -> int:
         from .render import prepare_offscreen
 
         prepare_offscreen()
-    from .simulate import format_summary, print_progress, save_log, simulate, summarize
+    from .simulate import command_text, format_summary, print_progress, save_log, simulate, summarize
 
     scenario = scenario_from_args(args)
     hooks = []
@@ -106,10 +143,8 @@ def run_from_args(args: argparse.Namespace) -> int:
             hooks.append(ViewerHook)
         else:
             print("mpcgen sim: no display (DISPLAY unset), --viewer ignored", file=sys.stderr)
-    print(f"mpcgen sim: {scenario.robot}, {scenario.gait}, vx {scenario.vx:+.2f} vy {scenario.vy:+.2f} m/s, "
-          f"yaw rate {scenario.yaw_rate:+.2f} rad/s, {scenario.duration:.1f} s"
-          + (f", {len(scenario.pushes)} push(es)" if scenario.pushes else "")
-          + (f", noise {scenario.noise:g}" if scenario.noise else ""), file=sys.stderr)
+    print(f"mpcgen sim: {scenario.robot}, {scenario.gait}, {command_text(scenario)}, {scenario.duration:.1f} s",
+          file=sys.stderr)
     log = simulate(scenario, progress=None if args.quiet else print_progress, hooks=hooks)
     if not args.quiet and sys.stderr.isatty():
         print(file=sys.stderr)

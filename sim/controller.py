@@ -46,6 +46,7 @@ import dataclasses
 
 import numpy as np
 
+from .ground import GroundPlane
 from .kinematics import KinematicState
 from .models import SimModel
 from .mpc_stage import GaitState
@@ -76,6 +77,7 @@ class ControllerConfig:
     predict_yaw: bool = True  # foothold turned by the yaw to come before touchdown
     friction_compensation: float | None = None  # N m, joint dry friction fed forward (None: the model's)
     swing_height: float = 0.06  # m, Bezier apex above lift-off
+    foot_y: float | None = None  # m, nominal |y| of the footholds from the base centre line (None: standing feet)
     base_height: float = 0.29  # m, target base height
     # stand-up joint PD
     kp_joint_standup: float = 60.0  # N m/rad
@@ -100,6 +102,7 @@ class LegCommand:
 
     tau: np.ndarray  # (4, 3) N m, joint torques (clipped)
     p_des_w: np.ndarray  # (4, 3) foot target (swing target, or the foot itself in stance)
+    tau_unclipped: np.ndarray | None = None  # (4, 3) N m, before clipping to the joint limits
 
 
 class Controller:
@@ -119,7 +122,8 @@ class Controller:
         # nominal foothold in the base frame: hip x, standing foot y (MIT: hip + 0.065 m)
         hips_b = robot.hip_positions_b + robot.com_b  # (4, 3) rel. base origin
         feet_b = robot.foot_positions_b + robot.com_b  # (4, 3)
-        self.p_nominal_b = np.column_stack([hips_b[:, 0], feet_b[:, 1], np.zeros(4)])  # (4, 3)
+        foot_y = feet_b[:, 1] if config.foot_y is None else np.sign(feet_b[:, 1]) * config.foot_y
+        self.p_nominal_b = np.column_stack([hips_b[:, 0], foot_y, np.zeros(4)])  # (4, 3)
         self.kp_swing_diag = np.array(config.kp_swing)  # (3,) diagonal gains, base frame
         self.kd_swing_diag = np.array(config.kd_swing)
         self.kd_stance_diag = np.array(config.kd_stance)
@@ -152,15 +156,17 @@ class Controller:
         f = load * self.static_forces_w()
         for leg in range(4):
             tau[leg] -= ks.J_contact_w[leg].T @ f[leg]
-        return LegCommand(tau=self._clip(tau), p_des_w=ks.p_foot_w.copy())
+        return LegCommand(tau=self._clip(tau), p_des_w=ks.p_foot_w.copy(), tau_unclipped=tau)
 
     def locomotion_torques(self, ks: KinematicState, gs: GaitState, f_mpc_w: np.ndarray,
                            v_cmd_b: np.ndarray, yaw_rate_cmd: float,
-                           leg_dynamics: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> LegCommand:
+                           leg_dynamics: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+                           ground: GroundPlane | None = None) -> LegCommand:
         """MIT's leg commands (see the module docstring). ``v_cmd_b`` (3,): commanded
         velocity in the base (heading) frame; ``leg_dynamics``: (M_legs, h_legs,
         jdot_qd_w) from :meth:`LegKinematics.leg_dynamics`, needed for the swing
-        feed-forward. All legs are computed at once (arrays are [leg][axis])."""
+        feed-forward; ``ground``: the estimated ground plane (footholds on it instead of
+        at z = 0). All legs are computed at once (arrays are [leg][axis])."""
         c = self.config
         R = ks.R_wb
         J_w = ks.J_foot_w  # (4, 3, 3)
@@ -191,11 +197,14 @@ class Controller:
                     self._swing[leg] = SwingTrajectory(p0_w=ks.p_foot_w[leg].copy(),
                                                        pf_w=ks.p_foot_w[leg].copy(), height=c.swing_height)
                 traj = self._swing[leg]
-                traj.pf_w = foothold_w(
+                pf = foothold_w(
                     p_base_w=ks.p_base_w, R_wb=R, v_base_w=ks.v_base_w, p_nominal_b=self.p_nominal_b[leg],
                     v_cmd_b=v_cmd_b, v_cmd_w=v_cmd_w, yaw_rate_cmd=yaw_rate_cmd,
                     stance_time=float(gs.stance_duration[leg]),
                     swing_time_remaining=float(gs.time_remaining[leg]), predict_yaw=c.predict_yaw)
+                if ground is not None:
+                    pf[2] += ground.height(float(pf[0]), float(pf[1]))
+                traj.pf_w = pf
                 p_des_w[leg], v_des_w[leg], a_des_w[leg] = traj.evaluate(
                     float(gs.swing_phase[leg]), float(gs.swing_duration[leg]))
             p_des_b = (p_des_w - ks.p_base_w) @ R
@@ -221,7 +230,7 @@ class Controller:
             tau[swing] += tau_ff[swing]
         if self.friction_comp > 0.0:
             tau += self.friction_comp * np.tanh(ks.qd_legs / FRICTION_VELOCITY)
-        return LegCommand(tau=self._clip(tau), p_des_w=p_des_w)
+        return LegCommand(tau=self._clip(tau), p_des_w=p_des_w, tau_unclipped=tau)
 
 
 def _cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:

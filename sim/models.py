@@ -23,6 +23,8 @@ import numpy as np
 
 from mpcgen.model import LEG_ORDER, RobotModel, load_robot
 
+from .terrain import Terrain
+
 __all__ = ["FOOT_FRICTION", "SIM_ROBOTS", "TIMESTEP", "SimModel", "build_sim_model", "composite_inertia"]
 
 TIMESTEP = 0.002  # s, physics step = control tick
@@ -58,6 +60,9 @@ class SimModel:
     foot_geom_ids: np.ndarray  # (4,) int, foot collision spheres
     floor_geom_id: int
     base_body_id: int
+    ground_geom_ids: tuple[int, ...] = ()  # floor plane and terrain height field
+    terrain: Terrain = Terrain()
+    payload_mass: float = 0.0  # kg, hidden payload on the base (not in ``robot``)
 
     def qpos_for(self, *, base_position: np.ndarray, base_quat_wxyz: np.ndarray,
                  q_legs: np.ndarray) -> np.ndarray:
@@ -92,8 +97,23 @@ def _armature(robot_name: str) -> dict[str, float]:
     return {}
 
 
-def build_spec(robot: RobotModel, *, foot_friction: float = FOOT_FRICTION) -> mujoco.MjSpec:
-    """The uncompiled MjSpec of ``robot`` (floor, free joint, motors, foot sites)."""
+def _add_payload(root: mujoco.MjsBody, robot: RobotModel, mass: float, offset_b: tuple[float, float, float]) -> None:
+    """A point-like mass (a 10 cm cube's inertia) fixed to the base at the standing CoM
+    plus ``offset_b``: the controller's models (Pinocchio, MPC) never see it."""
+    body = root.add_body(name="payload", pos=(np.asarray(robot.com_b) + np.asarray(offset_b)).tolist())
+    body.mass = float(mass)
+    body.inertia = [mass * 0.1 ** 2 / 6.0] * 3
+    body.explicitinertial = True
+
+
+def build_spec(robot: RobotModel, *, foot_friction: float = FOOT_FRICTION, floor_friction: float | None = None,
+               terrain: Terrain = Terrain(), payload: float = 0.0,
+               payload_offset: tuple[float, float, float] = (0.03, 0.0, 0.0)) -> mujoco.MjSpec:
+    """The uncompiled MjSpec of ``robot`` (floor and terrain, free joint, motors, foot
+    sites, optional hidden payload). ``floor_friction`` (default ``foot_friction``)
+    sets the ground's and the feet's friction (MuJoCo uses the larger of the two)."""
+    if floor_friction is not None:
+        foot_friction = floor_friction
     spec = mujoco.MjSpec.from_file(robot.urdf_path)
     spec.modelname = robot.name
     spec.option.timestep = TIMESTEP
@@ -118,6 +138,8 @@ def build_spec(robot: RobotModel, *, foot_friction: float = FOOT_FRICTION) -> mu
             root.mass = _DUMMY_MASS
             root.fullinertia = _DUMMY_INERTIA
     root.add_freejoint(name="root")
+    if payload > 0.0:
+        _add_payload(root, robot, payload, payload_offset)
 
     for geom in spec.geoms:
         geom.contype = 1
@@ -152,9 +174,10 @@ def build_spec(robot: RobotModel, *, foot_friction: float = FOOT_FRICTION) -> mu
                      rgb1=[0.55, 0.7, 0.9], rgb2=[0.1, 0.15, 0.25])
     mat = spec.add_material(name="grid", texrepeat=[2, 2], texuniform=True, reflectance=0.0)
     mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = tex.name
+    floor_z = terrain.add_to_spec(spec, friction=foot_friction, material="grid")
     spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05],
-                            contype=1, conaffinity=1, friction=[foot_friction, 0.005, 0.0001],
-                            material="grid")
+                            pos=[0.0, 0.0, floor_z], contype=1, conaffinity=1,
+                            friction=[foot_friction, 0.005, 0.0001], material="grid")
     spec.worldbody.add_light(name="sun", type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
                              dir=[0.3, 0.3, -1.0], pos=[0, 0, 3], diffuse=[0.8, 0.8, 0.8],
                              castshadow=False)
@@ -163,13 +186,19 @@ def build_spec(robot: RobotModel, *, foot_friction: float = FOOT_FRICTION) -> mu
     return spec
 
 
-def build_sim_model(name: str, *, foot_friction: float = FOOT_FRICTION) -> SimModel:
-    """Compile the MuJoCo model of built-in robot ``name`` (``SIM_ROBOTS``)."""
+def build_sim_model(name: str, *, foot_friction: float = FOOT_FRICTION, floor_friction: float | None = None,
+                    terrain: Terrain = Terrain(), payload: float = 0.0,
+                    payload_offset: tuple[float, float, float] = (0.03, 0.0, 0.0)) -> SimModel:
+    """Compile the MuJoCo model of built-in robot ``name`` (``SIM_ROBOTS``); options as
+    :func:`build_spec`."""
     if name not in SIM_ROBOTS:
         raise ValueError(f"no simulation model for {name!r}; choose from {', '.join(SIM_ROBOTS)}")
     robot = load_robot(name)
-    spec = build_spec(robot, foot_friction=foot_friction)
+    spec = build_spec(robot, foot_friction=foot_friction, floor_friction=floor_friction, terrain=terrain,
+                      payload=payload, payload_offset=payload_offset)
     model = spec.compile()
+    ground = tuple(int(model.geom(g).id) for g in ("floor", "terrain") if mujoco.mj_name2id(
+        model, mujoco.mjtObj.mjOBJ_GEOM, g) >= 0)
 
     joint_names = tuple(tuple(j) for j in robot.leg_joints)
     qpos_adr = np.array([[model.joint(j).qposadr[0] for j in leg] for leg in joint_names], dtype=int)
@@ -185,6 +214,7 @@ def build_sim_model(name: str, *, foot_friction: float = FOOT_FRICTION) -> SimMo
         dof_adr=dof_adr, actuator_ids=actuator_ids, torque_limits=torque_limits,
         joint_ranges=joint_ranges, foot_site_ids=foot_site_ids, foot_geom_ids=foot_geom_ids,
         floor_geom_id=int(model.geom("floor").id), base_body_id=int(root_joint.bodyid[0]),
+        ground_geom_ids=ground, terrain=terrain, payload_mass=float(payload),
     )
 
 

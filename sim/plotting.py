@@ -9,6 +9,14 @@ import numpy as np
 LEGS = ("FR", "FL", "HR", "HL")
 
 
+def log_title(log: dict) -> str:
+    """What ran: robot, gait, command and conditions (terrain, ...) of a log."""
+    if "conditions" in log:
+        return f"{log['robot']} {log['gait']}: {log['conditions']}"
+    vx, vy, wz = (float(v) for v in log["target"])
+    return f"{log['robot']} {log['gait']}: vx {vx:+.2f} vy {vy:+.2f} m/s, yaw rate {wz:+.2f} rad/s"
+
+
 def plot_log(log: dict, path: str | Path, *, title: str | None = None) -> Path:
     """Write a 5-panel figure of ``log`` to ``path`` (png, pdf, ...)."""
     import matplotlib
@@ -31,7 +39,8 @@ def plot_log(log: dict, path: str | Path, *, title: str | None = None) -> Path:
     ax.legend(loc="upper left", ncol=3, fontsize=8)
 
     ax = axes[1]
-    ax.plot(t, log["base_position_w"][:, 2], label="base height")
+    ground = log["ground_height"] if "ground_height" in log else 0.0
+    ax.plot(t, log["base_position_w"][:, 2] - ground, label="base height above the ground")
     ax.axhline(float(log["base_height_nominal"]), ls="--", color="k", lw=1, label="nominal")
     ax.set_ylabel("height [m]")
     ax.legend(loc="lower right", fontsize=8)
@@ -64,7 +73,7 @@ def plot_log(log: dict, path: str | Path, *, title: str | None = None) -> Path:
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.axvline(0.0, color="0.6", lw=0.8)
-    fig.suptitle(title or f"{log['robot']} {log['scenario']} ({log['gait']})")
+    fig.suptitle(title or log_title(log))
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=90)

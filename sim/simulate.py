@@ -45,6 +45,7 @@ rate), ``base_height_nominal``, ``dt``, ``wall_time`` (s, loop only), ``sim_time
 """
 from __future__ import annotations
 
+import collections
 import dataclasses
 import sys
 import time
@@ -54,17 +55,20 @@ from typing import Callable, Sequence
 import mujoco
 import numpy as np
 
-from mpcgen.cli import spec_for_robot
+from mpcgen.api import spec_for_robot
 from mpcgen.problem import MIT_ALPHA, MIT_WEIGHTS, ProblemSpec
+from mpcgen.status import STATUS_CODES
 
-from .controller import Controller, ControllerConfig, default_config
-from .kinematics import LegKinematics, quat_to_rotation
+from .controller import Controller, ControllerConfig, LegCommand, default_config
+from .gaits import gait_profile
+from .ground import GroundPlane, ReferenceState, ground_reference
+from .kinematics import KinematicState, LegKinematics, quat_to_rotation
 from .models import TIMESTEP, SimModel, build_sim_model
+from .motors import motor_model
 from .mpc_stage import MpcStage, gait_name
+from .terrain import Terrain, TerrainKind
 
 __all__ = ["Push", "Scenario", "SCENARIOS", "load_log", "save_log", "simulate", "summarize"]
-
-STATUS_CODES = {"solved": 0, "max_iter": 1, "numerical_error": 2, "invalid_input": 3}
 
 # MPC cost used by the simulation (per robot), and MIT's (mpcgen.problem.MIT_WEIGHTS).
 # Weights: roll, pitch, yaw, x, y, z, roll rate, pitch rate, yaw rate, vx, vy, vz.
@@ -133,6 +137,17 @@ class Scenario:
     mu: float = 0.4
     controller: ControllerConfig | None = None
     foot_friction: float = 0.9
+    # ground and robot imperfections (all off by default)
+    terrain: str = "flat"  # flat | slope:DEG | step:HEIGHT | rough:AMPLITUDE (mpcgen.sim.terrain)
+    floor_friction: float | None = None  # ground (and foot) friction; None: foot_friction
+    inscribed_pyramid: bool = False  # MPC friction pyramid inscribed in the cone: mu / sqrt(2)
+    motor_model: bool = False  # torque-speed limits of the actuators (mpcgen.sim.motors)
+    payload: float = 0.0  # kg on the base, not told to the controller or the MPC
+    payload_offset: tuple[float, float, float] = (0.03, 0.0, 0.0)  # m from the standing CoM, base frame
+    latency_ms: float = 0.0  # delay of the leg torque commands (multiple of 2 ms)
+    mpc_latency_ticks: int = 0  # the MPC solves with the state this many control ticks old (13: one MPC step)
+    follow_ground: bool | None = None  # reference on the estimated ground plane (None: when terrain is not flat)
+    gait_settings: bool = True  # apply the gait's settings of mpcgen.sim.gaits (stance width, weights, mu)
 
     def with_(self, **changes) -> Scenario:
         return dataclasses.replace(self, **changes)
@@ -213,24 +228,45 @@ def _ramp(current: float, target: float, rate: float, dt: float) -> float:
 
 def _robot_mpc_params(scenario: Scenario, spec) -> dict:
     """MPC robot/cost parameters: the spec's mass and inertia (MIT's for the Mini
-    Cheetah, Pinocchio's otherwise), the scenario's weights, alpha and mu; f_max MIT's
-    120 N scaled with mass for heavier robots."""
+    Cheetah, Pinocchio's otherwise), the scenario's weights (else the robot's with the
+    gait's changes), alpha and mu (the gait's if it has one; / sqrt 2 for the inscribed
+    pyramid); f_max MIT's 120 N scaled with mass for heavier robots."""
     f_max = scenario.f_max if scenario.f_max is not None else 120.0 * max(1.0, spec.mass / 9.0)
     weights, alpha = SIM_COST.get(scenario.robot, MIT_COST)
+    weights = list(weights)
+    mu = scenario.mu
+    if scenario.gait_settings:
+        profile = gait_profile(gait_name(scenario.gait))
+        for k, value in profile.weight_changes:
+            weights[k] = value
+        mu = profile.mu if profile.mu is not None else mu
+    if scenario.inscribed_pyramid:
+        mu /= np.sqrt(2.0)
     return {
-        "mass": spec.mass, "inertia": np.array(spec.inertia), "mu": scenario.mu, "f_max": f_max,
+        "mass": spec.mass, "inertia": np.array(spec.inertia), "mu": mu, "f_max": f_max,
         "weights": np.array(scenario.weights if scenario.weights is not None else weights),
         "alpha": scenario.alpha if scenario.alpha is not None else alpha, "dt": scenario.dt_mpc,
     }
 
 
+def _controller_config(scenario: Scenario, base_height: float) -> ControllerConfig:
+    """The scenario's controller config, else the robot's default with the gait's stance width."""
+    if scenario.controller is not None:
+        return scenario.controller
+    config = default_config(scenario.robot, base_height)
+    profile = gait_profile(gait_name(scenario.gait))
+    if scenario.gait_settings and profile.foot_y is not None:
+        config = config.scaled(foot_y=profile.foot_y)
+    return config
+
+
 class _Contacts:
-    """Foot / body contacts with the floor, and contact forces on the feet."""
+    """Foot / body contacts with the ground (floor plane, terrain), and contact forces on the feet."""
 
     def __init__(self, sim: SimModel) -> None:
         self.sim = sim
         self.foot_of_geom = {int(g): leg for leg, g in enumerate(sim.foot_geom_ids)}
-        self.floor = sim.floor_geom_id
+        self.ground = set(sim.ground_geom_ids) or {sim.floor_geom_id}
         # a fall: the trunk touches the floor (shanks may brush it at touchdown)
         self.body_geoms = set(int(g) for g in np.flatnonzero(sim.model.geom_bodyid == sim.base_body_id))
         self._wrench = np.zeros(6)
@@ -242,9 +278,9 @@ class _Contacts:
         for i in range(data.ncon):
             con = data.contact[i]
             g1, g2 = int(con.geom1), int(con.geom2)
-            if g1 != self.floor and g2 != self.floor:
+            if g1 not in self.ground and g2 not in self.ground:
                 continue
-            other = g2 if g1 == self.floor else g1
+            other = g2 if g1 in self.ground else g1
             leg = self.foot_of_geom.get(other)
             if leg is None:
                 body = body or other in self.body_geoms
@@ -261,6 +297,196 @@ class _Contacts:
 HookFactory = Callable[[mujoco.MjModel, mujoco.MjData], Callable[[mujoco.MjModel, mujoco.MjData, float], None]]
 
 
+def _new_log(T: int) -> dict[str, np.ndarray]:
+    """The per-tick arrays of the log (module docstring), zeroed."""
+    def z(*shape, dtype=float):
+        return np.zeros((T, *shape), dtype=dtype)
+
+    return {
+        "t": z(), "phase": z(dtype=np.int8), "base_position_w": z(3), "base_quat_wxyz": z(4),
+        "base_velocity_w": z(3), "base_velocity_h": z(3), "omega_b": z(3), "omega_w": z(3), "rpy": z(3),
+        "command": z(3), "contact_plan": z(4, dtype=bool), "contact_actual": z(4, dtype=bool),
+        "body_contact": z(dtype=bool), "mpc_forces_w": z(4, 3), "grf_w": z(4, 3), "tau": z(4, 3),
+        "tau_unclipped": z(4, 3), "q_legs": z(4, 3), "qd_legs": z(4, 3), "p_foot_w": z(4, 3),
+        "p_foot_des_w": z(4, 3), "push_force_w": z(3), "mpc_reference": z(12), "ground_height": z(),
+    }
+
+
+def scenario_terrain(scenario: Scenario) -> Terrain:
+    return Terrain.parse(scenario.terrain)
+
+
+def follows_ground(scenario: Scenario) -> bool:
+    """Whether the run uses the ground-following reference (default: off terrain only)."""
+    if scenario.follow_ground is not None:
+        return bool(scenario.follow_ground)
+    return scenario_terrain(scenario).kind is not TerrainKind.FLAT
+
+
+def command_text(scenario: Scenario) -> str:
+    """The command and conditions of a run, as the progress line, summary and titles say it."""
+    parts = [f"vx {scenario.vx:+.2f} vy {scenario.vy:+.2f} m/s, yaw rate {scenario.yaw_rate:+.2f} rad/s",
+             scenario_terrain(scenario).label]
+    if scenario.floor_friction is not None:
+        parts.append(f"floor mu {scenario.floor_friction:g}")
+    if scenario.inscribed_pyramid:
+        parts.append("inscribed pyramid")
+    if scenario.motor_model:
+        parts.append("motor model")
+    if scenario.payload:
+        parts.append(f"payload {scenario.payload:g} kg")
+    if scenario.latency_ms or scenario.mpc_latency_ticks:
+        parts.append(f"latency {scenario.latency_ms:g} ms legs / {scenario.mpc_latency_ticks} ticks MPC")
+    if scenario.pushes:
+        parts.append(f"{len(scenario.pushes)} push(es)")
+    if scenario.noise:
+        parts.append(f"noise {scenario.noise:g}")
+    return ", ".join(parts)
+
+
+class _Loop:
+    """The parts of one run and the steps of its tick (:func:`simulate`)."""
+
+    def __init__(self, scenario: Scenario, stage_factory: Callable[[ProblemSpec], MpcStage]) -> None:
+        self.scenario = sc = scenario
+        terrain = scenario_terrain(sc)
+        self.sim = sim = build_sim_model(sc.robot, foot_friction=sc.foot_friction, floor_friction=sc.floor_friction,
+                                         terrain=terrain, payload=sc.payload, payload_offset=sc.payload_offset)
+        self.model, self.data = sim.model, mujoco.MjData(sim.model)
+        spec = spec_for_robot(sc.robot, horizon=sc.horizon, dt=sc.dt_mpc)
+        self.stage = stage_factory(spec)
+        self.stage.set_robot(**_robot_mpc_params(sc, spec))
+        self.kin = LegKinematics(sim)
+        self.config = config = _controller_config(sc, sim.robot.base_height)
+        self.ctrl = Controller(sim, config, mass_total=sim.robot.mass)
+        self.measure = _Measurement(sim, sc.noise, sc.seed)
+        self.contacts = _Contacts(sim)
+        self.com_height = config.base_height + float(sim.robot.com_b[2])  # MPC height reference (CoM)
+        self.motors = motor_model(sc.robot) if sc.motor_model else None
+        self.leg_delay: collections.deque = collections.deque(maxlen=int(round(sc.latency_ms / (1e3 * TIMESTEP))) + 1)
+        self.mpc_delay: collections.deque = collections.deque(maxlen=sc.mpc_latency_ticks + 1)
+        self.ground = GroundPlane(np.zeros((4, 3))) if follows_ground(sc) else None
+        self.ref_state = ReferenceState()
+        self.f_mpc = np.zeros((4, 3))
+        self.ref0 = np.zeros(12)
+        self.cmd = np.zeros(3)  # ramped vx, vy, yaw rate
+        self.target = np.array([sc.vx, sc.vy, sc.yaw_rate])
+        self.loco_gait = gait_name(sc.gait)
+        self.solves: dict[str, list] = {"solve_t": [], "solve_status": [], "solve_iterations": [],
+                                        "solve_time_us": [], "solve_wall_us": []}
+        dt = TIMESTEP
+        self.n_standup = int(round(sc.standup_time / dt))
+        self.n_pre = self.n_standup + int(round(sc.settle_time / dt))
+        self.n_total = self.n_pre + int(round(sc.duration / dt))
+        self.data.qpos[:] = crouch_qpos(sim, self.ctrl.q_crouch)
+        mujoco.mj_forward(self.model, self.data)
+
+    # one tick ------------------------------------------------------------------------
+    def leg_command(self, i: int, t: float) -> tuple[int, LegCommand, np.ndarray, KinematicState]:
+        """(phase, leg command, planned contacts, measured state) of tick ``i``."""
+        ks = self.kin.update(*self.measure(self.data.qpos, self.data.qvel))
+        self.mpc_delay.append(ks)
+        if i < self.n_standup:
+            sc, dt = self.scenario, TIMESTEP
+            hold, rise = 0.25 * sc.standup_time, 0.6 * sc.standup_time  # settle in the crouch, then rise
+            cmd = self.ctrl.standup_torques(ks, progress=(i * dt - hold) / rise, load=min(1.0, i * dt / hold))
+            return 0, cmd, np.ones(4, dtype=bool), ks
+        force_solve = i in (self.n_standup, self.n_pre)
+        if i == self.n_standup:
+            self.stage.set_gait("standing")
+            if self.ground is not None:
+                self.ground = GroundPlane(ks.p_foot_w)
+        if i == self.n_pre:
+            self.stage.set_gait(self.loco_gait)
+            self.ctrl.reset_swing()
+        phase = 1 if i < self.n_pre else 2
+        if phase == 2:
+            self._ramp_command()
+        gs = self.stage.gait_state()
+        if self.ground is not None:
+            self.ground.update(ks.p_foot_w, gs.contact, gs.stance_phase)
+        if force_solve or self.stage.solve_due():
+            self._solve(self.mpc_delay[0], t, phase)
+        v_cmd_b = np.array([self.cmd[0], self.cmd[1], 0.0])
+        dyn = self.kin.leg_dynamics() if self.config.swing_feedforward else None
+        cmd = self.ctrl.locomotion_torques(ks, gs, self.f_mpc, v_cmd_b, self.cmd[2], dyn, ground=self.ground)
+        self.stage.advance_gait()
+        return phase, cmd, np.asarray(gs.contact, dtype=bool), ks
+
+    def _ramp_command(self) -> None:
+        sc, dt = self.scenario, TIMESTEP
+        for k, rate in enumerate((sc.accel, sc.accel, sc.yaw_accel)):
+            self.cmd[k] = _ramp(self.cmd[k], self.target[k], rate, dt)
+
+    def _solve(self, ks: KinematicState, t: float, phase: int) -> None:
+        """One MPC update from state ``ks`` (the latest, or an older one with MPC latency)."""
+        stage = self.stage
+        stage.set_state(ks.p_com_w, ks.v_com_w, ks.quat_wxyz, ks.omega_w)
+        stage.set_feet(ks.p_foot_w - ks.p_com_w)
+        if self.ground is not None and phase == 2:
+            stage.set_reference(ground_reference(
+                self.ref_state, self.ground, command=self.cmd, height=self.com_height, position=ks.p_com_w,
+                yaw=float(ks.rpy[2]), dt=self.scenario.dt_mpc, horizon=stage.horizon))
+        else:
+            height = self.com_height + (self.ground.height(*ks.p_com_w[0:2]) if self.ground is not None else 0.0)
+            stage.set_command(self.cmd[0], self.cmd[1], self.cmd[2], height)
+        status = stage.solve()
+        info = stage.info()
+        self.f_mpc = stage.forces() if status in ("solved", "max_iter") else np.zeros((4, 3))
+        self.ref0 = stage.reference()[0][0]
+        for key, value in (("solve_t", t), ("solve_status", STATUS_CODES.get(status, -1)),
+                           ("solve_iterations", info.iterations), ("solve_time_us", info.solve_time_us),
+                           ("solve_wall_us", stage.last_wall_time_us)):
+            self.solves[key].append(value)
+
+    def actuate(self, cmd: LegCommand, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Send the (delayed, motor-limited) torques and the pushes; (torque applied, push)."""
+        self.leg_delay.append(cmd.tau)
+        tau = self.leg_delay[0]
+        if self.motors is not None:
+            tau = self.motors.limit(tau, self.data.qvel[self.sim.dof_adr])
+        self.data.ctrl[self.sim.actuator_ids.ravel()] = tau.ravel()
+        push = np.zeros(3)
+        for p in self.scenario.pushes:
+            if p.t <= t < p.t + p.duration:
+                push += np.asarray(p.force_w)
+        self.data.xfrc_applied[self.sim.base_body_id, 0:3] = push
+        return tau, push
+
+    def record(self, log: dict, i: int, t: float, phase: int, cmd: LegCommand, tau: np.ndarray,
+               contact_plan: np.ndarray, ks: KinematicState, push: np.ndarray) -> None:
+        """Log the state after the step with the command that produced it."""
+        data, sim = self.data, self.sim
+        R_wb = quat_to_rotation(data.qpos[3:7])
+        yaw = float(np.arctan2(R_wb[1, 0], R_wb[0, 0]))
+        c, s = np.cos(yaw), np.sin(yaw)
+        v_w = data.qvel[0:3]
+        touching, body_contact, grf = self.contacts.read(self.model, data)
+        row = {
+            "t": t + TIMESTEP, "phase": phase, "base_position_w": data.qpos[0:3], "base_quat_wxyz": data.qpos[3:7],
+            "base_velocity_w": v_w, "base_velocity_h": (c * v_w[0] + s * v_w[1], -s * v_w[0] + c * v_w[1], v_w[2]),
+            "omega_b": data.qvel[3:6], "omega_w": R_wb @ data.qvel[3:6],
+            "rpy": (np.arctan2(R_wb[2, 1], R_wb[2, 2]), np.arcsin(min(max(-R_wb[2, 0], -1.0), 1.0)), yaw),
+            "command": self.cmd, "contact_plan": contact_plan, "contact_actual": touching,
+            "body_contact": body_contact, "mpc_forces_w": self.f_mpc if phase > 0 else 0.0, "grf_w": grf,
+            "tau": tau, "tau_unclipped": cmd.tau_unclipped if cmd.tau_unclipped is not None else cmd.tau,
+            "q_legs": data.qpos[sim.qpos_adr], "qd_legs": data.qvel[sim.dof_adr], "p_foot_w": ks.p_foot_w,
+            "p_foot_des_w": cmd.p_des_w, "push_force_w": push, "mpc_reference": self.ref0,
+            "ground_height": float(sim.terrain.height_at(data.qpos[0], data.qpos[1])),
+        }
+        for key, value in row.items():
+            log[key][i] = value
+
+    def scalars(self, wall: float) -> dict:
+        sc = self.scenario
+        return {
+            "robot": np.array(sc.robot), "gait": np.array(self.loco_gait), "scenario": np.array(sc.name),
+            "target": self.target, "base_height_nominal": np.array(self.config.base_height),
+            "dt": np.array(TIMESTEP), "wall_time": np.array(wall), "sim_time": np.array(self.n_total * TIMESTEP),
+            "terrain": np.array(sc.terrain), "conditions": np.array(command_text(sc)),
+        }
+
+
 def simulate(scenario: Scenario, *, progress: Callable[[str], None] | None = None,
              hooks: Sequence[HookFactory] = (),
              stage_factory: Callable[[ProblemSpec], MpcStage] = MpcStage) -> dict:
@@ -270,145 +496,26 @@ def simulate(scenario: Scenario, *, progress: Callable[[str], None] | None = Non
     run after every physics step (video, viewer); a hook's ``close()`` is called at the
     end. ``stage_factory`` builds the MPC stage from the problem spec (a subclass of
     :class:`MpcStage` can observe every solve, as the recorders do)."""
-    sim = build_sim_model(scenario.robot, foot_friction=scenario.foot_friction)
-    model = sim.model
-    data = mujoco.MjData(model)
-    robot = sim.robot
-    spec = spec_for_robot(scenario.robot, horizon=scenario.horizon, dt=scenario.dt_mpc)
-    stage = stage_factory(spec)
-    stage.set_robot(**_robot_mpc_params(scenario, spec))
-    kin = LegKinematics(sim)
-    config = scenario.controller or default_config(scenario.robot, robot.base_height)
-    ctrl = Controller(sim, config, mass_total=robot.mass)
-    measure = _Measurement(sim, scenario.noise, scenario.seed)
-    contacts = _Contacts(sim)
-    com_height = config.base_height + float(robot.com_b[2])  # MPC height reference (CoM)
-
-    data.qpos[:] = crouch_qpos(sim, ctrl.q_crouch)
-    mujoco.mj_forward(model, data)
+    loop = _Loop(scenario, stage_factory)
+    model, data = loop.model, loop.data
     step_hooks = [make(model, data) for make in hooks]
-
     dt = TIMESTEP
-    n_standup = int(round(scenario.standup_time / dt))
-    n_pre = n_standup + int(round(scenario.settle_time / dt))
-    n_total = n_pre + int(round(scenario.duration / dt))
-    t0_pre = -n_pre * dt
-    hold = 0.25 * scenario.standup_time  # first quarter: settle in the crouch, take the load
-    rise = 0.6 * scenario.standup_time
-
-    T = n_total
-    log = {
-        "t": np.zeros(T), "phase": np.zeros(T, dtype=np.int8),
-        "base_position_w": np.zeros((T, 3)), "base_quat_wxyz": np.zeros((T, 4)),
-        "base_velocity_w": np.zeros((T, 3)), "base_velocity_h": np.zeros((T, 3)),
-        "omega_b": np.zeros((T, 3)), "omega_w": np.zeros((T, 3)), "rpy": np.zeros((T, 3)),
-        "command": np.zeros((T, 3)), "contact_plan": np.zeros((T, 4), dtype=bool),
-        "contact_actual": np.zeros((T, 4), dtype=bool), "body_contact": np.zeros(T, dtype=bool),
-        "mpc_forces_w": np.zeros((T, 4, 3)), "grf_w": np.zeros((T, 4, 3)), "tau": np.zeros((T, 4, 3)),
-        "q_legs": np.zeros((T, 4, 3)), "qd_legs": np.zeros((T, 4, 3)),
-        "p_foot_w": np.zeros((T, 4, 3)), "p_foot_des_w": np.zeros((T, 4, 3)),
-        "push_force_w": np.zeros((T, 3)), "mpc_reference": np.zeros((T, 12)),
-    }
-    solves: dict[str, list] = {"solve_t": [], "solve_status": [], "solve_iterations": [],
-                               "solve_time_us": [], "solve_wall_us": []}
-
-    f_mpc = np.zeros((4, 3))
-    ref0 = np.zeros(12)
-    cmd = np.zeros(3)  # ramped vx, vy, yaw rate
-    target = np.array([scenario.vx, scenario.vy, scenario.yaw_rate])
-    loco_gait = gait_name(scenario.gait)
-    act = sim.actuator_ids.ravel()
-    base = sim.base_body_id
+    T = loop.n_total
+    t0_pre = -loop.n_pre * dt
+    log = _new_log(T)
     wall0 = time.perf_counter()
     next_report = 0
     for i in range(T):
         t = t0_pre + i * dt
-        qpos_m, qvel_m = measure(data.qpos, data.qvel)
-        ks = kin.update(qpos_m, qvel_m)
-        if i < n_standup:
-            phase = 0
-            s_time = i * dt
-            leg_cmd = ctrl.standup_torques(ks, progress=(s_time - hold) / rise, load=min(1.0, s_time / hold))
-            contact_plan = np.ones(4, dtype=bool)
-        else:
-            force_solve = False
-            if i == n_standup:
-                stage.set_gait("standing")
-                force_solve = True
-            if i == n_pre:
-                stage.set_gait(loco_gait)
-                ctrl.reset_swing()
-                force_solve = True
-            phase = 1 if i < n_pre else 2
-            if phase == 2:
-                cmd[0] = _ramp(cmd[0], target[0], scenario.accel, dt)
-                cmd[1] = _ramp(cmd[1], target[1], scenario.accel, dt)
-                cmd[2] = _ramp(cmd[2], target[2], scenario.yaw_accel, dt)
-            gs = stage.gait_state()
-            if force_solve or stage.solve_due():
-                stage.set_state(ks.p_com_w, ks.v_com_w, ks.quat_wxyz, ks.omega_w)
-                stage.set_feet(ks.p_foot_w - ks.p_com_w)
-                stage.set_command(cmd[0], cmd[1], cmd[2], com_height)
-                status = stage.solve()
-                info = stage.info()
-                f_mpc = stage.forces() if status in ("solved", "max_iter") else np.zeros((4, 3))
-                ref0 = stage.reference()[0][0]
-                solves["solve_t"].append(t)
-                solves["solve_status"].append(STATUS_CODES.get(status, -1))
-                solves["solve_iterations"].append(info.iterations)
-                solves["solve_time_us"].append(info.solve_time_us)
-                solves["solve_wall_us"].append(stage.last_wall_time_us)
-            v_cmd_b = np.array([cmd[0], cmd[1], 0.0])
-            dyn = kin.leg_dynamics() if config.swing_feedforward else None
-            leg_cmd = ctrl.locomotion_torques(ks, gs, f_mpc, v_cmd_b, cmd[2], dyn)
-            contact_plan = gs.contact
-            stage.advance_gait()
-
-        data.ctrl[act] = leg_cmd.tau.ravel()
-        push = np.zeros(3)
-        for p in scenario.pushes:
-            if p.t <= t < p.t + p.duration:
-                push += np.asarray(p.force_w)
-        data.xfrc_applied[base, 0:3] = push
+        phase, cmd, contact_plan, ks = loop.leg_command(i, t)
+        tau, push = loop.actuate(cmd, t)
         mujoco.mj_step(model, data)
         for hook in step_hooks:
             hook(model, data, t + dt)
-
-        # log the state after the step together with the command that produced it
-        R_wb = quat_to_rotation(data.qpos[3:7])
-        yaw = float(np.arctan2(R_wb[1, 0], R_wb[0, 0]))
-        c, s = np.cos(yaw), np.sin(yaw)
-        v_w = data.qvel[0:3]
-        touching, body_contact, grf = contacts.read(model, data)
-        log["t"][i] = t + dt
-        log["phase"][i] = phase
-        log["base_position_w"][i] = data.qpos[0:3]
-        log["base_quat_wxyz"][i] = data.qpos[3:7]
-        log["base_velocity_w"][i] = v_w
-        log["base_velocity_h"][i] = (c * v_w[0] + s * v_w[1], -s * v_w[0] + c * v_w[1], v_w[2])
-        log["omega_b"][i] = data.qvel[3:6]
-        log["omega_w"][i] = R_wb @ data.qvel[3:6]
-        log["rpy"][i] = (np.arctan2(R_wb[2, 1], R_wb[2, 2]), np.arcsin(min(max(-R_wb[2, 0], -1.0), 1.0)), yaw)
-        log["command"][i] = cmd
-        log["contact_plan"][i] = contact_plan
-        log["contact_actual"][i] = touching
-        log["body_contact"][i] = body_contact
-        log["mpc_forces_w"][i] = f_mpc if phase > 0 else 0.0
-        log["grf_w"][i] = grf
-        log["tau"][i] = leg_cmd.tau
-        log["q_legs"][i] = data.qpos[sim.qpos_adr]
-        log["qd_legs"][i] = data.qvel[sim.dof_adr]
-        log["p_foot_w"][i] = ks.p_foot_w
-        log["p_foot_des_w"][i] = leg_cmd.p_des_w
-        log["push_force_w"][i] = push
-        log["mpc_reference"][i] = ref0
+        loop.record(log, i, t, phase, cmd, tau, contact_plan, ks, push)
         if progress is not None and i >= next_report:
             next_report += int(round(1.0 / dt))
-            elapsed = time.perf_counter() - wall0
-            rtf = (i + 1) * dt / max(elapsed, 1e-9)
-            progress(f"t {t + dt:6.2f} / {scenario.duration:.1f} s  vx {log['base_velocity_h'][i, 0]:+.2f} "
-                     f"vy {log['base_velocity_h'][i, 1]:+.2f} wz {log['omega_w'][i, 2]:+.2f}  "
-                     f"h {data.qpos[2]:.3f}  [{rtf:.1f}x real time]")
+            progress(_progress_line(log, i, scenario, (i + 1) * dt / max(time.perf_counter() - wall0, 1e-9)))
         if not np.all(np.isfinite(data.qpos)):
             raise FloatingPointError(f"simulation diverged at t = {t:.3f} s")
     wall = time.perf_counter() - wall0
@@ -416,16 +523,18 @@ def simulate(scenario: Scenario, *, progress: Callable[[str], None] | None = Non
         close = getattr(hook, "close", None)
         if close is not None:
             close()
-
     out = dict(log)
-    for key, values in solves.items():
-        out[key] = np.array(values)
-    out.update({
-        "robot": np.array(scenario.robot), "gait": np.array(loco_gait), "scenario": np.array(scenario.name),
-        "target": target, "base_height_nominal": np.array(config.base_height), "dt": np.array(dt),
-        "wall_time": np.array(wall), "sim_time": np.array(T * dt),
-    })
+    out.update({key: np.array(values) for key, values in loop.solves.items()})
+    out.update(loop.scalars(wall))
     return out
+
+
+def _progress_line(log: dict, i: int, scenario: Scenario, rtf: float) -> str:
+    c = log["command"][i]
+    v = log["base_velocity_h"][i]
+    return (f"t {log['t'][i]:6.2f} / {scenario.duration:.1f} s  cmd {c[0]:+.2f} {c[1]:+.2f} {c[2]:+.2f}  "
+            f"vx {v[0]:+.2f} vy {v[1]:+.2f} wz {log['omega_w'][i, 2]:+.2f}  "
+            f"h {log['base_position_w'][i, 2] - log['ground_height'][i]:.3f}  [{rtf:.1f}x real time]")
 
 
 def save_log(log: dict, path: str | Path) -> Path:
@@ -465,7 +574,8 @@ def summarize(log: dict, *, window: float | None = None) -> dict:
     wz = log["omega_w"][:, 2]
     cmd = log["command"]
     h_nom = float(log["base_height_nominal"])
-    height = log["base_position_w"][:, 2]
+    ground = log["ground_height"] if "ground_height" in log else np.zeros_like(t)
+    height = log["base_position_w"][:, 2] - ground
     rpy = log["rpy"]
 
     def rel(err: float, ref: float) -> float:
@@ -482,8 +592,11 @@ def summarize(log: dict, *, window: float | None = None) -> dict:
     status = np.asarray(log["solve_status"])
     sim_time = float(log["sim_time"])
     wall = float(log["wall_time"])
+    slip = foot_slip(log, gait)
     return {
         "robot": str(log["robot"]), "scenario": str(log["scenario"]), "gait": str(log["gait"]),
+        "conditions": str(log["conditions"]) if "conditions" in log else "",
+        "slip_cm_mean": slip["mean"], "slip_cm_p95": slip["p95"], "stances": slip["count"],
         "target_vx": target[0], "target_vy": target[1], "target_yaw_rate": target[2],
         "window_s": float(window),
         "vx_mean": float(v_h[win, 0].mean()), "vy_mean": float(v_h[win, 1].mean()),
@@ -508,11 +621,30 @@ def summarize(log: dict, *, window: float | None = None) -> dict:
     }
 
 
+def foot_slip(log: dict, mask: np.ndarray) -> dict:
+    """Horizontal foot slip per stance [cm]: for every contiguous run of ticks (inside
+    ``mask``) where a foot is both planned in stance and touching the ground, the
+    horizontal distance its contact point moved from the first to the last tick;
+    mean, 95th percentile and count over all legs."""
+    on = log["contact_plan"] & log["contact_actual"] & mask[:, None]
+    p = log["p_foot_w"]
+    slips = []
+    for leg in range(4):
+        edges = np.diff(np.r_[0, on[:, leg].astype(np.int8), 0])
+        for start, stop in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)):
+            if stop - start >= 5:  # at least 10 ms of contact
+                slips.append(100.0 * float(np.linalg.norm(p[stop - 1, leg, 0:2] - p[start, leg, 0:2])))
+    if not slips:
+        return {"mean": 0.0, "p95": 0.0, "count": 0}
+    return {"mean": float(np.mean(slips)), "p95": float(np.percentile(slips, 95)), "count": len(slips)}
+
+
 def format_summary(summary: dict) -> str:
     """A few human-readable lines of a :func:`summarize` result."""
     s = summary
     lines = [
-        f"{s['robot']} {s['scenario']} ({s['gait']}): {'FELL' if s['fell'] else 'did not fall'}",
+        f"{s['robot']} {s['gait']} ({s['scenario']}): {'FELL' if s['fell'] else 'did not fall'}",
+        f"  {s['conditions']}" if s.get("conditions") else "",
         f"  command vx {s['target_vx']:+.2f} vy {s['target_vy']:+.2f} m/s, yaw rate {s['target_yaw_rate']:+.2f} rad/s;"
         f" over the last {s['window_s']:.1f} s: vx {s['vx_mean']:+.3f} vy {s['vy_mean']:+.3f} m/s,"
         f" yaw rate {s['yaw_rate_mean']:+.3f} rad/s",
@@ -523,9 +655,11 @@ def format_summary(summary: dict) -> str:
         f" |roll| max {s['roll_max_deg']:.2f} deg, |pitch| max {s['pitch_max_deg']:.2f} deg",
         f"  MPC: {s['solves']} solves ({s['solve_failures']} not solved), C time median {s['solve_us_median']:.0f} us,"
         f" max {s['solve_us_max']:.0f} us; iterations median {s['iterations_median']:.0f}, max {s['iterations_max']}",
+        f"  foot slip per stance: mean {s['slip_cm_mean']:.2f} cm, 95th percentile {s['slip_cm_p95']:.2f} cm"
+        f" ({s['stances']} stances)",
         f"  {s['sim_time_s']:.1f} s simulated in {s['wall_time_s']:.1f} s: {s['real_time_factor']:.1f}x real time",
     ]
-    return "\n".join(lines)
+    return "\n".join(line for line in lines if line)
 
 
 def print_progress(line: str) -> None:

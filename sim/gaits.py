@@ -1,0 +1,60 @@
+"""Per-gait settings of the simulation: each MIT gait's natural and low speed, and the
+few controller / MPC settings a gait needs beyond the trot's.
+
+The gait tables themselves are MIT's (``runtime/mpc_gait.c``, ConvexMPCLocomotion:
+offsets / durations in segments of 10 per cycle, legs FR FL HR HL):
+
+============  ==============  ==========  ================================================
+gait          offsets         durations   support
+============  ==============  ==========  ================================================
+trotting      0 5 5 0         5 5 5 5     diagonal pairs, no flight
+trot_running  0 5 5 0         4 4 4 4     diagonal pairs, 1 segment of flight twice a cycle
+bounding      5 5 0 0         4 4 4 4     front pair / hind pair, flight in between
+pronking      0 0 0 0         4 4 4 4     all four, 6 segments of flight
+pacing        5 0 5 0         5 5 5 5     right pair / left pair (lateral pairs)
+galloping     0 2 7 9         4 4 4 4     FR, FL, (flight), HR, HL; single-leg phases
+walking       0 3 5 8         5 5 5 5     two or three feet down
+============  ==============  ==========  ================================================
+
+:data:`GAIT_PROFILES` gives each one a natural speed (what ``mpcgen sim --gait X``
+runs when no velocity is given) and a low speed (the validation's slow row).
+"""
+from __future__ import annotations
+
+import dataclasses
+
+__all__ = ["GAIT_PROFILES", "GaitProfile", "gait_profile"]
+
+
+@dataclasses.dataclass(frozen=True)
+class GaitProfile:
+    """Commands and gait-specific settings of one gait (Mini Cheetah values; the
+    ``go1_*`` speeds where they differ)."""
+
+    natural_vx: float  # m/s, the gait's natural forward speed
+    low_vx: float  # m/s, a slow forward speed for the gait
+    foot_y: float | None = None  # m, nominal |y| of the footholds (None: the standing feet)
+    weight_changes: tuple[tuple[int, float], ...] = ()  # (index, value) over the robot's MPC weights
+    mu: float | None = None  # MPC friction coefficient (None: the scenario's)
+    go1_natural_vx: float | None = None
+
+
+# roll weight 2 and roll-rate weight 0.2 (trot: 0.25, 0): pace and gallop stand on one
+# side or one leg for 2-5 segments, and the trot's weak roll weight lets roll build up
+_ROLL_STIFF = ((0, 2.0), (6, 0.2))
+
+GAIT_PROFILES: dict[str, GaitProfile] = {
+    "standing": GaitProfile(natural_vx=0.0, low_vx=0.0),
+    "trotting": GaitProfile(natural_vx=1.0, low_vx=0.3),
+    "trot_running": GaitProfile(natural_vx=2.0, low_vx=0.5),
+    "bounding": GaitProfile(natural_vx=1.5, low_vx=0.5, go1_natural_vx=1.0),
+    "pronking": GaitProfile(natural_vx=1.0, low_vx=0.3),
+    "pacing": GaitProfile(natural_vx=0.5, low_vx=0.2, foot_y=0.05, weight_changes=_ROLL_STIFF),
+    "galloping": GaitProfile(natural_vx=2.0, low_vx=0.5, foot_y=0.04, weight_changes=_ROLL_STIFF),
+    "walking": GaitProfile(natural_vx=0.5, low_vx=0.2),
+}
+
+
+def gait_profile(gait: str) -> GaitProfile:
+    """The profile of runtime gait name ``gait`` (a trot's for unknown names)."""
+    return GAIT_PROFILES.get(gait, GAIT_PROFILES["trotting"])
