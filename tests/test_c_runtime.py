@@ -1,5 +1,5 @@
-"""The C runtime (runtime/) tested as C: cmocka unit tests, a 1000-update soak under
-ASan + UBSan and under valgrind memcheck (tests/c/), on the committed problem and on a
+"""The C runtime (runtime/) tested as C: cmocka unit tests (plain and under ASan + UBSan),
+a 1000-update soak under ASan + UBSan and under valgrind memcheck (tests/c/), on the committed problem and on a
 per-step-feet and an ADMM problem; plus the Python binding's gait table against
 mpcgen.gait.
 
@@ -16,6 +16,7 @@ import os
 import re
 import shutil
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -41,7 +42,7 @@ EXTRA_PROBLEMS = {
     "rt_n10_admm": ProblemSpec(name="rt_n10_admm", horizon=10, solver=SolverKind.ADMM),
 }
 PROBLEMS = ["mini_cheetah_n10", *EXTRA_PROBLEMS]
-TARGETS = ["test", "asan", "valgrind"]
+TARGETS = ["test", "test-asan", "asan", "valgrind"]
 
 
 # --------------------------------------------------------------------------
@@ -103,7 +104,7 @@ class Run:
 def _make(name: str, folder: Path, target: str, jobs: int = 1) -> Run:
     cmd = ["make", "--no-print-directory", "-C", str(TESTS_C), f"-j{jobs}", target,
            f"PROBLEM_DIR={folder}", f"PROBLEM={name}", f"BUILD_DIR={BUILD_ROOT / name}",
-           f"SOAK_SOLVES={SOAK_SOLVES}"]
+           f"SOAK_SOLVES={SOAK_SOLVES}", f"PYTHON={sys.executable}"]
     # a parent make (e.g. `make test`) must not pass its flags or overrides down
     env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL", "MAKEOVERRIDES")}
     t0 = time.perf_counter()
@@ -127,7 +128,7 @@ def c_runs():
         return _make(name, folders[name], target)
 
     # valgrind first: the slowest runs start as soon as their build is done
-    order = [(n, t) for t in ("valgrind", "asan", "test") for n in PROBLEMS]
+    order = [(n, t) for t in ("valgrind", "asan", "test-asan", "test") for n in PROBLEMS]
     futures = {key: pool.submit(after_build, *key) for key in order}
     yield futures
     pool.shutdown(wait=True)
@@ -142,11 +143,15 @@ def _run(c_runs, name: str, target: str) -> Run:
     return run
 
 
+@pytest.mark.parametrize("target", ["test", "test-asan"], ids=["plain", "asan_ubsan"])
 @pytest.mark.parametrize("name", PROBLEMS)
-def test_c_unit_tests(c_runs, name):
-    """cmocka: MIT gait transcription, setter rejections, solves, reference rows."""
-    run = _run(c_runs, name, "test")
+def test_c_unit_tests(c_runs, name, target):
+    """cmocka: MIT gait transcription, setter rejections, solves, reference rows; plain
+    and built with -fsanitize=address,undefined -fno-sanitize-recover=all."""
+    run = _run(c_runs, name, target)
     out = run.stdout + run.stderr
+    for marker in ("ERROR: AddressSanitizer", "ERROR: LeakSanitizer", "runtime error:"):
+        assert marker not in out, run.describe()
     ran = re.search(r"\[=+\] (\d+) test\(s\) run\.", out)
     passed = re.search(r"\[  PASSED  \] (\d+) test\(s\)\.", out)
     assert ran and passed, run.describe()
