@@ -14,7 +14,7 @@ import sys
 import time
 from pathlib import Path
 
-__all__ = ["VideoRecorder", "ViewerHook", "display_available", "prepare_offscreen"]
+__all__ = ["VideoRecorder", "ViewerHook", "display_available", "filmstrip_from_log", "main", "prepare_offscreen"]
 
 
 def prepare_offscreen(backend: str = "egl") -> str:
@@ -101,3 +101,60 @@ class ViewerHook:
 
     def close(self) -> None:
         self.handle.close()
+
+
+def filmstrip_from_log(log: dict, path: str | Path, *, frames: int = 6, width: int = 360, height: int = 270) -> Path:
+    """One PNG of ``frames`` key frames (side view following the base), evenly spaced over
+    the gait phase of ``log``, side by side; the pose of every frame is the logged one
+    (base position and orientation, leg joints), shown on the run's terrain."""
+    import imageio.v2 as imageio
+    import mujoco
+    import numpy as np
+
+    from .models import build_sim_model
+    from .terrain import Terrain
+
+    terrain = Terrain.parse(str(log["terrain"])) if "terrain" in log else Terrain()
+    sim = build_sim_model(str(log["robot"]), terrain=terrain)
+    data = mujoco.MjData(sim.model)
+    gait = np.flatnonzero(log["phase"] == 2)
+    picks = gait[np.linspace(0, gait.size - 1, frames).round().astype(int)] if gait.size else [len(log["t"]) - 1]
+    renderer = mujoco.Renderer(sim.model, height=height, width=width)
+    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+    camera = mujoco.MjvCamera()
+    camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+    camera.distance, camera.azimuth, camera.elevation = 1.6, 90.0, -12.0
+    option = mujoco.MjvOption()
+    for group in range(6):
+        option.geomgroup[group] = 1
+    images = []
+    for i in picks:
+        data.qpos[:] = sim.qpos_for(base_position=log["base_position_w"][i], base_quat_wxyz=log["base_quat_wxyz"][i],
+                                    q_legs=log["q_legs"][i])
+        mujoco.mj_forward(sim.model, data)
+        camera.lookat[:] = (data.qpos[0], data.qpos[1], data.qpos[2] - 0.1)
+        renderer.update_scene(data, camera=camera, scene_option=option)
+        images.append(renderer.render().copy())
+    renderer.close()
+    path = Path(path)
+    imageio.imwrite(str(path), np.concatenate(images, axis=1))
+    return path
+
+
+def main(argv=None) -> int:
+    """``python -m mpcgen.sim.render LOG.npz OUT.png [FRAMES]``: a filmstrip of a saved log."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    if len(args) not in (2, 3):
+        print("usage: python -m mpcgen.sim.render LOG.npz OUT.png [FRAMES]", file=sys.stderr)
+        return 2
+    prepare_offscreen()
+    from .simulate import load_log
+
+    out = filmstrip_from_log(load_log(args[0]), args[1], frames=int(args[2]) if len(args) == 3 else 6)
+    print(out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

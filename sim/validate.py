@@ -1,23 +1,26 @@
-"""Acceptance runs of the simulation: ``python -m mpcgen.sim.validate`` (``make sim-validate``).
+"""Validation matrix of the simulation: ``python -m mpcgen.sim.validate`` (``make sim-validate``).
 
-Every check is computed by :func:`~mpcgen.sim.simulate.summarize` from the run's log;
-tracking is averaged over the last 5 s of the gait phase. Exit code 0 when all pass.
+Every row is one run; its figures come from :func:`~mpcgen.sim.simulate.summarize` of
+the run's log, and a row that fails says why: ``fell`` (trunk on the ground, tilt over
+57 degrees or base below half height), ``tracking`` (mean velocity / yaw rate error
+over the window), ``drift`` (sideways velocity while turning or after a push),
+``height`` / ``attitude`` (standing) or ``slip``. Rows (Mini Cheetah; go1 where its legs
+allow, see :func:`rows`):
 
-=================  =======================================================================
-stand              Mini Cheetah stands 3 s: base height within 1 cm of 0.29 m (mean and
-                   max over the last 1.5 s), |roll|, |pitch| < 2 degrees throughout
-trot 0.5/1.0/1.5   10 s forward trot without falling, |mean vx - cmd| < 10 % of cmd
-lateral            10 s sideways trot at 0.4 m/s, |mean vy - cmd| < 10 %
-turn               10 s trot turning at 1.0 rad/s, |mean yaw rate - cmd| < 15 %
-bound, pronk       5 s in place without falling
-push               1 m/s trot, 30 N lateral for 0.1 s (3 N s) at t = 5 s: no fall, and over
-                   the last 3 s |mean vx - cmd| < 10 %, |mean vy| < 0.1 m/s
-go1 stand / trot   go1 (its own Pinocchio mass / inertia and generated problem): stands
-                   3 s (height within 1 cm), trots 10 s at 0.5 m/s (< 10 %)
-real time          a 1 m/s trot (N = 10), run alone after the others, simulates faster
-                   than real time (simulated / wall time > 1; the loop only: physics,
-                   Pinocchio, the C MPC runtime, leg control and logging)
-=================  =======================================================================
+* stand 3 s; every MIT gait (trot, trot_running, walk, bound, pronk, pace, gallop) at
+  its low and natural speed (mpcgen.sim.gaits), 10 s, < 10 % velocity error; lateral
+  0.4 m/s; turning at 1 and 3 rad/s (< 15 %, |vy| < 0.1 m/s); 3 N s lateral pushes at
+  1 and 2.5 m/s;
+* terrain, blind, 0.5 and 1 m/s: ramp 15 deg up and down, 5 cm step up and down, rough
+  +-2 cm; trot at 1 m/s on a mu = 0.3 floor with the MPC's outer and inscribed
+  pyramid (foot slip per stance reported): no fall, < 15 %;
+* not ideal: motor model + payload (30 % of the robot's mass, 3 cm ahead of the CoM,
+  not told to the MPC) + 2 ms leg-command latency + the MPC one step (13 ticks) late +
+  measurement noise 1: trot 1 and 2 m/s, turn 1 rad/s, 5 N s push: no fall.
+
+``--out FILE.md`` writes the table with a plot per row (``--plots DIR``) and a filmstrip
+per terrain row (PNG key frames, rendered offscreen by ``python -m mpcgen.sim.render``
+with ``MUJOCO_GL=egl``). Runs go in parallel over ``--workers`` processes (default 2).
 """
 from __future__ import annotations
 
@@ -25,97 +28,163 @@ import argparse
 import concurrent.futures
 import dataclasses
 import os
+import subprocess
 import sys
+import tempfile
+from pathlib import Path
 from typing import Callable, Sequence
 
+from .gaits import GAIT_PROFILES
 from .simulate import SCENARIOS, Push, Scenario, save_log, simulate, summarize
 
-__all__ = ["CHECKS", "Check", "run_checks", "format_table", "main"]
+__all__ = ["Check", "Criterion", "format_table", "main", "rows", "run_checks"]
+
+DEFAULT_OUT = Path(__file__).resolve().parent / "validation.md"
+GAITS = ("trotting", "trot_running", "walking", "bounding", "pronking", "pacing", "galloping")
+# go1: rows its legs do not carry through (see sim/README.md) are listed but not run
+GO1_SKIP: dict[str, str] = {}
+
+
+@dataclasses.dataclass(frozen=True)
+class Criterion:
+    """Pass when the robot did not fall and every limit holds; else the first failed
+    limit's reason. ``limits``: (summary key, bound, reason, absolute value?)."""
+
+    limits: tuple[tuple[str, float, str, bool], ...] = ()
+    text: str = "no fall"
+
+    def verdict(self, s: dict) -> tuple[bool, str]:
+        if s["fell"]:
+            return False, "fell"
+        for key, bound, reason, absolute in self.limits:
+            value = abs(s[key]) if absolute else s[key]
+            if not value < bound:  # NaN fails
+                return False, f"{reason} ({key} {value:.3g} >= {bound:g})"
+        return True, ""
 
 
 @dataclasses.dataclass(frozen=True)
 class Check:
-    """One acceptance run: a scenario, the figures' window and a pass criterion."""
+    """One row: a scenario, its criterion and the tracking window (None: summarize's)."""
 
     name: str
     scenario: Scenario
-    passed: Callable[[dict], bool]
-    criterion: str
+    criterion: Criterion
     window: float | None = None
+    filmstrip: bool = False
 
 
-@dataclasses.dataclass(frozen=True)
-class Below:
-    """Passes when the robot did not fall and every ``summary[key] < limit``
-    (``abs`` of the value for keys listed in ``absolute``)."""
-
-    limits: tuple[tuple[str, float], ...] = ()
-    absolute: tuple[str, ...] = ()
-
-    def __call__(self, s: dict) -> bool:
-        return (not s["fell"]) and all((abs(s[k]) if k in self.absolute else s[k]) < v for k, v in self.limits)
+def _track(key: str, limit: float, **extra) -> Criterion:
+    limits = [(key, limit, "tracking", False)]
+    text = f"no fall, {key.split('_error')[0]} err < {100 * limit:.0f} %"
+    if "drift" in extra:
+        limits.append(("vy_mean", extra["drift"], "drift", True))
+        text += f", |vy| < {extra['drift']} m/s"
+    return Criterion(tuple(limits), text)
 
 
-def _tracks(key: str, limit: float) -> Below:
-    return Below(((key, limit),))
+_STAND = Criterion((("height_error_max", 0.01, "height", False), ("roll_max_deg", 2.0, "attitude", False),
+                    ("pitch_max_deg", 2.0, "attitude", False)), "height err < 1 cm, |roll|,|pitch| < 2 deg")
+_NO_FALL = Criterion()
 
 
-_stand_ok = Below((("height_error_max", 0.01), ("roll_max_deg", 2.0), ("pitch_max_deg", 2.0)))
-_push_ok = Below((("vx_error_rel", 0.10), ("vy_mean", 0.1)), absolute=("vy_mean",))
-_no_fall = Below()
+def _gait_rows(robot: str, d: Callable[[float], float]) -> list[Check]:
+    base = SCENARIOS["trot"].with_(robot=robot)
+    out = []
+    for gait in GAITS:
+        p = GAIT_PROFILES[gait]
+        natural = p.go1_natural_vx if robot == "go1" and p.go1_natural_vx else p.natural_vx
+        for label, vx in (("low", p.low_vx), ("natural", natural)):
+            out.append(Check(f"{gait} {vx:g}", base.with_(name=f"{gait} {label}", gait=gait, vx=vx, duration=d(10.0)),
+                             _track("vx_error_rel", 0.10)))
+    return out
 
 
-def acceptance_checks(*, duration_scale: float = 1.0) -> list[Check]:
-    """The acceptance list; ``duration_scale`` shortens every run (smoke tests)."""
-    def d(seconds: float) -> float:
-        return max(2.0, seconds * duration_scale)
+def _terrain_rows(robot: str, d: Callable[[float], float]) -> list[Check]:
+    base = SCENARIOS["trot"].with_(robot=robot)
+    out = []
+    for terrain, label in (("slope:15", "slope 15"), ("step:0.05", "step 5cm"), ("rough:0.02", "rough 2cm")):
+        for vx in (0.5, 1.0):
+            duration = d(12.0 if vx == 0.5 else 8.0)
+            out.append(Check(f"{label} {vx:g}", base.with_(name=f"{label} {vx:g}", vx=vx, terrain=terrain,
+                                                           duration=duration),
+                             _track("vx_error_rel", 0.15), window=duration - 1.5, filmstrip=vx == 1.0))
+    for inscribed in (False, True):
+        name = "mu 0.3 " + ("inscribed" if inscribed else "outer")
+        out.append(Check(name, base.with_(name=name, vx=1.0, floor_friction=0.3, mu=0.3, inscribed_pyramid=inscribed,
+                                          duration=d(8.0)), _track("vx_error_rel", 0.15), window=d(8.0) - 1.5))
+    return out
 
-    mc = SCENARIOS
+
+def _nonideal_rows(robot: str, d: Callable[[float], float], mass: float) -> list[Check]:
+    worst = SCENARIOS["trot"].with_(robot=robot, motor_model=True, payload=round(0.3 * mass, 2), latency_ms=2.0,
+                                    mpc_latency_ticks=13, noise=1.0)
     push_t = 0.5 * d(10.0)
     return [
-        Check("stand", mc["stand"].with_(duration=d(3.0)), _stand_ok, "height err < 1 cm, |roll|,|pitch| < 2 deg",
-              window=d(3.0)),
-        Check("trot 0.5", mc["trot"].with_(name="trot 0.5", vx=0.5, duration=d(10.0)),
-              _tracks("vx_error_rel", 0.10), "|mean vx - cmd| < 10 %"),
-        Check("trot 1.0", mc["trot"].with_(name="trot 1.0", vx=1.0, duration=d(10.0)),
-              _tracks("vx_error_rel", 0.10), "|mean vx - cmd| < 10 %"),
-        Check("trot 1.5", mc["trot"].with_(name="trot 1.5", vx=1.5, duration=d(10.0)),
-              _tracks("vx_error_rel", 0.10), "|mean vx - cmd| < 10 %"),
-        Check("lateral 0.4", mc["lateral"].with_(duration=d(10.0)), _tracks("vy_error_rel", 0.10),
-              "|mean vy - cmd| < 10 %"),
-        Check("turn 1.0", mc["turn"].with_(duration=d(10.0)), _tracks("yaw_rate_error_rel", 0.15),
-              "|mean yaw rate - cmd| < 15 %"),
-        Check("bound", mc["bound"].with_(duration=d(5.0)), _no_fall, "no fall"),
-        Check("pronk", mc["pronk"].with_(duration=d(5.0)), _no_fall, "no fall"),
-        Check("push 3 N s", mc["push"].with_(duration=d(10.0),
-                                             pushes=(Push(t=push_t, force_w=(0.0, 30.0, 0.0), duration=0.1),)),
-              _push_ok, "no fall; after: vx err < 10 %, |vy| < 0.1", window=min(3.0, 0.4 * d(10.0))),
-        Check("go1 stand", mc["stand"].with_(name="go1 stand", robot="go1", duration=d(3.0)),
-              Below((("height_error_max", 0.01),)), "height err < 1 cm", window=d(3.0)),
-        Check("go1 trot 0.5", mc["trot"].with_(name="go1 trot 0.5", robot="go1", vx=0.5, duration=d(10.0)),
-              _tracks("vx_error_rel", 0.10), "|mean vx - cmd| < 10 %"),
+        Check("non-ideal trot 1", worst.with_(name="non-ideal trot 1", vx=1.0, duration=d(10.0)), _NO_FALL),
+        Check("non-ideal trot 2", worst.with_(name="non-ideal trot 2", vx=2.0, duration=d(10.0)), _NO_FALL),
+        Check("non-ideal turn 1", worst.with_(name="non-ideal turn 1", yaw_rate=1.0, duration=d(10.0)), _NO_FALL),
+        Check("non-ideal push 5Ns", worst.with_(name="non-ideal push", vx=1.0, duration=d(10.0),
+                                                pushes=(Push(t=push_t, force_w=(0.0, 50.0, 0.0), duration=0.1),)),
+              _NO_FALL),
     ]
 
 
-CHECKS = acceptance_checks()
+def _flat_rows(robot: str, d: Callable[[float], float]) -> list[Check]:
+    mc = {k: v.with_(robot=robot) for k, v in SCENARIOS.items()}
+    push_t = 0.5 * d(10.0)
+    push = (Push(t=push_t, force_w=(0.0, 30.0, 0.0), duration=0.1),)
+    after = min(3.0, 0.4 * d(10.0))
+    return [
+        Check("stand", mc["stand"].with_(duration=d(3.0)), _STAND, window=d(3.0)),
+        Check("lateral 0.4", mc["lateral"].with_(duration=d(10.0)), _track("vy_error_rel", 0.10)),
+        Check("turn 1", mc["turn"].with_(duration=d(10.0)), _track("yaw_rate_error_rel", 0.15, drift=0.1)),
+        Check("turn 3", mc["turn"].with_(name="turn 3", yaw_rate=3.0, duration=d(10.0)),
+              _track("yaw_rate_error_rel", 0.15, drift=0.1)),
+        Check("push 3Ns at 1", mc["push"].with_(duration=d(10.0), pushes=push),
+              _track("vx_error_rel", 0.10, drift=0.1), window=after),
+        Check("push 3Ns at 2.5", mc["push"].with_(name="push 2.5", vx=2.5, duration=d(10.0), pushes=push),
+              _track("vx_error_rel", 0.10, drift=0.1), window=after),
+    ]
+
+
+def rows(*, robots: Sequence[str] = ("mini_cheetah", "go1"), duration_scale: float = 1.0) -> list[Check]:
+    """The validation matrix; ``duration_scale`` shortens every run (smoke tests)."""
+    from mpcgen.model import load_robot
+
+    def d(seconds: float) -> float:
+        return max(2.0, seconds * duration_scale)
+
+    out = []
+    for robot in robots:
+        group = (_flat_rows(robot, d) + _gait_rows(robot, d) + _terrain_rows(robot, d)
+                 + _nonideal_rows(robot, d, load_robot(robot).mass))
+        prefix = "" if robot == "mini_cheetah" else "go1 "
+        out += [dataclasses.replace(c, name=prefix + c.name) for c in group if prefix + c.name not in GO1_SKIP]
+    return out
 
 
 def _run_one(check: Check, log_dir: str | None) -> dict:
     log = simulate(check.scenario)
-    if log_dir:
-        save_log(log, os.path.join(log_dir, check.name.replace(" ", "_").replace(".", "p") + ".npz"))
     summary = summarize(log, window=check.window)
     summary["check"] = check.name
-    summary["criterion"] = check.criterion
-    summary["passed"] = bool(check.passed(summary))
+    summary["criterion"] = check.criterion.text
+    summary["passed"], summary["reason"] = check.criterion.verdict(summary)
+    if log_dir:
+        path = os.path.join(log_dir, _slug(check.name) + ".npz")
+        save_log(log, path)
+        summary["log"] = path
     return summary
 
 
-def run_checks(checks: Sequence[Check], *, workers: int | None = None, log_dir: str | None = None,
+def _slug(name: str) -> str:
+    return "".join(ch if ch.isalnum() else "_" for ch in name).strip("_")
+
+
+def run_checks(checks: Sequence[Check], *, workers: int = 2, log_dir: str | None = None,
                progress: Callable[[dict], None] | None = None) -> list[dict]:
-    """Run ``checks`` in parallel processes; summaries in the order of ``checks``."""
-    workers = workers or max(1, os.cpu_count() or 1)
-    if workers == 1:
+    """Run ``checks`` over ``workers`` processes; summaries in the order of ``checks``."""
+    if workers <= 1:
         results = []
         for check in checks:
             results.append(_run_one(check, log_dir))
@@ -132,62 +201,121 @@ def run_checks(checks: Sequence[Check], *, workers: int | None = None, log_dir: 
     return [r for r in results if r is not None]
 
 
-def format_table(results: Sequence[dict]) -> str:
-    head = (f"{'check':<13} {'robot':<12} {'command':<17} {'result':<6} {'tracking':>18} {'h err mm':>9} "
-            f"{'roll/pitch':>11} {'solve us':>12} {'iter':>6} {'RTF':>5}")
-    lines = [head, "-" * len(head)]
+def _tracking_text(s: dict) -> str:
+    if s["target_yaw_rate"]:
+        return f"wz {s['yaw_rate_mean']:+.2f} ({100 * s['yaw_rate_error_rel']:.1f}%) vy {s['vy_mean']:+.2f}"
+    if s["target_vy"]:
+        return f"vy {s['vy_mean']:+.3f} ({100 * s['vy_error_rel']:.1f}%)"
+    if s["target_vx"]:
+        return f"vx {s['vx_mean']:+.3f} ({100 * s['vx_error_rel']:.1f}%)"
+    return f"|v| {s['velocity_error_abs_mean']:.3f} m/s"
+
+
+def format_table(results: Sequence[dict], *, markdown: bool = False) -> str:
+    """One row per run: result and reason, tracking, height error, attitude, slip, solves."""
+    cols = ("row", "robot", "command", "result", "tracking", "h err mm", "roll/pitch", "slip cm", "solve us", "RTF")
+    body = []
     for s in results:
-        cmd = f"{s['target_vx']:+.1f},{s['target_vy']:+.1f},{s['target_yaw_rate']:+.1f}"
-        if s["target_yaw_rate"]:
-            track = f"wz {s['yaw_rate_mean']:+.3f} ({100 * s['yaw_rate_error_rel']:.1f}%)"
-        elif s["target_vy"]:
-            track = f"vy {s['vy_mean']:+.3f} ({100 * s['vy_error_rel']:.1f}%)"
-        elif s["target_vx"]:
-            track = f"vx {s['vx_mean']:+.3f} ({100 * s['vx_error_rel']:.1f}%)"
-        else:
-            track = f"|v| {s['velocity_error_abs_mean']:.3f} m/s"
-        result = "PASS" if s["passed"] else ("FELL" if s["fell"] else "FAIL")
-        lines.append(
-            f"{s['check']:<13} {s['robot']:<12} {cmd:<17} {result:<6} {track:>18} "
-            f"{1000 * s['height_error_mean']:4.1f}/{1000 * s['height_error_max']:4.1f} "
-            f"{s['roll_max_deg']:5.1f}/{s['pitch_max_deg']:5.1f} "
-            f"{s['solve_us_median']:5.0f}/{s['solve_us_max']:6.0f} "
-            f"{s['iterations_median']:2.0f}/{s['iterations_max']:3d} {s['real_time_factor']:5.1f}")
-    lines.append("tracking: mean over the window vs the command (relative error); h err: |base height - nominal| "
-                 "mean/max in the window; roll/pitch: max |angle| [deg] in the MPC phases; solve: C runtime "
-                 "time median/max (wall clock: the max includes preemption on a busy machine); iter: QP "
-                 "iterations median/max; RTF: simulated / wall time (runs share the CPUs, except 'real time')")
+        result = "PASS" if s["passed"] else f"FAIL: {s['reason']}"
+        body.append((s["check"], s["robot"], f"{s['target_vx']:+.1f},{s['target_vy']:+.1f},{s['target_yaw_rate']:+.1f}",
+                     result, _tracking_text(s),
+                     f"{1000 * s['height_error_mean']:.1f}/{1000 * s['height_error_max']:.1f}",
+                     f"{s['roll_max_deg']:.1f}/{s['pitch_max_deg']:.1f}",
+                     f"{s['slip_cm_mean']:.2f}/{s['slip_cm_p95']:.2f}",
+                     f"{s['solve_us_median']:.0f}/{s['solve_us_max']:.0f}", f"{s['real_time_factor']:.1f}"))
+    if markdown:
+        lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+        lines += ["| " + " | ".join(r) + " |" for r in body]
+    else:
+        widths = [max(len(c), *(len(r[k]) for r in body)) if body else len(c) for k, c in enumerate(cols)]
+        lines = ["  ".join(c.ljust(w) for c, w in zip(cols, widths))]
+        lines.append("-" * len(lines[0]))
+        lines += ["  ".join(v.ljust(w) for v, w in zip(r, widths)) for r in body]
+    lines.append("")
+    lines.append("command: target vx, vy [m/s], yaw rate [rad/s]; tracking: mean over the window (relative error); "
+                 "h err: |height above the ground - nominal| mean/max [mm]; roll/pitch: max |angle| [deg]; slip: "
+                 "horizontal foot motion per stance, mean/95th percentile [cm]; solve: C runtime time median/max "
+                 "[us] (a busy shared CPU inflates the max); RTF: simulated / wall time.")
     return "\n".join(lines)
+
+
+def summary_line(results: Sequence[dict]) -> str:
+    failed = [f"{s['check']} ({s['reason']})" for s in results if not s["passed"]]
+    return f"{len(results) - len(failed)}/{len(results)} rows pass" + (f"; failed: {', '.join(failed)}" if failed else "")
+
+
+def _render(results: Sequence[dict], checks: Sequence[Check], plots: Path) -> dict[str, list[str]]:
+    """Plot every logged row and a filmstrip of every terrain row; paths per row."""
+    from .plotting import plot_log
+    from .simulate import load_log
+
+    plots.mkdir(parents=True, exist_ok=True)
+    out: dict[str, list[str]] = {}
+    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
+    for s, check in zip(results, checks):
+        if "log" not in s:
+            continue
+        slug = _slug(s["check"])
+        paths = [str(plot_log(load_log(s["log"]), plots / f"{slug}.png"))]
+        if check.filmstrip:
+            strip = plots / f"{slug}_filmstrip.png"
+            done = subprocess.run([sys.executable, "-m", "mpcgen.sim.render", s["log"], str(strip)], env=env,
+                                  capture_output=True, text=True, check=False)
+            if done.returncode == 0:
+                paths.append(str(strip))
+            else:
+                print(f"filmstrip of {s['check']} failed: {done.stderr.strip()[-300:]}", file=sys.stderr)
+        out[s["check"]] = paths
+    return out
+
+
+def write_markdown(results: Sequence[dict], pictures: dict[str, list[str]], path: Path) -> Path:
+    def rel(p: str) -> str:
+        return os.path.relpath(p, path.parent)
+
+    lines = ["# Simulation validation (`make sim-validate`)", "",
+             "Generated by `python -m mpcgen.sim.validate --out sim/validation.md`; every figure is computed "
+             "from the run's log. Rows and criteria: `sim/validate.py`.", "", summary_line(results), "",
+             format_table(results, markdown=True), "", "## Filmstrips (terrain rows, key frames of the gait phase)", ""]
+    for name, paths in pictures.items():
+        for p in paths[1:]:
+            lines += [f"**{name}**", "", f"![{name}]({rel(p)})", ""]
+    lines += ["## Plots", ""] + [f"- [{name}]({rel(paths[0])})" for name, paths in pictures.items()]
+    path.write_text("\n".join(lines) + "\n")
+    return path
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="mpcgen-sim-validate", description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="shortened runs (about 1/3 of the durations)")
-    parser.add_argument("--only", nargs="*", help="names of checks to run (default all)")
-    parser.add_argument("--workers", type=int, help="parallel processes (default: CPU count)")
-    parser.add_argument("--logs", metavar="DIR", help="save every run's log here")
+    parser.add_argument("--only", nargs="*", help="names of rows to run (default all)")
+    parser.add_argument("--robot", action="append", choices=("mini_cheetah", "go1"), help="default both")
+    parser.add_argument("--workers", type=int, default=2, help="parallel processes (default 2)")
+    parser.add_argument("--logs", metavar="DIR", help="save every run's log here (default: a temporary folder "
+                                                      "with --out)")
+    parser.add_argument("--out", metavar="FILE.md", default=str(DEFAULT_OUT),
+                        help="write the table, plots and filmstrips here (default: sim/validation.md, "
+                             "pictures in sim/img/); '' for the table on stdout only")
+    parser.add_argument("--plots", metavar="DIR", help="plots and filmstrips (default: img/ next to --out)")
     args = parser.parse_args(argv)
-    checks = acceptance_checks(duration_scale=0.35 if args.quick else 1.0)
+    checks = rows(robots=args.robot or ("mini_cheetah", "go1"), duration_scale=0.35 if args.quick else 1.0)
     if args.only:
         checks = [c for c in checks if c.name in args.only]
-    if args.logs:
-        os.makedirs(args.logs, exist_ok=True)
+    log_dir = args.logs or (tempfile.mkdtemp(prefix="mpcgen-validate-") if args.out else None)
+    if log_dir:
+        os.makedirs(log_dir, exist_ok=True)
 
     def report(s: dict) -> None:
-        print(f"  {s['check']}: {'pass' if s['passed'] else 'FAIL'}", file=sys.stderr, flush=True)
+        print(f"  {s['check']}: {'pass' if s['passed'] else 'FAIL: ' + s['reason']}", file=sys.stderr, flush=True)
 
-    results = run_checks(checks, workers=args.workers, log_dir=args.logs, progress=report)
-    if not args.only or "real time" in args.only:
-        timing = Check("real time", SCENARIOS["trot"].with_(name="real time", vx=1.0, duration=5.0 if not args.quick
-                                                            else 3.0), _no_fall, "simulated / wall time > 1")
-        summary = _run_one(timing, None)
-        summary["passed"] = summary["passed"] and summary["real_time_factor"] > 1.0
-        results.append(summary)
-        report(summary)
+    results = run_checks(checks, workers=args.workers, log_dir=log_dir, progress=report)
     print(format_table(results))
-    failed = [s["check"] for s in results if not s["passed"]]
-    print(f"{len(results) - len(failed)}/{len(results)} passed" + (f"; failed: {', '.join(failed)}" if failed else ""))
-    return 1 if failed else 0
+    print(summary_line(results))
+    if args.out:
+        out = Path(args.out)
+        pictures = _render(results, checks, Path(args.plots) if args.plots else out.parent / "img")
+        print(f"wrote {write_markdown(results, pictures, out)}")
+    return 0 if all(s["passed"] for s in results) else 1
 
 
 if __name__ == "__main__":

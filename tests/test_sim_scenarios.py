@@ -1,0 +1,100 @@
+"""Short runs of the simulation's gait, terrain and imperfect-robot options (issue 16).
+
+The full-length matrix is ``make sim-validate`` (sim/validate.py); these check that each
+option does what it says, from the logs of 2 s runs."""
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+import pytest
+
+from mpcgen.api import spec_for_robot
+from mpcgen.sim.cli import add_sim_arguments, scenario_from_args
+from mpcgen.sim.models import build_sim_model
+from mpcgen.sim.motors import MOTOR_MODELS, motor_model
+from mpcgen.sim.simulate import SCENARIOS, _robot_mpc_params, simulate, summarize
+from mpcgen.sim.terrain import Terrain, TerrainKind
+
+
+def _args(*argv: str) -> argparse.Namespace:
+    return add_sim_arguments(argparse.ArgumentParser()).parse_args(list(argv))
+
+
+def test_gait_alone_runs_at_its_natural_speed():
+    sc = scenario_from_args(_args("--gait", "bound"))
+    assert (sc.gait, sc.name, sc.vx) == ("bounding", "bounding", 1.5)
+    assert scenario_from_args(_args("--gait", "gallop")).vx >= 2.0
+    # an explicit velocity or preset wins
+    assert scenario_from_args(_args("--gait", "bound", "--vx", "0.7")).vx == 0.7
+    assert scenario_from_args(_args("--gait", "bound", "--scenario", "trot")).vx == SCENARIOS["trot"].vx
+
+
+@pytest.mark.parametrize("gait, vx", [("galloping", 1.0), ("pacing", 0.5)])
+def test_gallop_and_pace_do_not_fall(gait, vx):
+    log = simulate(SCENARIOS["trot"].with_(gait=gait, vx=vx, duration=2.5))
+    s = summarize(log)
+    assert not s["fell"]
+    assert s["roll_max_deg"] < 30.0
+    assert s["vx_mean"] > 0.5 * vx  # it moves forward
+
+
+def test_terrain_parse():
+    assert Terrain.parse("flat").kind is TerrainKind.FLAT
+    t = Terrain.parse("slope:15")
+    assert t.kind is TerrainKind.SLOPE and t.height_at(100.0, 0.0) == pytest.approx(0.0)
+    assert float(t.height_at(2.0, 0.0)) == pytest.approx(np.tan(np.radians(15.0)), rel=1e-9)
+    for bad in ("slope", "hill:3", "step:1.0", "rough:-0.01", "flat:2"):
+        with pytest.raises(ValueError):
+            Terrain.parse(bad)
+
+
+def test_step_terrain_builds_and_is_walked_onto():
+    log = simulate(SCENARIOS["trot"].with_(vx=1.0, duration=2.5, terrain="step:0.05"))
+    s = summarize(log)
+    assert not s["fell"]
+    # the base got over the block: the ground under it rose to 5 cm, and the feet found it
+    assert np.max(log["ground_height"]) == pytest.approx(0.05)
+    on_step = log["contact_actual"] & (log["p_foot_w"][..., 2] > 0.04)
+    assert on_step.any()
+
+
+def test_floor_friction_payload_and_inscribed_pyramid_reach_the_model():
+    sim = build_sim_model("mini_cheetah", floor_friction=0.3, payload=2.5)
+    plain = build_sim_model("mini_cheetah")
+    assert sim.model.body_mass.sum() == pytest.approx(plain.model.body_mass.sum() + 2.5)
+    assert np.all(sim.model.geom_friction[list(sim.ground_geom_ids), 0] == 0.3)
+    assert np.all(sim.model.geom_friction[sim.foot_geom_ids, 0] == 0.3)
+    spec = spec_for_robot("mini_cheetah", horizon=10, dt=0.026)
+    sc = SCENARIOS["trot"].with_(mu=0.3)
+    assert _robot_mpc_params(sc.with_(inscribed_pyramid=True), spec)["mu"] == pytest.approx(0.3 / np.sqrt(2.0))
+    assert _robot_mpc_params(sc, spec)["mu"] == pytest.approx(0.3)
+
+
+def test_motor_model_limits_torque_at_speed():
+    mc = motor_model("mini_cheetah")
+    assert mc.tau_peak == pytest.approx((18.0, 18.0, 27.99))
+    tau = np.full((4, 3), 100.0)
+    at_rest = mc.limit(tau, np.zeros((4, 3)))
+    assert np.allclose(at_rest, mc.tau_peak)
+    fast = mc.limit(tau, np.full((4, 3), 30.0))  # rad/s, above the hip's 28.5 rad/s corner
+    assert np.all(fast < at_rest - 1.0)
+    # MIT ActuatorModel: 6 * 1.5 * 0.05 * (24 - 2 * 0.05 * 6 * 30) / 0.173 for the hip
+    assert fast[0, 1] == pytest.approx(6 * 1.5 * 0.05 * (24 - 2 * 0.05 * 6 * 30) / 0.173)
+    # braking gets the peak torque
+    assert np.allclose(mc.limit(-tau, np.full((4, 3), 30.0)), -np.asarray(mc.tau_peak))
+    assert set(MOTOR_MODELS) == {"mini_cheetah", "go1"}
+
+
+def test_motor_model_and_latency_in_the_log():
+    sc = SCENARIOS["trot"].with_(vx=1.0, duration=2.0, motor_model=True, latency_ms=2.0)
+    log = simulate(sc)
+    assert not summarize(log)["fell"]
+    mc = motor_model("mini_cheetah")
+    limits = build_sim_model("mini_cheetah").torque_limits
+    # torque applied at tick i: the controller's (clipped) command of tick i - 1, limited at
+    # the joint speed before step i (logged after step i - 1)
+    expected = mc.limit(np.clip(log["tau_unclipped"][:-1], -limits, limits), log["qd_legs"][:-1])
+    assert np.allclose(log["tau"][1:], expected, atol=1e-9)
+    band_hi = mc.limit(np.full_like(log["qd_legs"], 1e3), log["qd_legs"])
+    assert np.all(log["tau"][1:] <= band_hi[:-1] + 1e-9)
