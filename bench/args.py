@@ -19,6 +19,8 @@ def add_arguments(ap: argparse.ArgumentParser) -> argparse.ArgumentParser:
     ap.add_argument("--no-o3", action="store_true", help="skip the -O3 -march=native build of ours")
     ap.add_argument("--rerecord", action="store_true", help="record the trot problems again (MuJoCo if usable)")
     ap.add_argument("--recording", type=Path, help="a recording .npz (default bench/data/trot_mujoco.npz)")
+    ap.add_argument("--hard-only", action="store_true",
+                    help="run only the hard-problem section (issue #12) into an existing OUT/results.json")
     ap.add_argument("--render-only", action="store_true",
                     help="re-render README.md and the plot from an existing OUT/results.json")
     return ap

@@ -2,7 +2,7 @@
 /* Times whole MPC updates (QP build + solve) of one generated problem on recorded
  * parameter vectors.
  *
- * Usage: bench_update PARAMS.bin REPEATS MODE [U_OUT.bin]
+ * Usage: bench_update PARAMS.bin REPEATS MODE [U_OUT.bin [EVICT_BYTES]]
  *        bench_update --sizes
  *   PARAMS.bin  n_cases x NP doubles (native endianness), one parameter vector a case
  *   MODE        cold: every timed update starts cold (settings.warm_start = 0)
@@ -12,6 +12,12 @@
  *               seq:  one pass over the cases in order, warm-started, each timed once
  *                     (REPEATS ignored): a closed loop's sequence (used under callgrind)
  *   U_OUT.bin   optional: the forces U (n_cases x NU doubles) of each case's last update
+ *               ("-": none)
+ *   EVICT_BYTES optional, > 0: cold-cache timing: before every timed update (after the
+ *               warm mode's re-seeding solve) write one byte per 64-byte line of a
+ *               buffer of this size (more than the last-level cache) and read it back,
+ *               so the update starts with the solver's data and code out of the data
+ *               caches, as in a closed loop that runs a simulator between MPC ticks
  *
  * Prints one line per case:
  *   median_us p99_us min_us build_us iterations status n_active
@@ -33,6 +39,18 @@
 
 static PFX(workspace) ws;       /* the timed updates */
 static PFX(workspace) ws_build; /* builds only */
+static volatile unsigned char *evict_buf;
+static size_t evict_bytes;
+
+/* Pushes the caches' contents out: touch every line of a buffer larger than the LLC. */
+static void evict(void)
+{
+    size_t i;
+    unsigned sum = 0;
+    for (i = 0; i < evict_bytes; i += 64) evict_buf[i] = (unsigned char)(evict_buf[i] + 1u);
+    for (i = 0; i < evict_bytes; i += 64) sum += evict_buf[i];
+    evict_buf[0] = (unsigned char)sum;
+}
 
 static double now_us(void)
 {
@@ -84,9 +102,14 @@ int main(int argc, char **argv)
     times = malloc(sizeof(double) * (size_t)reps);
     if (!params || !times || fread(params, 1, (size_t)size, f) != (size_t)size) return 2;
     fclose(f);
-    if (argc > 4) {
+    if (argc > 4 && strcmp(argv[4], "-") != 0) {
         fu = fopen(argv[4], "wb");
         if (!fu) return 2;
+    }
+    if (argc > 5 && atol(argv[5]) > 0) {
+        evict_bytes = (size_t)atol(argv[5]);
+        evict_buf = calloc(evict_bytes, 1);
+        if (!evict_buf) return 2;
     }
     PFX(default_settings)(&s);
     s.warm_start = mode != 0;
@@ -109,6 +132,7 @@ int main(int argc, char **argv)
                     PFX(init)(&ws);
                 }
             }
+            if (evict_bytes) evict();
             t0 = now_us();
             PFX(solve)(&ws, p, &s, u, &info);
             times[r] = now_us() - t0;
@@ -121,5 +145,6 @@ int main(int argc, char **argv)
     if (fu) fclose(fu);
     free(params);
     free(times);
+    free((void *)evict_buf);
     return 0;
 }

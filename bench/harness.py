@@ -141,12 +141,29 @@ def _pin() -> list[str]:
     return []
 
 
-def run_harness(binary: Path, params: np.ndarray, *, reps: int, mode: str, nu: int) -> HarnessResult:
-    """Run the harness on parameter vectors (M, NP)."""
+def llc_bytes() -> int:
+    """Size of the largest cache of CPU 0 (sysfs; 32 MiB if unknown)."""
+    best = 0
+    for f in Path("/sys/devices/system/cpu/cpu0/cache").glob("index*/size"):
+        m = re.fullmatch(r"(\d+)([KMG]?)", f.read_text().strip())
+        if m:
+            best = max(best, int(m.group(1)) * {"": 1, "K": 1 << 10, "M": 1 << 20, "G": 1 << 30}[m.group(2)])
+    return best or 32 << 20
+
+
+def evict_bytes() -> int:
+    """The cold-cache runs' eviction buffer: twice the last-level cache."""
+    return 2 * llc_bytes()
+
+
+def run_harness(binary: Path, params: np.ndarray, *, reps: int, mode: str, nu: int,
+                evict: int = 0) -> HarnessResult:
+    """Run the harness on parameter vectors (M, NP); ``evict`` > 0: write a buffer of
+    that many bytes before every timed update (cold caches)."""
     with tempfile.TemporaryDirectory(dir=bench_dir()) as tmp:
         pfile, ufile = Path(tmp, "params.bin"), Path(tmp, "u.bin")
         np.ascontiguousarray(params, dtype=np.float64).tofile(pfile)
-        res = _run([*_pin(), str(binary), str(pfile), str(reps), mode, str(ufile)])
+        res = _run([*_pin(), str(binary), str(pfile), str(reps), mode, str(ufile), str(int(evict))])
         u = np.fromfile(ufile, dtype=np.float64).reshape(-1, nu)
     rows = np.array([[float(v) for v in line.split()] for line in res.stdout.strip().splitlines()])
     if rows.shape[0] != params.shape[0]:

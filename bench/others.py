@@ -32,6 +32,7 @@ import time
 from typing import Callable, Iterator, Sequence
 
 import numpy as np
+import scipy.sparse as sp
 
 from .qps import QP
 
@@ -43,6 +44,7 @@ QPOASES_MPC = dict(enableRamping=False, enableFarBounds=True, enableFlippingBoun
 OSQP_EPS = 1e-4
 PROXQP_EPS = 1e-6
 HPIPM_TOL = 1e-6
+PIQP_EPS = 1e-9
 BIG = 1e20
 
 
@@ -261,6 +263,41 @@ class HpipmAdapter(Adapter):
                        st.get("return_status") == 0)
 
 
+class PiqpAdapter(Adapter):
+    """PIQP (an interior-point proximal method): the dense interface on the dense forms,
+    the sparse one (multistage KKT solver) on the stage-ordered sparse forms, where the
+    dynamics rows are its equalities."""
+
+    name = "piqp"
+    time_kind = "info.run_time (setup + solve; compute_timings)"
+
+    def __init__(self, eps: float = PIQP_EPS) -> None:
+        import piqp
+
+        self.piqp = piqp
+        self.eps = eps
+
+    def solve(self, qp: QP, warm: bool) -> Outcome:
+        piqp = self.piqp
+        eq = (qp.lba == qp.uba) if qp.stage_nu else np.zeros(qp.m, dtype=bool)
+        lo, up = qp.lba, qp.uba
+        if qp.stage_nu:
+            solver = piqp.SparseSolver()
+            solver.settings.kkt_solver = piqp.KKTSolver.sparse_multistage
+            a = qp.a.tocsr()
+            args = dict(P=sp.csc_matrix(qp.h), c=qp.g, A=sp.csc_matrix(a[eq]), b=qp.lba[eq],
+                        G=sp.csc_matrix(a[~eq]), h_l=lo[~eq], h_u=up[~eq])
+        else:
+            solver = piqp.DenseSolver()
+            args = dict(P=qp.h_dense, c=qp.g, G=qp.a_dense, h_l=lo, h_u=up)
+        st = solver.settings
+        st.eps_abs, st.eps_rel, st.compute_timings, st.verbose, st.max_iter = self.eps, 0.0, True, False, 200
+        solver.setup(**args)
+        status = solver.solve()
+        info = solver.result.info
+        return Outcome(np.array(solver.result.x), info.run_time * 1e6, int(info.iter), status == piqp.PIQP_SOLVED)
+
+
 #: Which forms each solver runs on (``sparse*`` only where the solver exploits it).
 SOLVER_FORMS: dict[str, tuple[str, ...]] = {
     "qpoases": ("full", "reduced"),
@@ -268,10 +305,11 @@ SOLVER_FORMS: dict[str, tuple[str, ...]] = {
     "daqp": ("full", "reduced"),
     "proxqp": ("full", "reduced"),
     "hpipm": ("sparse", "sparse_reduced"),
+    "piqp": ("reduced", "sparse_reduced"),
 }
 ADAPTERS: dict[str, Callable[[], Adapter]] = {
     "qpoases": QpoasesAdapter, "osqp": OsqpAdapter, "daqp": DaqpAdapter, "proxqp": ProxqpAdapter,
-    "hpipm": HpipmAdapter,
+    "hpipm": HpipmAdapter, "piqp": PiqpAdapter,
 }
 #: The QP form each solver's variant is compared on.
 COMPARE_FORM = {"full": "full", "reduced": "reduced", "sparse": "full", "sparse_reduced": "reduced"}

@@ -59,7 +59,7 @@ class Recording:
 def spec_for(horizon: int, *, solver: str = "exact", suffix: str = "",
              factorization: str | None = None) -> ProblemSpec:
     """The Mini Cheetah problem of the bench at one horizon (MIT numbers)."""
-    from mpcgen.cli import spec_for_robot
+    from mpcgen.api import spec_for_robot
 
     return spec_for_robot("mini_cheetah", horizon=horizon, dt=0.026, solver=solver,
                           factorization=factorization, name=f"bench_n{horizon}{suffix}")

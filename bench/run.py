@@ -32,13 +32,13 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from mpcgen import __version__, build, codegen
+from mpcgen import __version__, build
 from mpcgen.cases import RANDOM_KINDS, random_case
 from mpcgen.problem import ProblemSpec
 
-from . import harness, others, record
+from . import hard, harness, others, record
 from .args import HORIZONS, add_arguments
-from .qps import QP, QPBuilder
+from .sets import ProblemSet, error_stats, problem_folder, time_stats
 OURS_VARIANTS = (("exact", "cold"), ("exact", "warm"), ("admm", "cold"), ("admm", "warm"),
                  ("exact_dense", "cold"))
 #: ours: solver key -> (spec solver, name suffix, factorization); "exact" is the default
@@ -65,6 +65,7 @@ class Config:
     dense_exact: bool = True  # also time the exact solver on a dense Cholesky of H
     callgrind_horizons: tuple[int, ...] = HORIZONS
     min_problems: int = 3  # an other-solver variant solves at least this many before its budget stops it
+    hard: hard.HardConfig = hard.HARD_FULL  # the hard-problem section (issue #12)
 
     def n_for(self, n: int) -> int:
         return self.n_trot.get(n, min(self.n_trot.values()))
@@ -91,6 +92,7 @@ QUICK = Config(
     budget_s={5: 0.25, 10: 0.6, 16: 0.25, 20: 0.25, 30: 0.25, 50: 0.25}, budget_random_s=0.1, callgrind_cases=5,
     callgrind_horizons=(10,), min_problems=1,
     opts=("O2",), dense_exact=False,  # information only: the full run measures both
+    hard=hard.HARD_QUICK,
 )
 
 
@@ -111,49 +113,6 @@ class Progress:
 
 
 # ------------------------------------------------------------------ problems
-def problem_folder(spec: ProblemSpec) -> Path:
-    """The generated folder of ``spec`` in the build cache (generated once)."""
-    folder = build.cache_dir() / f"{spec.name}-{codegen.problem_hash(spec)}"
-    if not (folder / "manifest.json").exists():
-        codegen.generate(spec, folder)
-    return folder
-
-
-class ProblemSet:
-    """Parameter vectors of one set at one horizon, with their QPs built on demand."""
-
-    def __init__(self, name: str, spec: ProblemSpec, params: np.ndarray, label: str) -> None:
-        self.name = name
-        self.spec = spec
-        self.params = np.ascontiguousarray(params, dtype=np.float64)  # (M, NP)
-        self.label = label
-        self.builder = QPBuilder(spec)
-        self._cache: dict[tuple[str, int], QP] = {}
-
-    def __len__(self) -> int:
-        return self.params.shape[0]
-
-    def qp(self, form: str, i: int) -> QP:
-        key = (form, i)
-        if key not in self._cache:
-            p = self.params[i]
-            if form == "full":
-                q = self.builder.full(p)
-            elif form == "reduced":
-                q = self.builder.reduced(p, self.qp("full", i))
-            elif form == "sparse":
-                q = self.builder.sparse(p)
-            elif form == "sparse_reduced":
-                q = self.builder.sparse_reduced(p, self.qp("sparse", i))
-            else:
-                raise ValueError(form)
-            self._cache[key] = q
-        return self._cache[key]
-
-    def drop_qps(self) -> None:
-        self._cache.clear()
-
-
 def trot_set(rec: record.Recording, n: int, count: int) -> ProblemSet:
     spec = record.spec_for(n)
     base = rec.params[:count]
@@ -180,24 +139,6 @@ def random_set(n: int, per_kind: int, seed: int = 20240) -> ProblemSet:
 
 
 # ------------------------------------------------------------------ statistics
-def error_stats(u: np.ndarray, u_ref: np.ndarray) -> dict:
-    """Max |U - U_ref| (N) over problems and entries, the relative error
-    max |dU| / max(1, |U_ref|_inf) and the worst problem with both solutions."""
-    u = np.atleast_2d(np.asarray(u, dtype=float))
-    u_ref = np.atleast_2d(np.asarray(u_ref, dtype=float))[: u.shape[0]]
-    diff = np.abs(u - u_ref).max(axis=1)
-    rel = diff / np.maximum(1.0, np.abs(u_ref).max(axis=1))
-    worst = int(np.argmax(diff))
-    return {"err_max_N": float(diff.max()), "err_median_N": float(np.median(diff)), "err_rel_max": float(rel.max()),
-            "worst": {"problem": worst, "u": u[worst].tolist(), "u_ref": u_ref[worst].tolist()}}
-
-
-def time_stats(t: np.ndarray) -> dict:
-    t = np.asarray(t, dtype=float)
-    return {"median_us": float(np.median(t)), "p99_us": float(np.percentile(t, 99)), "max_us": float(t.max()),
-            "mean_us": float(t.mean())}
-
-
 def _ours_entry(r: harness.HarnessResult, u_ref: np.ndarray) -> dict:
     solve = r.median_us - r.build_us
     e = {
@@ -393,7 +334,7 @@ def evaluate_targets(results: dict) -> list[dict]:
 
     if not t10 or HEADLINE not in t10["ours"]:
         add("N = 10 targets", None, "N = 10 not in this run")
-        return out
+        return out + hard.evaluate(results.get("hard", {}))
     _speed_targets(add, t10, 10, full_ratio=("qpoases", "osqp"), update_forms=("reduced",))
     t16 = hz.get("16", {}).get("trot")
     if t16 and HEADLINE in t16["ours"]:  # the solver issue's second horizon
@@ -432,7 +373,7 @@ def evaluate_targets(results: dict) -> list[dict]:
         add("(info) -O3 -march=native", None,
             f"exact warm update {o3['update']['median_us']:.2f} us, solve {o3['solve']['median_us']:.2f} us "
             f"(O2: {update:.2f} / {solve:.2f} us)")
-    return out
+    return out + hard.evaluate(results.get("hard", {}))
 
 
 # ------------------------------------------------------------------ output
@@ -479,7 +420,9 @@ def render_readme(results: dict) -> str:
         "previous one's solution (ours: the previous active set, shifted one step).",
         "",
         "Tolerances: OSQP eps_abs = eps_rel = 1e-4 with polishing; ProxQP eps_abs 1e-6; HPIPM (mode speed) "
-        "residuals 1e-6; qpOASES MPC preset (`setToMPC`, as MIT); DAQP and ours exact.",
+        f"residuals 1e-6; PIQP eps_abs {others.PIQP_EPS:g} (its own timer `info.run_time`; dense interface on the "
+        "dense forms, sparse multistage on the sparse ones); qpOASES MPC preset (`setToMPC`, as MIT); DAQP and "
+        "ours exact.",
         "",
         "## Targets",
         "",
@@ -516,6 +459,8 @@ def render_readme(results: dict) -> str:
                 lines.append(f"qpOASES repeated call (CasADi plugin, same Function, same reduced QP): "
                              f"{qc['first_iterations']} then {qc['repeat_iterations']} iterations "
                              f"({'hotstarts' if qc['hotstarts'] else 'does not hotstart'}).")
+    if results.get("hard"):
+        lines += hard.render(results["hard"])
     lines += ["", "## Scaling with the horizon (trot set)", "",
               "| N | ours update us | ours solve us | fastest other (reduced) us | qpOASES reduced warm us | "
               "workspace bytes | update code text / data / bss (linked) | objects text / data / bss | "
@@ -629,6 +574,7 @@ def run(cfg: Config, out_dir: Path, *, progress: Progress | None = None, rerecor
     horizons = {}
     for n in cfg.horizons:
         horizons[str(n)] = run_horizon(n, rec, cfg, progress)
+    hard_results = hard.run_hard(cfg.hard, progress, cfg.horizons)
     results = {
         "meta": {
             "mpcgen_version": __version__, "config": cfg.name, "config_detail": dataclasses.asdict(cfg),
@@ -641,6 +587,8 @@ def run(cfg: Config, out_dir: Path, *, progress: Progress | None = None, rerecor
         },
         "horizons": horizons,
     }
+    if hard_results["horizons"] or "closed_loop" in hard_results:
+        results["hard"] = hard_results
     for n, r in horizons.items():  # size: per-problem times for N = 10 trot only, worst U for N <= 10
         for kind, rk in r.items():
             for group in ("ours", "others"):
@@ -681,12 +629,32 @@ def main_from_args(a: argparse.Namespace) -> int:
     cfg = QUICK if a.quick else FULL
     if a.horizons:
         cfg = dataclasses.replace(cfg, horizons=tuple(a.horizons))
+    if a.hard_only:
+        return _hard_only(cfg, a.out)
     if a.no_o3:
         cfg = dataclasses.replace(cfg, opts=("O2",))
     results = run(cfg, a.out, rerecord=a.rerecord, recording=a.recording)
     for t in results["targets"]:
         met = "n/a" if t["met"] is None else ("MET" if t["met"] else "NOT MET")
         print(f"{met:8s} {t['target']}: {t['detail']}")
+    return 0
+
+
+def _hard_only(cfg: Config, out: Path) -> int:
+    """Re-run the hard section only, into an existing OUT/results.json."""
+    path = out / "results.json"
+    results = json.loads(path.read_text())
+    progress = Progress()
+    results["hard"] = hard.run_hard(cfg.hard, progress, cfg.horizons)
+    results["meta"]["hard_run"] = {"config": cfg.name, "loadavg_end": [round(v, 2) for v in os.getloadavg()],
+                                   "wall_s": round(progress.elapsed(), 1)}
+    results["targets"] = evaluate_targets(results)
+    path.write_text(dumps(results))
+    render(results, out)
+    for t in results["targets"]:
+        if t["target"].startswith(("hard", "(info) random", "(info) closed")):
+            met = "n/a" if t["met"] is None else ("MET" if t["met"] else "NOT MET")
+            print(f"{met:8s} {t['target']}: {t['detail']}")
     return 0
 
 

@@ -1,0 +1,360 @@
+"""The bench's hard-problem section (issue #12): recorded closed-loop sets where
+constraints bind and the seeded random hard set (:mod:`.hard_sets`), ours hot and
+cold-cache, stage-wise and dense, against the anchors in their best forms:
+
+- DAQP: its Python timer (``daqp/reduced``) and its own C library in a C harness
+  (``daqp_native/reduced``, :mod:`.native`);
+- qpOASES: CasADi plugin on the reduced QP (cold, and warm = hotstarted along the set);
+- HPIPM: CasADi plugin (``hpipm/sparse_reduced``) and its own OCP-QP C API in a C harness
+  (``hpipm_native/sparse_reduced``, robust mode, tolerances 1e-10);
+- PIQP: dense interface on the reduced QP, sparse (multistage KKT) on the reduced
+  sparse QP, eps_abs 1e-9, its own timer.
+
+Cold cache: our update timed after writing a buffer of twice the last-level cache
+(``bench_update.c`` EVICT_BYTES), one timed call per problem, in order, warm-started
+(recorded sets) or from scratch (random set).
+"""
+from __future__ import annotations
+
+import dataclasses
+import time
+from typing import Callable
+
+import numpy as np
+
+from . import hard_sets, harness, native, others
+from .sets import ProblemSet, error_stats, problem_folder, time_stats
+
+#: anchors: (solver, form, start); ``*_native`` run in C harnesses
+ANCHORS = (("daqp", "reduced", "cold"), ("daqp_native", "reduced", "cold"), ("qpoases", "reduced", "cold"),
+           ("qpoases", "reduced", "warm"), ("hpipm", "sparse_reduced", "cold"),
+           ("hpipm_native", "sparse_reduced", "cold"), ("piqp", "reduced", "cold"),
+           ("piqp", "sparse_reduced", "cold"))
+TOLERANCES = {
+    "daqp": "exact (dual active set)", "daqp_native": "exact (dual active set, default settings)",
+    "qpoases": "MPC preset (setToMPC)", "hpipm": f"mode speed, residuals {others.HPIPM_TOL:g} (CasADi plugin)",
+    "hpipm_native": f"mode {native.HPIPM_MODE}, tol_stat/eq/ineq/comp {native.HPIPM_TOL:g}",
+    "piqp": f"eps_abs {others.PIQP_EPS:g}, eps_rel 0",
+}
+#: a set is "binding" when at least this share of its problems has an active constraint
+BINDING_SHARE = 0.1
+
+
+@dataclasses.dataclass(frozen=True)
+class HardConfig:
+    """Sizes and budgets of the hard section."""
+
+    horizons: tuple[int, ...] = (5, 10, 16)  # recorded sets at 10 and 16; N = 5: random set only
+    sets: tuple[str, ...] = tuple(h.name for h in hard_sets.HARD_SETS)
+    n_problems: int = hard_sets.N_PROBLEMS
+    n_random: int = 300
+    reps: int = 15
+    native_reps: int = 3
+    anchor_budget_s: float = 5.0
+    min_problems: int = 30
+    closed_loop: bool = True
+
+
+HARD_FULL = HardConfig()
+HARD_QUICK = HardConfig(horizons=(10,), sets=("slippery_push", "go1_trot25"), n_problems=60, n_random=30, reps=5,
+                        native_reps=1, anchor_budget_s=0.4, min_problems=5, closed_loop=False)
+
+
+def _ours(pset: ProblemSet, robot: str, cfg: HardConfig, u_ref: np.ndarray, progress: Callable[[str], None],
+          *, recorded: bool) -> tuple[dict, dict]:
+    """Our variants: entries, and per-problem update times by key (for the ratios)."""
+    n = pset.spec.horizon
+    entries, per = {}, {}
+    ev = harness.evict_bytes()
+    for fact, suffix in ((None, ""), ("dense", "_dense")):
+        spec = hard_sets.spec_for(robot, n, factorization=fact, suffix=suffix)
+        binary = harness.compile_harness(spec, problem_folder(spec), "O2")
+        name = "exact" if fact is None else "exact_dense"
+        runs = [("cold", "hot", 0), ("warm", "hot", 0)] if recorded else [("cold", "hot", 0)]
+        if fact is None:
+            runs.append(("warm" if recorded else "cold", "evict", ev))
+        for start, cache, evict in runs:
+            progress(f"hard N={n} {pset.name}: ours {name}/{start}/{cache}")
+            reps = cfg.reps if not evict else 1
+            r = harness.run_harness(binary, pset.params, reps=reps, mode=start, nu=spec.nu, evict=evict)
+            key = f"{name}/{start}/{cache}"
+            e = {"update": time_stats(r.median_us), "build": time_stats(r.build_us), "reps": reps,
+                 "iterations_total": int(r.iterations.sum()), "iterations_median": float(np.median(r.iterations)),
+                 "iterations_max": int(r.iterations.max()), "n_active_max": int(r.n_active.max()),
+                 "not_solved": int(np.count_nonzero(r.status != 0)), "n_problems": len(pset),
+                 "evict_bytes": evict}
+            e.update({k: v for k, v in error_stats(r.u, u_ref).items() if k != "worst"})
+            if key == "exact/cold/hot":
+                act = r.n_active[r.n_active > 0]
+                e["active"] = {"share": float(np.mean(r.n_active > 0)),
+                               "size_median": float(np.median(act)) if act.size else 0.0,
+                               "size_max": int(r.n_active.max())}
+            entries[key] = e
+            per[key] = r.median_us
+    return entries, per
+
+
+def _anchor(solver: str, form: str, start: str, pset: ProblemSet, cfg: HardConfig) -> tuple[others.VariantResult, dict]:
+    qps = [pset.qp(form, i) for i in range(len(pset))]
+    if solver == "hpipm_native":
+        run = native.run_hpipm(qps, reps=cfg.native_reps)
+        return run.result, {k: float(np.median(v)) for k, v in run.parts.items()}
+    if solver == "daqp_native":
+        run = native.run_daqp(qps, reps=cfg.native_reps)
+        return run.result, {k: float(np.median(v)) for k, v in run.parts.items()}
+    v = others.run_variant(solver, form, start, lambda i: qps[i], len(pset), repeats=1,
+                           budget_s=cfg.anchor_budget_s, min_problems=cfg.min_problems)
+    return v, {}
+
+
+def _anchors(pset: ProblemSet, cfg: HardConfig, u_ref: np.ndarray, progress: Callable[[str], None], *,
+             recorded: bool, ours_update: np.ndarray) -> dict:
+    out = {}
+    for i in range(len(pset)):  # QPs built outside the budgets
+        pset.qp("reduced", i)
+        pset.qp("sparse_reduced", i)
+    for solver, form, start in ANCHORS:
+        if start == "warm" and not recorded:
+            continue
+        key = f"{solver}/{form}/{start}"
+        progress(f"hard N={pset.spec.horizon} {pset.name}: {key}")
+        t0 = time.perf_counter()
+        try:
+            v, parts = _anchor(solver, form, start, pset, cfg)
+        except Exception as exc:  # a failing anchor is reported, not fatal
+            out[key] = {"error": f"{type(exc).__name__}: {exc}"}
+            continue
+        k = v.n_done
+        e = {"n_problems": k, "n_planned": len(pset), "time_kind": v.time_kind, "tolerance": TOLERANCES[solver],
+             "iterations_median": float(np.median(v.iterations)), "iterations_max": int(v.iterations.max()),
+             "not_solved": int(np.count_nonzero(~v.ok)), "wall_s": round(time.perf_counter() - t0, 2), **parts}
+        e.update(time_stats(v.time_us))
+        e.update({kk: vv for kk, vv in error_stats(v.u, u_ref).items() if kk != "worst"})
+        ours_k = ours_update[:k]
+        e["ours_median_us_same"] = float(np.median(ours_k))
+        e["ours_p99_us_same"] = float(np.percentile(ours_k, 99))
+        e["ratio_median"] = e["median_us"] / e["ours_median_us_same"]
+        e["ratio_p99"] = e["p99_us"] / e["ours_p99_us_same"]
+        out[key] = e
+    return out
+
+
+def run_set(name: str, label: str, robot: str, params: np.ndarray, cfg: HardConfig,
+            progress: Callable[[str], None], *, recorded: bool, meta: dict | None = None) -> dict:
+    """One hard set at one horizon: reference, ours, anchors."""
+    spec = _spec_matching(robot, params.shape[1])
+    pset = ProblemSet(name, spec, params, label)
+    progress(f"hard N={spec.horizon} {name}: reference (DAQP, reduced QP) on {len(pset)} problems")
+    u_ref = np.stack([others.reference_u(pset.qp("reduced", i)) for i in range(len(pset))])
+    ours, per = _ours(pset, robot, cfg, u_ref, progress, recorded=recorded)
+    headline = "exact/warm/hot" if recorded else "exact/cold/hot"
+    anchors = _anchors(pset, cfg, u_ref, progress, recorded=recorded, ours_update=per[headline])
+    pset.drop_qps()
+    return {"label": label, "robot": robot, "recorded": recorded, "n_problems": len(pset), "headline": headline,
+            "meta": meta or {}, "ours": ours, "anchors": anchors}
+
+
+def _spec_matching(robot: str, n_params: int):
+    """The robot's problem whose parameter vector has ``n_params`` entries."""
+    for n in (5, 10, 16, 20, 30, 50):
+        spec = hard_sets.spec_for(robot, n)
+        if spec.layout.size == n_params:
+            return spec
+    raise ValueError(f"no {robot} horizon with {n_params} parameters")
+
+
+def run_hard(cfg: HardConfig, progress: Callable[[str], None], horizons: tuple[int, ...]) -> dict:
+    """Every hard set at every horizon of ``cfg`` that is also in ``horizons``."""
+    out: dict = {"config": dataclasses.asdict(cfg), "evict_bytes": harness.evict_bytes(),
+                 "llc_bytes": harness.llc_bytes(), "tolerances": TOLERANCES, "binding_share": BINDING_SHARE,
+                 "horizons": {}}
+    for n in (h for h in cfg.horizons if h in horizons):
+        res: dict = {}
+        if n in hard_sets.HARD_HORIZONS:
+            for name in cfg.sets:
+                hs = hard_sets.HARD_BY_NAME[name]
+                loaded = hard_sets.load_hard(hs, n)
+                if loaded is None:
+                    progress(f"hard N={n} {name}: not recorded (python -m mpcgen.bench.hard_sets), skipped")
+                    continue
+                params, meta, _ = loaded
+                res[name] = run_set(name, hs.what, hs.robot, params[: cfg.n_problems], cfg, progress,
+                                    recorded=True, meta=meta)
+        spec = hard_sets.spec_for("mini_cheetah", n)
+        rnd = hard_sets.random_hard_params(spec, cfg.n_random)
+        res["random_hard"] = run_set("random_hard", "seeded random hard cases (hard_sets.random_hard_params)",
+                                     "mini_cheetah", rnd, cfg, progress, recorded=False)
+        out["horizons"][str(n)] = res
+    if cfg.closed_loop and 10 in horizons:
+        out["closed_loop"] = closed_loop_check(progress)
+    return out
+
+
+def closed_loop_check(progress: Callable[[str], None]) -> dict:
+    """Item 6: the in-loop C time of the recorded 1 m/s trot against the same problems
+    in the harness, hot and cold-cache (warm-started, as in the loop)."""
+    loaded = hard_sets.load_hard(hard_sets.CLOSED_LOOP, 10)
+    if loaded is None or loaded[2] is None:
+        return {"error": "bench/data/hard_trot1_n10.npz not recorded (python -m mpcgen.bench.hard_sets --sets trot1)"}
+    params, meta, sim_us = loaded
+    spec = hard_sets.spec_for("mini_cheetah", 10)
+    binary = harness.compile_harness(spec, problem_folder(spec), "O2")
+    out = {"meta": meta, "in_loop": time_stats(sim_us), "n_problems": int(params.shape[0])}
+    for label, mode, reps, ev in (("hot_warm", "warm", 15, 0), ("hot_cold", "cold", 15, 0),
+                                  ("evict_warm", "warm", 1, harness.evict_bytes()),
+                                  ("evict_cold", "cold", 1, harness.evict_bytes())):
+        progress(f"closed-loop check: {label}")
+        r = harness.run_harness(binary, params, reps=reps, mode=mode, nu=spec.nu, evict=ev)
+        out[label] = time_stats(r.median_us)
+        out[label]["iterations_max"] = int(r.iterations.max())
+    return out
+
+
+# ------------------------------------------------------------------ targets
+def _fastest(anchors: dict, ratio: str) -> tuple[str, dict] | None:
+    """The anchor with the smallest ``ratio`` (its time over ours on the same problems)."""
+    best = None
+    for key, e in anchors.items():
+        if "error" in e or e["not_solved"] > 0.5 * e["n_problems"]:
+            continue
+        if best is None or e[ratio] < best[1][ratio]:
+            best = (key, e)
+    return best
+
+
+def _speed_target(add: Callable[[str, bool | None, str], None], n: str, name: str, r: dict) -> None:
+    o = r["ours"][r["headline"]]["update"]
+    bm, bp = _fastest(r["anchors"], "ratio_median"), _fastest(r["anchors"], "ratio_p99")
+    if not bm or not bp:
+        return
+    met = bm[1]["ratio_median"] >= 3 and bp[1]["ratio_p99"] >= 3
+    add(f"hard: update >= 3x faster than the fastest anchor at median and p99 ({name}, N = {n})", met,
+        f"ours {r['headline']} {o['median_us']:.1f} / p99 {o['p99_us']:.1f} us; fastest at the median {bm[0]} "
+        f"{bm[1]['median_us']:.1f} us ({bm[1]['ratio_median']:.1f}x), at p99 {bp[0]} {bp[1]['p99_us']:.1f} us "
+        f"({bp[1]['ratio_p99']:.1f}x)")
+
+
+def evaluate(hard: dict) -> list[dict]:
+    """Issue #12's acceptance targets on the hard section, each with its numbers."""
+    out: list[dict] = []
+
+    def add(name: str, met: bool | None, detail: str) -> None:
+        out.append({"target": name, "met": met, "detail": detail})
+
+    for n, sets in sorted(hard.get("horizons", {}).items(), key=lambda kv: int(kv[0])):
+        if n not in ("10", "16"):
+            continue
+        for name, r in sets.items():
+            _speed_target(add, n, name, r)
+            ours = r["ours"]
+            if r["recorded"]:
+                cold, warm = ours["exact/cold/hot"], ours["exact/warm/hot"]
+                share = cold["active"]["share"]
+                ic, iw = cold["iterations_total"], warm["iterations_total"]
+                binding = share >= hard["binding_share"]
+                met = iw <= ic and (not binding or iw <= 0.6 * ic)
+                add(f"hard: warm total iterations <= cold{' and >= 40 % fewer (binding set)' if binding else ''} "
+                    f"({name}, N = {n})", met,
+                    f"warm {iw} vs cold {ic} iterations ({(1 - iw / ic) * 100 if ic else 0:.0f} % fewer); "
+                    f"active constraint in {share * 100:.0f} % of the problems")
+                if n == "10":
+                    u = warm["update"]
+                    add(f"hard: max update <= 4x median, hot, warm ({name}, N = 10)",
+                        u["max_us"] <= 4 * u["median_us"],
+                        f"max {u['max_us']:.1f} us, median {u['median_us']:.1f} us ({u['max_us'] / u['median_us']:.1f}x)")
+            else:
+                u = ours["exact/cold/hot"]["update"]
+                bp = _fastest(r["anchors"], "ratio_p99")
+                detail = (f"ours cold max {u['max_us']:.0f} us, p99 {u['p99_us']:.0f} us; fastest anchor at p99 "
+                          f"{bp[0]} {bp[1]['p99_us']:.0f} us ({bp[1]['ratio_p99']:.1f}x)" if bp else "")
+                if n == "10":
+                    add("hard: random hard set N = 10 max < 600 us", u["max_us"] < 600, detail)
+                    if bp:
+                        add("hard: random hard set N = 10 p99 >= 6x faster than the best anchor's p99",
+                            bp[1]["ratio_p99"] >= 6, detail)
+                else:
+                    add(f"(info) random hard set N = {n}", None, detail)
+    cl = hard.get("closed_loop")
+    if cl and "error" not in cl:
+        add("(info) closed-loop median explained (1 m/s trot, N = 10)", None, closed_loop_text(cl))
+    return out
+
+
+def closed_loop_text(cl: dict) -> str:
+    return (f"in the MuJoCo loop {cl['in_loop']['median_us']:.1f} us median (p99 {cl['in_loop']['p99_us']:.1f}); "
+            f"the same {cl['n_problems']} problems in the harness: hot {cl['hot_warm']['median_us']:.1f} us warm / "
+            f"{cl['hot_cold']['median_us']:.1f} us cold, after evicting the caches {cl['evict_warm']['median_us']:.1f} "
+            f"us warm / {cl['evict_cold']['median_us']:.1f} us cold (max iterations {cl['hot_warm']['iterations_max']})")
+
+
+# ------------------------------------------------------------------ README
+def _f(v: float | None) -> str:
+    if v is None:
+        return "-"
+    return f"{v:,.0f}" if v >= 1000 else f"{v:.1f}"
+
+
+def render(hard: dict) -> list[str]:
+    """README lines of the hard section."""
+    tol = "; ".join(f"{k}: {v}" for k, v in hard["tolerances"].items())
+    lines = ["", "## Hard problems (issue #12)", "",
+             "Recorded sets: consecutive MPC problems of closed-loop MuJoCo runs at the set's horizon "
+             "(`bench/data/hard_<set>_n<N>.npz`, `python -m mpcgen.bench.hard_sets`); `random_hard`: seeded cases "
+             "with large velocity errors, tilts to 0.8 rad, mu 0.01-0.3, f_max 0.6-1.5 x the weight share, 1-3 "
+             "contacts per step (`hard_sets.random_hard_params`). *active*: share of problems with an active "
+             "constraint at the solution (ours, cold), active-set size median (of those) / max. Ours: whole update "
+             "(`<name>_solve`), C harness, -O2; *hot*: median of repeated calls per problem; *evict*: one call per "
+             f"problem after writing {hard['evict_bytes'] / 2**20:.0f} MiB (2x the {hard['llc_bytes'] / 2**20:.0f} MiB "
+             "last-level cache), in order. Times are per-problem figures; median / p99 / max over problems. "
+             f"Iterations: total over the set. Anchor tolerances: {tol}.", ""]
+    for n, sets in sorted(hard.get("horizons", {}).items(), key=lambda kv: int(kv[0])):
+        lines += [f"### N = {n}", "",
+                  "| set | problems | active | sizes | ours warm hot med / p99 / max | ours cold hot med / p99 / max | "
+                  "ours evict med / p99 | dense cold med / p99 | iterations cold / warm | fastest anchor med (x) | "
+                  "fastest anchor p99 (x) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+        for name, r in sets.items():
+            lines.append(_summary_row(name, r))
+        keys = [f"{s}/{f}/{st}" for s, f, st in ANCHORS]
+        lines += ["", f"Anchors at N = {n}: median / p99 us (problems solved of the set where the budget stopped "
+                  "it; max |U - U_ref| N):", "",
+                  "| set | " + " | ".join(keys) + " |", "|---|" + "---|" * len(keys)]
+        for name, r in sets.items():
+            cells = []
+            for k in keys:
+                e = r["anchors"].get(k)
+                if not e:
+                    cells.append("")
+                elif "error" in e:
+                    cells.append("failed")
+                else:
+                    part = "" if e["n_problems"] == e["n_planned"] else f" ({e['n_problems']})"
+                    cells.append(f"{_f(e['median_us'])} / {_f(e['p99_us'])}{part}; {e['err_max_N']:.0e}")
+            lines.append(f"| {name} | " + " | ".join(cells) + " |")
+        lines.append("")
+    cl = hard.get("closed_loop")
+    if cl:
+        lines += ["### Closed-loop median", "", closed_loop_text(cl) if "error" not in cl else cl["error"], ""]
+    return lines
+
+
+def _summary_row(name: str, r: dict) -> str:
+    o = r["ours"]
+    cold = o["exact/cold/hot"]
+    act = cold["active"]
+
+    def mpm(key: str, with_max: bool = True) -> str:
+        e = o.get(key)
+        if not e:
+            return "-"
+        u = e["update"]
+        return f"{_f(u['median_us'])} / {_f(u['p99_us'])}" + (f" / {_f(u['max_us'])}" if with_max else "")
+
+    warm = o.get("exact/warm/hot")
+    iters = f"{cold['iterations_total']} / {warm['iterations_total'] if warm else '-'}"
+    ev = "exact/warm/evict" if r["recorded"] else "exact/cold/evict"
+    bm, bp = _fastest(r["anchors"], "ratio_median"), _fastest(r["anchors"], "ratio_p99")
+    fm = f"{_f(bm[1]['median_us'])} {bm[0]} ({bm[1]['ratio_median']:.1f}x)" if bm else "-"
+    fp = f"{_f(bp[1]['p99_us'])} {bp[0]} ({bp[1]['ratio_p99']:.1f}x)" if bp else "-"
+    return (f"| {name} | {r['n_problems']} | {act['share'] * 100:.0f} % | {act['size_median']:.0f} / {act['size_max']} | "
+            f"{mpm('exact/warm/hot')} | {mpm('exact/cold/hot')} | {mpm(ev, False)} | "
+            f"{mpm('exact_dense/cold/hot', False)} | {iters} | {fm} | {fp} |")
