@@ -54,3 +54,7 @@ bench: setup ## benchmark ours vs qpOASES/OSQP/DAQP/ProxQP/HPIPM -> bench/result
 clean:
 	rm -rf $(BUILD) .pytest_cache
 	find . -name __pycache__ -type d -prune -exec rm -rf {} +
+
+.PHONY: embedded
+embedded: setup ## Cortex-M4F (float) + Cortex-M7 (double) bare-metal builds of N = 10, 16 at -O2/-Os, run once in QEMU; sizes table (embedded/run.py)
+	$(PY) embedded/run.py build
