@@ -6,7 +6,7 @@
 #
 # m4f: Cortex-M4F (mps2-an386), float build of the problem expected;
 # m7:  Cortex-M7 with the double-precision FPU (mps2-an500), double build expected.
-# The problem's full-QP data (*_qp_data.c: CasADi's condensed and sparse QP, for tests
+# The problem's full-QP data (*_qp_data.c, if generated: CasADi's condensed and sparse QP, for tests
 # and users' own solvers, never on the update path) is compiled only with QP_DATA=1.
 
 TARGET ?= m4f

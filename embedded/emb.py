@@ -109,6 +109,10 @@ def generate(spec: ProblemSpec, root: Path) -> Path:
     folder = root / "gen" / spec.name
     fresh = codegen.generate(spec, root / "gen" / "tmp" / spec.name)
     folder.mkdir(parents=True, exist_ok=True)
+    names = {f.name for f in fresh.iterdir()}
+    for f in sorted(folder.iterdir()):
+        if f.name not in names:
+            f.unlink()
     for f in sorted(fresh.iterdir()):
         dst = folder / f.name
         if not dst.exists() or dst.read_bytes() != f.read_bytes():
@@ -140,7 +144,14 @@ def recorded_params(name: str, *, horizon: int = 10, limit: int | None = None) -
         return params
     src = problem_spec(horizon=10, scalar=Scalar.DOUBLE)
     dst = problem_spec(horizon=horizon, scalar=Scalar.DOUBLE)
-    return np.array([rehorizon(p, src, dst) for p in params])
+
+    def one(p: np.ndarray) -> np.ndarray:
+        try:
+            return rehorizon(p, src, dst, gait="trotting")
+        except ValueError:  # the standing phase before the trot of the binding recording
+            return rehorizon(p, src, dst, gait="standing")
+
+    return np.array([one(p) for p in params])
 
 
 def write_cases(params: np.ndarray, path: Path) -> None:
@@ -195,8 +206,8 @@ def link(b: Build, params: np.ndarray, *, jobs: int = 2) -> Path:
 
 
 def warnings_of(b: Build, flag: str, *, jobs: int = 2) -> list[str]:
-    """Compiler warnings of the problem + runtime objects (with the full-QP data file)
-    under an extra warning ``flag`` (e.g. -Wdouble-promotion), not as errors."""
+    """Compiler warnings of the problem + runtime objects (with the full-QP data file if
+    the folder has one) under an extra warning ``flag`` (e.g. -Wdouble-promotion), not as errors."""
     probe = dataclasses.replace(b, out=b.out.with_name(b.out.name + "-warn" + flag.lstrip("-")))
     out = _make(probe, "objects", jobs=jobs, extra=["QP_DATA=1", f"EXTRA_CFLAGS={flag} -Wno-error={flag[2:]}"])
     return [ln for ln in out.splitlines() if "warning:" in ln]
@@ -243,11 +254,16 @@ class CaseResult:
     n_active: int
     ticks: int
     params_equal: bool
+    build_ticks: int    # <problem>_build_qp alone (the model, condensing, QP build)
     forces: np.ndarray  # (12,)
 
     @property
     def instructions(self) -> int:
         return self.ticks * INSTRUCTIONS_PER_TICK
+
+    @property
+    def build_instructions(self) -> int:
+        return self.build_ticks * INSTRUCTIONS_PER_TICK
 
 
 @dataclasses.dataclass(frozen=True)
@@ -276,6 +292,10 @@ class Run:
     def instructions(self) -> np.ndarray:
         return np.array([c.instructions for c in self.cases])
 
+    @property
+    def build_instructions(self) -> np.ndarray:
+        return np.array([c.build_instructions for c in self.cases])
+
 
 def _hex_double(s: str) -> float:
     return struct.unpack("<d", int(s, 16).to_bytes(8, "little"))[0]
@@ -295,11 +315,12 @@ def parse_output(text: str) -> Run:
         elif f[0] == "K":
             calib = (int(f[1], 16), int(f[2], 16))
         elif f[0] == "C":
-            v = [int(x, 16) for x in f[2:8]]
+            v = [int(x, 16) for x in f[2:9]]
             err = v[0] - (1 << 32) if v[0] >= 1 << 31 else v[0]
             status = STATUS_NAMES.get(v[1], f"unknown({v[1]})")
             results.append(CaseResult(setter_error=err, status=status, iterations=v[2], n_active=v[3], ticks=v[4],
-                                      params_equal=bool(v[5]), forces=np.array([_hex_double(x) for x in f[8:20]])))
+                                      params_equal=bool(v[5]), build_ticks=v[6],
+                                      forces=np.array([_hex_double(x) for x in f[9:21]])))
         elif f[0] == "S":
             stack = (int(f[1], 16), int(f[2], 16))
         elif f[0] == "E":

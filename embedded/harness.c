@@ -6,7 +6,9 @@
  * Output lines (parsed by embedded/emb.py; numbers in hex, doubles as their IEEE bits):
  *   H <N> <NP> <sizeof workspace> <sizeof mpc_runtime> <cases> <scalar bytes>
  *   K <timer ticks of a 2 n + 1 instruction loop> <n>
- *   C <case> <setter error> <status> <iterations> <n_active> <ticks> <params equal> <12 forces>
+ *   C <case> <setter error> <status> <iterations> <n_active> <ticks> <params equal> <build ticks>
+ *     <12 forces>   (build ticks: <problem>_build_qp alone on the same parameters, run after
+ *     the update: the model, condensing and QP build share of an update)
  *   S <stack bytes used> <stack bytes reserved>
  *   E
  */
@@ -74,7 +76,7 @@ static void solve_case(int k)
     const double *p = emb_cases[k];
     double forces[12];
     mpc_info info;
-    uint32_t t0, t1;
+    uint32_t t0, t1, t2, t3;
     int i, err, status = -1;
     char *out = line;
     (void)mpc_init(&mpc);
@@ -85,6 +87,9 @@ static void solve_case(int k)
     (void)mpc_get_info(&mpc, &info);
     (void)mpc_get_forces(&mpc, forces);
     (void)mpc_get_params(&mpc, params_back);
+    t2 = board_timer_now();
+    (void)MPC_P_(build_qp)(&mpc.ws, params_back);
+    t3 = board_timer_now();
     *out++ = 'C';
     *out++ = ' ';
     out = put_u32(out, (uint32_t)k);
@@ -94,6 +99,7 @@ static void solve_case(int k)
     out = put_u32(out, (uint32_t)info.n_active);
     out = put_u32(out, t0 - t1);
     out = put_u32(out, memcmp(params_back, p, sizeof params_back) == 0 ? 1u : 0u);
+    out = put_u32(out, t2 - t3);
     for (i = 0; i < 12; ++i) out = put_double(out, forces[i]);
     end_line(out);
 }
