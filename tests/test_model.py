@@ -258,7 +258,8 @@ def test_realisable_inertia_fix():
 
 
 def test_mini_cheetah_loads_in_mujoco_with_same_mass_properties(robots):
-    mujoco = pytest.importorskip("mujoco")
+    import mujoco
+
     mc = robots["mini_cheetah"]
     spec = mujoco.MjSpec.from_file(mc.urdf_path)
     spec.worldbody.first_body().add_freejoint()

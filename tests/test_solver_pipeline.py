@@ -160,24 +160,30 @@ def test_warm_start_along_a_closed_loop_trot(problem_builder):
 
 @pytest.mark.parametrize("horizon,n_cases", [(5, 100), (10, 150), (16, 80), (30, 40)])
 def test_admm_within_documented_tolerance(horizon, n_cases, problem_builder):
+    """Every case has a solution (the exact reference solves each one); ADMM solves at
+    least 95 % of them, to the documented 1e-3, and says which ones it did not."""
     spec = std_spec(horizon, solver="admm")
     solver = Solver(problem_builder(spec)[1], spec)
     qp = condense.condensed_qp(spec)
     rng = np.random.default_rng(200 + horizon)
     worst = 0.0
     n_solved = 0
+    not_solved: dict[str, int] = {}
     for i in range(n_cases):
         case = cases.random_case(rng, horizon=horizon, kind=KINDS[i % len(KINDS)])
         p = case.params(spec)
         res = solver.solve(p, warm_start=False)
-        if res.status != "solved":
-            continue
-        n_solved += 1
         h, g, a, lba, uba = (np.array(o.full()) for o in qp(p))
         ref = reference.solve(h, g.ravel(), a, lba.ravel(), uba.ravel(), "daqp")
+        assert ref.success, (i, KINDS[i % len(KINDS)])
+        if res.status != "solved":
+            not_solved[res.status] = not_solved.get(res.status, 0) + 1
+            continue
+        n_solved += 1
         worst = max(worst, _rel(res.u.reshape(-1), ref.x))
-    print(f"ADMM N={horizon}: {n_solved}/{n_cases} solved, max rel U error {worst:.2e}")
+    print(f"ADMM N={horizon}: {n_solved}/{n_cases} solved, max rel U error {worst:.2e}, not solved {not_solved}")
     assert n_solved >= 0.95 * n_cases
+    assert set(not_solved) <= {"max_iter"}, not_solved  # an unsolved case runs out of iterations, nothing else
     assert worst <= 1e-3
 
 
