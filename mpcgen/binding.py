@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 
 from .problem import ProblemSpec
+from .status import STATUS_NAMES, check_struct_sizes, status_name
 
 _DP = ctypes.POINTER(ctypes.c_double)
-
-STATUS_NAMES = {0: "solved", 1: "max_iter", 2: "numerical_error", 3: "invalid_input"}
+__all__ = ["Solver", "SolveResult", "STATUS_NAMES"]
 
 
 class _Settings(ctypes.Structure):
@@ -54,6 +54,7 @@ class Solver:
         size = getattr(self.lib, f"{pre}_workspace_size")
         size.restype = ctypes.c_ulong
         self._ws = (ctypes.c_char * int(size()))()
+        check_struct_sizes(self.lib, {f"{pre}_info_size": _Info, f"{pre}_settings_size": _Settings})
         init = getattr(self.lib, f"{pre}_init")
         init(self._ws)
         self._u = np.zeros(spec.nu)
@@ -72,7 +73,7 @@ class Solver:
         m = get(self._ws, feet.ctypes.data_as(ctypes.POINTER(ctypes.c_int)), h.ctypes.data_as(_DP),
                 g.ctypes.data_as(_DP))
         nv = 3 * m
-        return STATUS_NAMES.get(st, str(st)), feet[:m].copy(), h[: nv * nv].reshape(nv, nv), g[:nv].copy()
+        return status_name(st), feet[:m].copy(), h[: nv * nv].reshape(nv, nv), g[:nv].copy()
 
     def reset(self) -> None:
         """Forget the warm start."""
@@ -89,7 +90,7 @@ class Solver:
         self._solve(self._ws, p.ctypes.data_as(_DP), ctypes.byref(self.settings),
                     self._u.ctypes.data_as(_DP), ctypes.byref(info))
         return SolveResult(
-            status=STATUS_NAMES.get(info.status, f"unknown({info.status})"),
+            status=status_name(info.status),
             u=self._u.reshape(self.spec.horizon, 4, 3).copy(),
             iterations=info.iterations, n_active=info.n_active, bad_param=info.bad_param,
             primal_residual=info.primal_residual, dual_residual=info.dual_residual, objective=info.objective,

@@ -1,47 +1,27 @@
-"""Command line: ``mpcgen generate | solve | demo | sim | bench``."""
+"""Command line: ``mpcgen generate | solve | check | demo | sim | sweep | bench``.
+
+Only argument parsing, calls into the library (:mod:`mpcgen.api`) and printing."""
 from __future__ import annotations
 
 import argparse
+import contextlib
+import json
+import os
 import sys
 import time
 from pathlib import Path
-from typing import Sequence
+from typing import IO, Iterator, Sequence
 
-from .problem import Discretization, Factorization, FeetMode, ProblemSpec, Scalar, SolverKind
+import numpy as np
 
-DEFAULT_ROBOT = "mini_cheetah"
+from . import api, codegen
+from .api import DEFAULT_ROBOT, CaseFormat
+from .problem import Discretization, Factorization, FeetMode, ProblemSpec, SolverKind
 
-
-def spec_for_robot(robot: str, *, horizon: int, dt: float, name: str | None = None,
-                   urdf: str | None = None, srdf: str | None = None,
-                   discretization: str = "zoh", feet: str = "fixed", scalar: str = "double",
-                   solver: str = "exact", factorization: str | None = None, mass: float | None = None,
-                   inertia: Sequence[float] | None = None,
-                   q_standing: Sequence[float] | None = None) -> ProblemSpec:
-    """The problem spec of a robot: MIT's numbers for the Mini Cheetah, Pinocchio's
-    mass and inertia for every other robot (both overridable)."""
-    from . import model
-
-    if urdf:
-        import numpy as np
-
-        rm = model.load_urdf(urdf, srdf=srdf, q_standing=None if q_standing is None else np.asarray(q_standing))
-        robot = rm.name
-    elif robot == "mini_cheetah":
-        rm = model.load_robot(robot, mass=model.MIT_MINI_CHEETAH_MASS,
-                              inertia=model.MIT_MINI_CHEETAH_INERTIA)
-    else:
-        rm = model.load_robot(robot)
-    if mass is not None or inertia is not None:
-        rm = rm.with_overrides(mass=mass, inertia_body=inertia)
-    inertia_t = tuple(tuple(float(v) for v in row) for row in rm.inertia_body)
-    return ProblemSpec(
-        name=name or f"{robot}_n{horizon}", horizon=horizon, dt=dt, robot=robot,
-        discretization=Discretization(discretization), feet=FeetMode(feet), scalar=Scalar(scalar),
-        solver=SolverKind(solver), factorization=None if factorization is None else Factorization(factorization),
-        mass=float(rm.mass), inertia=inertia_t,
-        standing_height=float(rm.base_height),
-    )
+# Temporary re-exports for modules that still import these from the CLI (sim/simulate.py,
+# bench/record.py, tests): they move to ``from mpcgen.api import ...``, then these go.
+from .api import load_cases_file, solve_cases, spec_for_robot, standing_case  # noqa: E402,F401
+from .build import build_problem  # noqa: E402,F401
 
 
 def _add_problem_args(p: argparse.ArgumentParser) -> None:
@@ -62,82 +42,43 @@ def _add_problem_args(p: argparse.ArgumentParser) -> None:
                    help="solver arithmetic in float")
     p.add_argument("--mass", type=float)
     p.add_argument("--inertia", type=float, nargs=3, metavar=("IXX", "IYY", "IZZ"))
-    p.add_argument("--name", help="C prefix and folder name (default ROBOT_nN)")
+    p.add_argument("--name", help="C prefix and folder name (default ROBOT_nN; not mpc*, mpcg*, casadi*)")
+    p.add_argument("--export-full-qp", action="store_true",
+                   help="also emit *_qp_data.c: the full condensed and sparse QP as C functions "
+                        "(for your own QP solver; the MPC update never calls it)")
 
 
 def _spec_from_args(a: argparse.Namespace) -> ProblemSpec:
     if a.solver == "admm" and a.factorization == "riccati":
         raise SystemExit("mpcgen: --factorization riccati is for the exact solver (ADMM factorises H densely)")
-    return spec_for_robot(a.robot, horizon=a.horizon, dt=a.dt, name=a.name, urdf=a.urdf, srdf=a.srdf,
-                          discretization=a.discretization, feet=a.feet, scalar=a.scalar, solver=a.solver,
-                          factorization=a.factorization, mass=a.mass, inertia=a.inertia, q_standing=a.q_standing)
+    return api.spec_for_robot(a.robot, horizon=a.horizon, dt=a.dt, name=a.name, urdf=a.urdf, srdf=a.srdf,
+                              discretization=Discretization(a.discretization), feet=FeetMode(a.feet),
+                              scalar=a.scalar, solver=SolverKind(a.solver),
+                              factorization=None if a.factorization is None else Factorization(a.factorization),
+                              mass=a.mass, inertia=a.inertia, q_standing=a.q_standing,
+                              export_full_qp=a.export_full_qp)
 
 
 def cmd_generate(a: argparse.Namespace) -> int:
-    from . import codegen
-
     t0 = time.perf_counter()
     spec = _spec_from_args(a)
     out = Path(a.out or f"generated/{spec.name}")
-    codegen.generate(spec, out)
+    codegen.generate(spec, out, force=a.force)
     print(f"generated {spec.name} (N={spec.horizon}, {spec.discretization.value}, {spec.feet.value} feet, "
-          f"{spec.scalar.value}, {spec.solver.value}, {spec.factorization.value}) in {out} [{time.perf_counter() - t0:.1f} s]")
+          f"{spec.scalar.value}, {spec.solver.value}, {spec.factorization.value}"
+          f"{', full-QP export' if spec.export_full_qp else ''}) in {out} [{time.perf_counter() - t0:.1f} s]")
     return 0
 
 
-def standing_case(spec: ProblemSpec):
-    """All feet under the hips, at the nominal height, zero error (the demo's case)."""
-    import numpy as np
-
-    from .cases import Case
-
-    n = spec.horizon
-    ref = np.zeros((n, 12))
-    ref[:, 5] = spec.standing_height
-    values = {
-        "position": np.array([0.0, 0.0, spec.standing_height]), "velocity": np.zeros(3),
-        "quaternion": np.array([1.0, 0.0, 0.0, 0.0]), "angular_velocity": np.zeros(3),
-        "feet": np.array([[0.19, -0.11, -1.0], [0.19, 0.11, -1.0], [-0.19, -0.11, -1.0], [-0.19, 0.11, -1.0]])
-        * np.array([1.0, 1.0, spec.standing_height]),
-        "reference": ref, "contacts": np.ones((n, 4)),
-    }
-    values.update({k: np.asarray(v, dtype=float).reshape(np.shape(v)) for k, v in spec.default_values().items()
-                   if k != "dt"})
-    return Case(horizon=n, dt=spec.dt, discretization=spec.discretization, values=values)
-
-
-def build_problem(spec: ProblemSpec, folder: Path | None = None) -> tuple[Path, Path]:
-    """Generate (unless ``folder`` already holds this exact problem) and compile a problem
-    into the cache; returns (folder, shared library)."""
-    import json
-
-    from . import build, codegen
-
-    key = codegen.problem_hash(spec)
-    if folder is not None and (folder / "manifest.json").exists():
-        if json.loads((folder / "manifest.json").read_text()).get("problem_hash") != key:
-            folder = None
-    if folder is None:
-        folder = build.cache_dir() / f"{spec.name}-{key}"
-        if not (folder / "manifest.json").exists():
-            codegen.generate(spec, folder)
-    lib = build.compile_shared(build.problem_sources(folder), build.cache_dir() / f"lib{spec.name}-{key}.so",
-                               include_dirs=[folder])
-    return folder, lib
-
-
 def cmd_demo(a: argparse.Namespace) -> int:
-    import numpy as np
-
     from .binding import Solver
 
     t0 = time.perf_counter()
-    spec = spec_for_robot(a.robot, horizon=a.horizon, dt=a.dt)
-    folder, lib = build_problem(spec, Path("generated") / spec.name)
+    spec = api.spec_for_robot(a.robot, horizon=a.horizon, dt=a.dt)
+    folder, lib = build_problem(spec)
     print(f"[1/3] problem {spec.name}: {folder} ({time.perf_counter() - t0:.1f} s)")
     solver = Solver(lib, spec)
-    case = standing_case(spec)
-    p = case.params(spec)
+    p = api.standing_case(spec).params(spec)
     reps = 2000
     t1 = time.perf_counter()
     for _ in range(reps):
@@ -160,94 +101,74 @@ def cmd_demo(a: argparse.Namespace) -> int:
     return main(sim_args)
 
 
-def load_cases_file(path: str) -> list:
-    """The case list of a cases file: one case, an array, or an object with 'cases'."""
-    import json
-
-    text = sys.stdin.read() if path == "-" else Path(path).read_text()
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path} is not JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
-    if isinstance(data, dict) and "cases" in data:
-        data = data["cases"]
-    elif isinstance(data, dict):
-        data = [data]
-    if not isinstance(data, list):
-        raise ValueError(f"{path}: expected a case, an array of cases or an object with 'cases'")
-    return data
+@contextlib.contextmanager
+def _output(path: str | None) -> Iterator[IO[str]]:
+    """The results file, opened (so checked writable) before anything is solved."""
+    if path is None:
+        yield sys.stdout
+        return
+    if Path(path).is_dir():
+        raise OSError(f"--out {path} is a folder")
+    with open(path, "w") as f:
+        yield f
 
 
-def solve_cases(raw_cases: list, *, solver: str = "exact", progress: bool = False) -> list[dict]:
-    """Solve every case through the C runtime; one result dict per case, in order."""
-    import dataclasses
+def _write_results(results: Iterator[dict], out: IO[str], fmt: CaseFormat) -> Iterator[dict]:
+    """Write each result as it comes (a JSON array, or JSON Lines) and pass it on."""
+    first = True
+    if fmt is not CaseFormat.JSONL:
+        out.write("[")
+    for r in results:
+        text = json.dumps(r)
+        if fmt is CaseFormat.JSONL:
+            out.write(text + "\n")
+        else:
+            out.write(("\n" if first else ",\n") + text)
+        first = False
+        yield r
+    if fmt is not CaseFormat.JSONL:
+        out.write("\n]\n")
 
-    from . import cases as cases_mod
-    from .runtime import Runtime, RuntimeError_
 
-    runtimes: dict[tuple, Runtime] = {}
-    results: list[dict] = []
-    t0 = time.perf_counter()
-    for idx, raw in enumerate(raw_cases):
-        try:
-            case = cases_mod.parse_case(raw)
-        except cases_mod.CaseError as exc:
-            results.append({"status": "invalid_input", "error": str(exc)})
-            continue
-        spec = dataclasses.replace(case.spec(), solver=SolverKind(solver))
-        spec = dataclasses.replace(spec, name=spec.name + ("_admm" if solver == "admm" else ""))
-        key = (spec.horizon, spec.discretization, spec.feet, spec.solver)
-        if key not in runtimes:
-            if progress:
-                print(f"  building {spec.name} (N={spec.horizon}, {spec.discretization.value}, "
-                      f"{spec.feet.value} feet, {solver})", file=sys.stderr)
-            runtimes[key] = Runtime(spec)
-        rt = runtimes[key]
-        v = case.values
-        try:
-            rt.set_robot(mass=float(v["mass"][0]), inertia=v["inertia"], mu=float(v["mu"][0]),
-                         f_max=float(v["f_max"][0]), weights=v["weights"], alpha=float(v["alpha"][0]),
-                         dt=case.dt, gravity=float(v["gravity"][0]))
-            rt.set_state(v["position"], v["velocity"], v["quaternion"], v["angular_velocity"])
-            rt.set_feet(v["feet"])
-            rt.set_reference(v["reference"])
-            rt.set_contacts(v["contacts"].astype(int))
-        except (RuntimeError_, ValueError) as exc:
-            results.append({"status": "invalid_input", "error": str(exc)})
-            continue
-        rt.set_solver(warm_start=False)
-        status = rt.solve()
-        info = rt.info()
-        u = rt.solution()
-        res = {"status": status, "forces": u[0].tolist(), "U": u.reshape(case.horizon, 12).tolist(),
-               "iterations": info.iterations, "solve_time_us": info.solve_time_us}
-        if status == "invalid_input":
-            res = {"status": status, "error": f"parameter at offset {info.bad_param} rejected by the solver"}
-        results.append(res)
-        if progress and (idx + 1) % 100 == 0:
-            print(f"  {idx + 1}/{len(raw_cases)} cases [{time.perf_counter() - t0:.1f} s]", file=sys.stderr)
-    return results
+def _progress(results: Iterator[dict], t0: float, every: int = 1000) -> Iterator[dict]:
+    for i, r in enumerate(results, 1):
+        if i % every == 0:
+            print(f"  {i} cases [{time.perf_counter() - t0:.1f} s]", file=sys.stderr)
+        yield r
+
+
+def _on_build(spec: ProblemSpec) -> None:
+    print(f"  building {spec.name} (N={spec.horizon}, {spec.discretization.value}, {spec.feet.value} feet, "
+          f"{spec.solver.value})", file=sys.stderr)
 
 
 def cmd_solve(a: argparse.Namespace) -> int:
-    import json
-
-    import numpy as np
-
-    raw = load_cases_file(a.cases)
-    print(f"mpcgen solve: {len(raw)} case(s) from {a.cases}, {a.solver} solver", file=sys.stderr)
-    results = solve_cases(raw, solver=a.solver, progress=True)
-    text = json.dumps(results, indent=1)
-    if a.out:
-        Path(a.out).write_text(text + "\n")
-    else:
-        print(text)
-    solved = [r for r in results if r["status"] == "solved"]
-    times = [r["solve_time_us"] for r in solved]
-    summary = {s: sum(r["status"] == s for r in results) for s in sorted({r["status"] for r in results})}
+    in_fmt = api.case_format(a.cases, a.input_format)
+    out_fmt = CaseFormat(a.format) if a.format != "auto" else api.case_format(a.out or "", CaseFormat.AUTO)
+    print(f"mpcgen solve: cases from {a.cases} ({in_fmt.value}), {a.solver} solver", file=sys.stderr)
+    counts: dict[str, int] = {}
+    times: list[float] = []
+    t0 = time.perf_counter()
+    with _output(a.out) as out:
+        raw = api.iter_cases_file(a.cases, fmt=in_fmt)
+        results = api.iter_solve_cases(raw, solver=SolverKind(a.solver), on_build=_on_build)
+        for r in _progress(_write_results(results, out, out_fmt), t0):
+            counts[r["status"]] = counts.get(r["status"], 0) + 1
+            if r["status"] == "solved":
+                times.append(r["solve_time_us"])
     med = f", update median {np.median(times):.1f} us, max {max(times):.1f} us" if times else ""
-    print(f"mpcgen solve: {summary}{med}" + (f"; results in {a.out}" if a.out else ""), file=sys.stderr)
+    print(f"mpcgen solve: {dict(sorted(counts.items()))}{med}" + (f"; results in {a.out}" if a.out else ""),
+          file=sys.stderr)
     return 0
+
+
+def cmd_check(a: argparse.Namespace) -> int:
+    from . import check
+
+    report = check.check_cases(api.iter_cases_file(a.cases, fmt=a.input_format), solver=SolverKind(a.solver),
+                               reference=check.Reference(a.reference), tol=a.tol, on_build=_on_build)
+    print(check.format_table(report, limit=a.show))
+    return 0 if report.passed else 1
 
 
 def cmd_bench(a: argparse.Namespace) -> int:
@@ -262,28 +183,71 @@ def _run_sim(a: argparse.Namespace) -> int:
     return int(run_from_args(a))
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="mpcgen", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
-    g = sub.add_parser("generate", help="emit a problem folder of C code")
-    _add_problem_args(g)
-    g.add_argument("--out", help="output folder (default generated/NAME)")
-    g.set_defaults(func=cmd_generate)
+def _run_sweep(a: argparse.Namespace) -> int:
+    from .sim.sweep_cli import run_from_args
+
+    return int(run_from_args(a))
+
+
+def _add_solve_parser(sub: argparse._SubParsersAction) -> None:
     sv = sub.add_parser("solve", help="solve MPC cases from a JSON file through the C runtime")
-    sv.add_argument("cases", help="JSON file: a case, an array of cases, or {'cases': [...]} ('-' = stdin)")
+    sv.add_argument("cases", help="JSON file: a case, an array of cases, or {'cases': [...]}; or JSON Lines "
+                                  "(.jsonl); '-' = stdin. Read and solved one case at a time")
     sv.add_argument("--solver", choices=[k.value for k in SolverKind], default="exact")
-    sv.add_argument("--out", help="write results here (default: stdout)")
+    sv.add_argument("--out", help="write results here (default: stdout); checked writable before solving")
+    sv.add_argument("--input-format", choices=[f.value for f in CaseFormat], default="auto",
+                    help="case file layout (auto: JSON Lines for .jsonl / .ndjson names)")
+    sv.add_argument("--format", choices=[f.value for f in CaseFormat], default="auto",
+                    help="results layout: a JSON array, or JSON Lines (auto: from the --out name)")
     sv.set_defaults(func=cmd_solve)
+
+
+def _add_check_parser(sub: argparse._SubParsersAction) -> None:
+    from .check import DEFAULT_TOL, Reference
+
+    ck = sub.add_parser("check", help="compare the generated solver with a reference solver and expected forces")
+    ck.add_argument("cases", help="case file as for 'solve' (cases may carry 'expected': {'forces', 'U'})")
+    ck.add_argument("--reference", choices=[r.value for r in Reference], default=Reference.DAQP.value,
+                    help="reference QP solver (default daqp; casadi: qpOASES through CasADi)")
+    ck.add_argument("--solver", choices=[k.value for k in SolverKind], default="exact")
+    ck.add_argument("--tol", type=float, default=DEFAULT_TOL,
+                    help=f"largest accepted difference, relative to max(1 N, |reference|) (default {DEFAULT_TOL:g})")
+    ck.add_argument("--input-format", choices=[f.value for f in CaseFormat], default="auto")
+    ck.add_argument("--show", type=int, default=20, help="rows of the table (worst first; default 20)")
+    ck.set_defaults(func=cmd_check)
+
+
+def _add_entry_points(sub: argparse._SubParsersAction) -> None:
     sm = sub.add_parser("sim", help="closed-loop MuJoCo simulation on the generated solver")
     from .sim.cli import add_sim_arguments  # imports nothing heavy (MUJOCO_GL stays settable)
 
     add_sim_arguments(sm)
     sm.set_defaults(func=_run_sim)
+    from .sim.sweep_cli import add_sweep_arguments  # light, as sim.cli
+
+    sw = sub.add_parser("sweep", help="parameter sweeps of simulations on Dask, results as Parquet")
+    add_sweep_arguments(sw)
+    sw.set_defaults(func=_run_sweep)
     from .bench.args import add_arguments as add_bench_arguments  # light: no solver imports
 
     bn = sub.add_parser("bench", help="benchmark the generated solvers against qpOASES, OSQP, DAQP, ProxQP, HPIPM")
     add_bench_arguments(bn)
     bn.set_defaults(func=cmd_bench)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``mpcgen`` argument parser."""
+    parser = argparse.ArgumentParser(prog="mpcgen", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    g = sub.add_parser("generate", help="emit a problem folder of C code")
+    _add_problem_args(g)
+    g.add_argument("--out", help="output folder (default generated/NAME)")
+    g.add_argument("--force", action="store_true",
+                   help="write into a non-empty folder that is not a generated problem (its files are kept)")
+    g.set_defaults(func=cmd_generate)
+    _add_solve_parser(sub)
+    _add_check_parser(sub)
+    _add_entry_points(sub)
     d = sub.add_parser("demo", help="generate, build and solve a standing case")
     d.add_argument("--robot", default=DEFAULT_ROBOT)
     d.add_argument("--horizon", type=int, default=10)
@@ -291,10 +255,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     d.add_argument("--duration", type=float, default=4.0, help="seconds of trot in the demo simulation")
     d.add_argument("--no-sim", action="store_true", help="skip the simulation")
     d.set_defaults(func=cmd_demo)
-    a = parser.parse_args(argv)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    a = build_parser().parse_args(argv)
     try:
         return int(a.func(a))
-    except (ValueError, FileNotFoundError, OSError) as exc:
+    except BrokenPipeError:  # `mpcgen solve ... | head`
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
+    except (ValueError, OSError) as exc:  # CaseFileError, CaseError, OutputFolderError, bad options
         print(f"mpcgen: error: {exc}", file=sys.stderr)
         return 2
 

@@ -12,7 +12,9 @@ from pathlib import Path
 
 import casadi as ca
 
-from . import __version__, condense, dynamics
+from . import condense, dynamics
+from ._version import __version__
+from .status import status_names
 from .problem import NX, NU_STEP, N_LEGS, ROWS_PER_FOOT, Factorization, ProblemSpec, Scalar, SolverKind
 
 #: Solver sources copied (prefixed) into every problem folder, in link order; the QP
@@ -26,8 +28,6 @@ def solver_sources(spec: ProblemSpec) -> tuple[str, ...]:
     """Stems of the C sources (and headers) a problem folder holds, in order."""
     stagewise = ("mpcg_riccati",) if spec.factorization is Factorization.RICCATI else ()
     return (*COMMON_SOURCES, *stagewise, SOLVER_FILES[spec.solver], "mpcg_mpc")
-
-_CASADI_FUNCS = ("model", "qp", "sparse_qp")
 
 
 def csrc_dir() -> Path:
@@ -105,18 +105,30 @@ def _casadi_c(funcs: list[ca.Function], fname: str, prefix: str, with_header: bo
     return src, hdr
 
 
-def _casadi_sources(spec: ProblemSpec, prefix: str) -> tuple[str, str, str]:
-    """(model C, QP-data C, header body) of the CasADi functions, warning-free under -Wextra.
+def _casadi_functions(spec: ProblemSpec, prefix: str) -> dict[str, ca.Function]:
+    """The CasADi functions the folder holds: the model (on every MPC update) and, when the
+    spec asks for the full-QP export, the condensed and sparse QPs."""
+    funcs = {"model": condense.model_function(spec, f"{prefix}_model")}
+    if spec.export_full_qp:
+        funcs["qp"] = condense.condensed_qp(spec, f"{prefix}_qp")
+        funcs["sparse_qp"] = condense.sparse_qp(spec, f"{prefix}_sparse_qp")
+    return funcs
+
+
+def _casadi_sources(spec: ProblemSpec, prefix: str) -> tuple[str, str | None, str]:
+    """(model C, QP-data C or None, header body) of the CasADi functions, warning-free
+    under -Wextra.
 
     The model function is on every MPC update; the full condensed and sparse QPs are for
-    users who bring their own solver (and for the tests), so they live in their own file.
+    users who bring their own solver (and for the tests), so they live in their own file,
+    written only when ``spec.export_full_qp`` asks for it.
     """
-    model = condense.model_function(spec, f"{prefix}_model")
-    qp = condense.condensed_qp(spec, f"{prefix}_qp")
-    sparse = condense.sparse_qp(spec, f"{prefix}_sparse_qp")
-    model_src, _ = _casadi_c([model], f"{prefix}_casadi.c", prefix, False)
-    qp_src, _ = _casadi_c([qp, sparse], f"{prefix}_qp_data.c", prefix + "_qpd", False)
-    _, hdr = _casadi_c([model, qp, sparse], f"{prefix}_all.c", prefix, True)
+    funcs = _casadi_functions(spec, prefix)
+    model_src, _ = _casadi_c([funcs["model"]], f"{prefix}_casadi.c", prefix, False)
+    qp_src = None
+    if spec.export_full_qp:
+        qp_src, _ = _casadi_c([funcs["qp"], funcs["sparse_qp"]], f"{prefix}_qp_data.c", prefix + "_qpd", False)
+    _, hdr = _casadi_c(list(funcs.values()), f"{prefix}_all.c", prefix, True)
     # Header body: drop the extern "C" wrappers (the public header has its own).
     hdr = hdr.replace('#ifdef __cplusplus\nextern "C" {\n#endif\n', "")
     hdr = hdr.replace('#ifdef __cplusplus\n} /* extern "C" */\n#endif\n', "")
@@ -128,11 +140,8 @@ def _casadi_sources(spec: ProblemSpec, prefix: str) -> tuple[str, str, str]:
 
 def _work_sizes(spec: ProblemSpec) -> dict[str, tuple[int, int, int, int]]:
     """(sz_arg, sz_res, sz_iw, sz_w) of each CasADi function."""
-    prefix = spec.name
-    funcs = {"model": condense.model_function(spec, f"{prefix}_model"),
-             "qp": condense.condensed_qp(spec, f"{prefix}_qp"),
-             "sparse_qp": condense.sparse_qp(spec, f"{prefix}_sparse_qp")}
-    return {name: (int(f.sz_arg()), int(f.sz_res()), int(f.sz_iw()), int(f.sz_w())) for name, f in funcs.items()}
+    return {name: (int(f.sz_arg()), int(f.sz_res()), int(f.sz_iw()), int(f.sz_w()))
+            for name, f in _casadi_functions(spec, spec.name).items()}
 
 
 def _macro_block(spec: ProblemSpec, prefix: str) -> str:
@@ -212,7 +221,8 @@ def render_header(spec: ProblemSpec, casadi_header: str) -> str:
         "",
         "/* ---- Dimensions and parameter layout ---- */",
         _macro_block(spec, prefix),
-        "/* ---- CasADi functions: model, condensed QP and sparse QP data ---- */",
+        "/* ---- CasADi functions: model" + (", condensed QP and sparse QP data" if spec.export_full_qp else "")
+        + " ---- */",
         casadi_header,
     ]
     for stem in ("mpcg_config", *solver_sources(spec)):
@@ -255,17 +265,54 @@ def _render_readme(manifest: dict) -> str:
     return "\n".join(lines)
 
 
-def generate(spec: ProblemSpec, out_dir: str | Path) -> Path:
-    """Write the problem folder ``out_dir`` for ``spec`` and return its path."""
-    out = Path(out_dir)
-    if spec.factorization is Factorization.RICCATI:
-        condense.check_stagewise_structure(spec)
+class OutputFolderError(ValueError):
+    """The output folder holds files that are not an earlier generation of a problem."""
+
+
+#: Files a generation writes besides those its manifest lists.
+_META_FILES = ("README.md", "manifest.json")
+
+
+def _earlier_generation(out: Path) -> set[str] | None:
+    """Names of the files an earlier generation wrote into ``out`` (from its manifest), or
+    None if ``out`` holds no mpcgen manifest."""
+    path = out / "manifest.json"
+    try:
+        man = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(man, dict) or "problem_hash" not in man or not isinstance(man.get("files"), dict):
+        return None
+    return {str(n) for n in man["files"]} | set(_META_FILES)
+
+
+def _prepare_output(out: Path, new_files: set[str], *, force: bool) -> None:
+    """Create ``out``; remove the files of an earlier generation that this one does not
+    write. Nothing else is ever removed: a non-empty folder that is not a generated
+    problem is refused unless ``force`` (then its files are kept, same names overwritten)."""
+    if out.exists() and not out.is_dir():
+        raise OutputFolderError(f"{out} exists and is not a folder")
     out.mkdir(parents=True, exist_ok=True)
+    earlier = _earlier_generation(out)
+    if earlier is None:
+        if any(out.iterdir()) and not force:
+            raise OutputFolderError(f"{out} is not empty and holds no mpcgen manifest; refusing to write into it "
+                                    "(choose an empty folder, or --force to write beside its files)")
+        return
+    for name in sorted(earlier - new_files):
+        stale = out / name
+        if "/" not in name and stale.is_file():
+            stale.unlink()
+
+
+def _problem_files(spec: ProblemSpec) -> dict[str, str]:
+    """The C sources and the header of a problem folder, by file name."""
     prefix = spec.name
     files: dict[str, str] = {}
     model_src, qp_src, hdr_body = _casadi_sources(spec, prefix)
     files[f"{prefix}_casadi.c"] = model_src
-    files[f"{prefix}_qp_data.c"] = qp_src
+    if qp_src is not None:
+        files[f"{prefix}_qp_data.c"] = qp_src
     files[f"{prefix}.h"] = render_header(spec, hdr_body)
     for stem in solver_sources(spec):
         text = (csrc_dir() / (stem + ".c")).read_text()
@@ -273,7 +320,12 @@ def generate(spec: ProblemSpec, out_dir: str | Path) -> Path:
         text = _prefixed(text, prefix)
         text = f'#include "{prefix}.h"\n' + text
         files[f"{prefix}_{stem[5:]}.c"] = text
-    manifest = {
+    return files
+
+
+def _manifest(spec: ProblemSpec, files: dict[str, str]) -> dict:
+    prefix = spec.name
+    return {
         "name": prefix,
         "mpcgen_version": __version__,
         "casadi_version": ca.__version__,
@@ -287,6 +339,7 @@ def generate(spec: ProblemSpec, out_dir: str | Path) -> Path:
         "parameters": [
             {"name": n, "offset": off, "shape": list(shape)} for n, (off, shape) in spec.layout.offsets().items()
         ],
+        "status": {str(code): name for code, name in status_names().items()},
         "layouts": {
             "parameters": "double[np]; each entry row-major at its offset",
             "U": "double[N][4][3]: step, leg (FR, FL, HR, HL), axis; world frame; ground on robot",
@@ -299,11 +352,24 @@ def generate(spec: ProblemSpec, out_dir: str | Path) -> Path:
                              for n, (na, nr, iw, w) in _work_sizes(spec).items()},
         "files": {name: hashlib.sha256(text.encode()).hexdigest() for name, text in sorted(files.items())},
     }
+
+
+def generate(spec: ProblemSpec, out_dir: str | Path, *, force: bool = False) -> Path:
+    """Write the problem folder ``out_dir`` for ``spec`` and return its path.
+
+    Only files an earlier generation listed in this folder's manifest are removed; a
+    non-empty folder without a manifest is refused unless ``force``
+    (:class:`OutputFolderError`)."""
+    out = Path(out_dir)
+    if spec.factorization is Factorization.RICCATI:
+        condense.check_stagewise_structure(spec)
+    files = _problem_files(spec)
+    manifest = _manifest(spec, files)
     files["README.md"] = _render_readme(manifest)
-    files["manifest.json"] = json.dumps(manifest, indent=2, sort_keys=True) + "\n"
-    for stale in out.iterdir():  # files of an earlier generation into this folder
-        if stale.is_file() and stale.name not in files and stale.suffix in (".c", ".h", ".json", ".md"):
-            stale.unlink()
-    for name, text in files.items():
-        (out / name).write_text(text)
+    files["manifest.json"] = json.dumps(manifest, indent=2, sort_keys=True, allow_nan=False) + "\n"
+    _prepare_output(out, set(files), force=force)
+    for name, text in files.items():  # the manifest last: a folder without one is incomplete
+        if name != "manifest.json":
+            (out / name).write_text(text)
+    (out / "manifest.json").write_text(files["manifest.json"])
     return out

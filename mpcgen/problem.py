@@ -12,12 +12,13 @@ import dataclasses
 import enum
 import hashlib
 import json
+import math
 import re
 from typing import Iterator
 
 import numpy as np
 
-from . import __version__
+from ._version import __version__
 
 NX = 13  #: state size [roll, pitch, yaw, p(3), w_world(3), v_world(3), g]
 NU_STEP = 12  #: inputs per step: 4 feet x 3 force components, leg-major
@@ -121,6 +122,38 @@ class ParamLayout:
 
 
 _IDENT = re.compile(r"^[a-z][a-z0-9_]*$")
+#: Longest problem name: every C symbol of the folder is the name plus a suffix of up to
+#: ~30 characters, and 64 keeps those within what any C toolchain treats as significant.
+MAX_NAME_LENGTH = 64
+#: Prefixes a problem name may not take: the runtime's symbols (``mpc_*``), CasADi's
+#: helpers in the generated code (``casadi_*``) and the solver templates' (``mpcg_*``).
+RESERVED_PREFIXES = ("mpc", "mpcg", "casadi")
+
+
+def check_name(name: object) -> str:
+    """``name`` if it can prefix a problem's C symbols; ValueError saying why not."""
+    if not isinstance(name, str) or not _IDENT.match(name):
+        raise ValueError(f"problem name {name!r} must be a lower-case C identifier ([a-z][a-z0-9_]*)")
+    if len(name) > MAX_NAME_LENGTH:
+        raise ValueError(f"problem name is {len(name)} characters long, at most {MAX_NAME_LENGTH} allowed")
+    for pre in RESERVED_PREFIXES:
+        if name == pre or name.startswith(pre + "_"):
+            raise ValueError(f"problem name '{name}' is reserved: '{pre}' and '{pre}_*' are the "
+                             + {"mpc": "C runtime's", "mpcg": "solver templates'", "casadi": "CasADi code's"}[pre]
+                             + " symbols (choose another name, e.g. 'my_" + name + "')")
+    return name
+
+
+def check_horizon(horizon: object) -> int:
+    """``horizon`` if it is a positive integer (not a bool); ValueError otherwise."""
+    if isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 1:
+        raise ValueError(f"horizon must be a positive integer, got {horizon!r}")
+    return horizon
+
+
+def _check_positive(name: str, value: object) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
+        raise ValueError(f"{name} must be a finite positive number, got {value!r}")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -149,16 +182,21 @@ class ProblemSpec:
     weights: tuple[float, ...] = MIT_WEIGHTS
     alpha: float = MIT_ALPHA
     standing_height: float = 0.29
+    #: also emit ``*_qp_data.c``: the full condensed and sparse QP as CasADi C functions
+    #: (for users' own solvers and for tests; the MPC update never calls them)
+    export_full_qp: bool = False
 
     def __post_init__(self) -> None:
-        if not _IDENT.match(self.name):
-            raise ValueError(f"problem name '{self.name}' must be a lower-case C identifier")
-        if not isinstance(self.horizon, int) or self.horizon < 1:
-            raise ValueError(f"horizon must be a positive integer, got {self.horizon!r}")
-        if not self.dt > 0:
-            raise ValueError(f"dt must be positive, got {self.dt!r}")
+        check_horizon(self.horizon)
+        check_name(self.name)
+        for field in ("dt", "mass", "mu", "f_max", "gravity", "alpha", "standing_height"):
+            _check_positive(field, getattr(self, field))
         if len(self.weights) != 12:
             raise ValueError("weights must have 12 entries")
+        if not all(math.isfinite(float(w)) and float(w) >= 0 for w in self.weights):
+            raise ValueError(f"weights must be finite and non-negative, got {self.weights!r}")
+        if not all(math.isfinite(float(v)) for row in self.inertia for v in row):
+            raise ValueError(f"inertia must be finite, got {self.inertia!r}")
         object.__setattr__(self, "discretization", Discretization(self.discretization))
         object.__setattr__(self, "feet", FeetMode(self.feet))
         object.__setattr__(self, "scalar", Scalar(self.scalar))
@@ -235,6 +273,7 @@ class ProblemSpec:
             "scalar": self.scalar.value,
             "solver": self.solver.value,
             "factorization": self.factorization.value,
+            "export_full_qp": bool(self.export_full_qp),
         }
 
     def options_hash(self) -> str:

@@ -16,13 +16,13 @@ import numpy as np
 
 from . import build
 from .problem import ProblemSpec
+from .status import check_struct_sizes, status_name
 
 _DP = ctypes.POINTER(ctypes.c_double)
 _IP = ctypes.POINTER(ctypes.c_int)
 
 GAIT_IDS = {"trotting": 0, "trot_running": 1, "bounding": 2, "pronking": 3, "pacing": 4, "galloping": 5,
             "walking": 6, "standing": 7}
-STATUS = {0: "solved", 1: "max_iter", 2: "numerical_error", 3: "invalid_input"}
 ERRORS = {-1: "null pointer", -2: "non-finite value", -3: "out of range", -4: "state and feet not set",
           -5: "wrong size for this problem"}
 RUNTIME_SOURCES = ("mpc_runtime.c", "mpc_gait.c", "mpc_reference.c")
@@ -76,15 +76,12 @@ class Info:
     objective: float
 
 
-def build_runtime(spec: ProblemSpec, folder: Path | None = None) -> Path:
+def build_runtime(spec: ProblemSpec) -> Path:
     """Compile the runtime with a generated problem into one shared library (cached)."""
-    from .cli import build_problem
-
-    folder, _ = build_problem(spec, folder)  # objects are cached: linking both is cheap
+    folder, _ = build.build_problem(spec)  # objects are cached: linking both is cheap
     rdir = runtime_dir()
     sources = [*build.problem_sources(folder), *(rdir / s for s in RUNTIME_SOURCES)]
-    out = Path(folder).parent / f"libmpcrt_{Path(folder).name}.so"
-    return build.compile_shared(sources, out, include_dirs=[folder, rdir],
+    return build.compile_shared(sources, include_dirs=[folder, rdir], name=f"libmpcrt_{spec.name}",
                                 defines=[f"MPC_PROBLEM={spec.name}", f"MPC_PROBLEM_UPPER={spec.name.upper()}"])
 
 
@@ -96,6 +93,7 @@ class Runtime:
         self.lib = ctypes.CDLL(str(lib_path or build_runtime(spec)))
         self.lib.mpc_runtime_size.restype = ctypes.c_ulong
         self._mem = (ctypes.c_char * int(self.lib.mpc_runtime_size()))()
+        check_struct_sizes(self.lib, {"mpc_info_size": _Info, "mpc_gait_state_size": _GaitState})
         self._fns: dict[str, ctypes._CFuncPtr] = {}
         self._call("mpc_init")
         n = spec.horizon
@@ -201,7 +199,7 @@ class Runtime:
     # solve ---------------------------------------------------------------------
     def solve(self) -> str:
         """One MPC update; returns the status name."""
-        return STATUS.get(self._call("mpc_solve"), "unknown")
+        return status_name(self._call("mpc_solve"))
 
     def forces(self) -> np.ndarray:
         """First-step forces (4 x 3, world, ground on robot)."""
@@ -228,6 +226,6 @@ class Runtime:
     def info(self) -> Info:
         i = _Info()
         self._call("mpc_get_info", ctypes.byref(i))
-        return Info(status=STATUS.get(i.status, "none"), iterations=i.iterations, n_stance=i.n_stance,
+        return Info(status="none" if i.status < 0 else status_name(i.status), iterations=i.iterations, n_stance=i.n_stance,
                     n_active=i.n_active, bad_param=i.bad_param, solve_time_us=i.solve_time_us,
                     primal_residual=i.primal_residual, dual_residual=i.dual_residual, objective=i.objective)

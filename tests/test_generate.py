@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from mpcgen import codegen
-from mpcgen.cli import spec_for_robot
+from mpcgen.api import spec_for_robot
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -81,3 +81,63 @@ def test_generate_from_any_urdf(tmp_path):
                          text=True)
     assert res.returncode == 2, res.stderr
     assert "found" in res.stderr.lower() and ("feet" in res.stderr.lower() or "foot" in res.stderr.lower()), res.stderr
+
+
+USER_FILES = {"my_main.c": "int main(void) { return 0; }\n", "config.h": "#define X 1\n",
+              "settings.json": '{"a": 1}\n', "NOTES.md": "# notes\n"}
+
+
+def _generate(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "mpcgen.cli", "generate", *args], cwd=REPO, capture_output=True,
+                          text=True)
+
+
+def test_generate_never_deletes_user_files(tmp_path):
+    """A non-empty folder that is not a generated problem is refused (nothing touched);
+    with --force the problem is written beside the user's files, which survive it and
+    every regeneration; only files of an earlier manifest are removed."""
+    out = tmp_path / "proj"
+    out.mkdir()
+    for name, text in USER_FILES.items():
+        (out / name).write_text(text)
+    res = _generate("--horizon", "5", "--out", str(out))
+    assert res.returncode == 2 and "--force" in res.stderr and "Traceback" not in res.stderr
+    assert {p.name: p.read_text() for p in out.iterdir()} == USER_FILES
+    assert _generate("--horizon", "5", "--out", str(out), "--force").returncode == 0
+    first = json.loads((out / "manifest.json").read_text())["files"]
+    # regenerate with another option set: the earlier problem's files go, the user's stay
+    res = _generate("--horizon", "5", "--name", "other_n5", "--export-full-qp", "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    names = {p.name for p in out.iterdir()}
+    assert not set(first) & names  # every file of the first generation removed ...
+    for name, text in USER_FILES.items():  # ... and none of the user's
+        assert (out / name).read_text() == text
+    man = json.loads((out / "manifest.json").read_text())
+    assert names == set(man["files"]) | {"manifest.json", "README.md"} | set(USER_FILES)
+    assert "other_n5_qp_data.c" in names
+
+
+def test_generate_rejects_bad_options_clearly(tmp_path):
+    out = tmp_path / "x"
+    cases = {("--dt", "inf"): "dt", ("--dt", "nan"): "dt", ("--horizon", "-1"): "horizon",
+             ("--horizon", "0"): "horizon", ("--name", "mpc"): "reserved", ("--name", "mpc_runtime"): "reserved",
+             ("--name", "casadi"): "reserved", ("--name", "casadi_x"): "reserved", ("--name", "a" * 300): "64",
+             ("--name", "Bad-Name"): "identifier", ("--mass", "inf"): "mass"}
+    for args, word in cases.items():
+        res = _generate(*args, "--out", str(out))
+        assert res.returncode == 2, (args, res.stderr)
+        assert word in res.stderr and "Traceback" not in res.stderr, (args, res.stderr)
+        assert "mini_cheetah_n-1" not in res.stderr
+        assert not out.exists(), args  # nothing written for a rejected problem
+
+
+def test_manifest_is_strict_json(tmp_path):
+    spec = spec_for_robot("mini_cheetah", horizon=4, dt=0.03)
+    folder = codegen.generate(spec, tmp_path / "m")
+
+    def no_constants(name: str) -> None:
+        raise AssertionError(f"manifest holds {name}")
+
+    man = json.loads((folder / "manifest.json").read_text(), parse_constant=no_constants)
+    assert man["defaults"]["dt"] == 0.03
+    assert man["status"]["0"] == "solved" and man["options"]["export_full_qp"] is False

@@ -1,6 +1,8 @@
 """The emitted QP data: C vs CasADi vs an independent numpy build; condensed vs sparse."""
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -18,11 +20,12 @@ def rel_err(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.max(np.abs(a[finite] - b[finite])) / max(1e-300, np.max(np.abs(b[finite]))))
 
 
-SPECS = [
-    std_spec(10),
-    std_spec(5, discretization="euler"),
-    std_spec(16, feet="per_step"),
-]
+def with_qp_export(spec: ProblemSpec) -> ProblemSpec:
+    """``spec`` with the full-QP export file (``*_qp_data.c``), under its own name."""
+    return dataclasses.replace(spec, name=spec.name + "_qpx", export_full_qp=True)
+
+
+SPECS = [with_qp_export(s) for s in (std_spec(10), std_spec(5, discretization="euler"), std_spec(16, feet="per_step"))]
 
 
 @pytest.mark.parametrize("spec", SPECS, ids=lambda s: s.name)
@@ -62,6 +65,26 @@ def test_model_function_c_equals_casadi(spec, problem_builder):
         p = cases.random_case(rng, horizon=spec.horizon).params(spec)
         for c, r in zip(cf.call("model", p), f(p)):
             assert rel_err(c, np.array(r.full()).ravel(order="F")) <= 1e-12
+
+
+def test_full_qp_export_only_on_request(tmp_path):
+    """The update never needs *_qp_data.c: it is emitted (and its functions declared) only
+    when the spec asks; the default folder builds and solves without it."""
+    from mpcgen import build, codegen
+    from mpcgen.binding import Solver
+
+    plain = std_spec(5)
+    folder = codegen.generate(plain, tmp_path / "plain")
+    assert not list(folder.glob("*_qp_data.c"))
+    header = (folder / f"{plain.name}.h").read_text()
+    assert f"{plain.name}_qp(" not in header and f"{plain.name}_sparse_qp(" not in header
+    lib = build.compile_shared(build.problem_sources(folder), tmp_path / "libplain.so", include_dirs=[folder])
+    p = cases.random_case(np.random.default_rng(1), horizon=5, kind="standing").params(plain)
+    assert Solver(lib, plain).solve(p).status == "solved"
+    full = with_qp_export(plain)
+    folder = codegen.generate(full, tmp_path / "full")
+    assert (folder / f"{full.name}_qp_data.c").exists()
+    assert f"{full.name}_sparse_qp(" in (folder / f"{full.name}.h").read_text()
 
 
 def test_power_factors_reproduce_discrete_powers():
