@@ -28,12 +28,14 @@ from .sets import ProblemSet, error_stats, problem_folder, time_stats
 #: anchors: (solver, form, start); ``*_native`` run in C harnesses
 ANCHORS = (("daqp", "reduced", "cold"), ("daqp_native", "reduced", "cold"), ("qpoases", "reduced", "cold"),
            ("qpoases", "reduced", "warm"), ("hpipm", "sparse_reduced", "cold"),
-           ("hpipm_native", "sparse_reduced", "cold"), ("piqp", "reduced", "cold"),
+           ("hpipm_native", "sparse_reduced", "cold"), ("hpipm_native_speed", "sparse_reduced", "cold"),
+           ("piqp", "reduced", "cold"),
            ("piqp", "sparse_reduced", "cold"))
 TOLERANCES = {
     "daqp": "exact (dual active set)", "daqp_native": "exact (dual active set, default settings)",
     "qpoases": "MPC preset (setToMPC)", "hpipm": f"mode speed, residuals {others.HPIPM_TOL:g} (CasADi plugin)",
     "hpipm_native": f"mode {native.HPIPM_MODE}, tol_stat/eq/ineq/comp {native.HPIPM_TOL:g}",
+    "hpipm_native_speed": f"mode speed, tol_stat/eq/ineq/comp {others.HPIPM_TOL:g} (the plugin's settings)",
     "piqp": f"eps_abs {others.PIQP_EPS:g}, eps_rel 0",
 }
 #: a set is "binding" when at least this share of its problems has an active constraint
@@ -51,13 +53,14 @@ class HardConfig:
     reps: int = 15
     native_reps: int = 3
     anchor_budget_s: float = 5.0
+    anchor_repeats: int = 3  # Python-timed anchors: solves per problem (median)
     min_problems: int = 30
     closed_loop: bool = True
 
 
 HARD_FULL = HardConfig()
 HARD_QUICK = HardConfig(horizons=(10,), sets=("slippery_push", "go1_trot25"), n_problems=60, n_random=30, reps=5,
-                        native_reps=1, anchor_budget_s=0.4, min_problems=5, closed_loop=False)
+                        native_reps=1, anchor_budget_s=0.4, anchor_repeats=1, min_problems=5, closed_loop=False)
 
 
 def _ours(pset: ProblemSet, robot: str, cfg: HardConfig, u_ref: np.ndarray, progress: Callable[[str], None],
@@ -96,13 +99,15 @@ def _ours(pset: ProblemSet, robot: str, cfg: HardConfig, u_ref: np.ndarray, prog
 
 def _anchor(solver: str, form: str, start: str, pset: ProblemSet, cfg: HardConfig) -> tuple[others.VariantResult, dict]:
     qps = [pset.qp(form, i) for i in range(len(pset))]
-    if solver == "hpipm_native":
-        run = native.run_hpipm(qps, reps=cfg.native_reps)
+    if solver in ("hpipm_native", "hpipm_native_speed"):
+        speed = solver == "hpipm_native_speed"
+        run = native.run_hpipm(qps, reps=cfg.native_reps, mode="speed" if speed else native.HPIPM_MODE,
+                               tol=others.HPIPM_TOL if speed else native.HPIPM_TOL)
         return run.result, {k: float(np.median(v)) for k, v in run.parts.items()}
     if solver == "daqp_native":
         run = native.run_daqp(qps, reps=cfg.native_reps)
         return run.result, {k: float(np.median(v)) for k, v in run.parts.items()}
-    v = others.run_variant(solver, form, start, lambda i: qps[i], len(pset), repeats=1,
+    v = others.run_variant(solver, form, start, lambda i: qps[i], len(pset), repeats=cfg.anchor_repeats,
                            budget_s=cfg.anchor_budget_s, min_problems=cfg.min_problems)
     return v, {}
 
@@ -212,10 +217,11 @@ def closed_loop_check(progress: Callable[[str], None]) -> dict:
 
 # ------------------------------------------------------------------ targets
 def _fastest(anchors: dict, ratio: str) -> tuple[str, dict] | None:
-    """The anchor with the smallest ``ratio`` (its time over ours on the same problems)."""
+    """The anchor with the smallest ``ratio`` (its time over ours on the same problems); the
+    CasADi HPIPM plugin is shown but not an anchor (native HPIPM is)."""
     best = None
     for key, e in anchors.items():
-        if "error" in e or e["not_solved"] > 0.5 * e["n_problems"]:
+        if "error" in e or key.startswith("hpipm/") or e["not_solved"] > 0.5 * e["n_problems"]:
             continue
         if best is None or e[ratio] < best[1][ratio]:
             best = (key, e)

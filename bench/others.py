@@ -44,7 +44,7 @@ QPOASES_MPC = dict(enableRamping=False, enableFarBounds=True, enableFlippingBoun
 OSQP_EPS = 1e-4
 PROXQP_EPS = 1e-6
 HPIPM_TOL = 1e-6
-PIQP_EPS = 1e-9
+PIQP_EPS = 1e-11
 BIG = 1e20
 
 
