@@ -2,6 +2,7 @@
 
     python embedded/run.py build            # `make embedded`: both targets, -O2 and -Os, N = 10 and 16
     python embedded/run.py report [--quick] # everything: sizes, accuracy, instructions -> embedded/RESULTS.md
+    python embedded/run.py render           # RESULTS.md again from RESULTS.json (builds must still exist)
 
 Build folders live under $EMB_ROOT (default build/embedded in the repository).
 """
@@ -255,7 +256,9 @@ def _ram_section(rows: list[SizeRow], root: Path) -> str:
     return "\n".join(out)
 
 
-def cmd_report(root: Path, *, quick: bool, out_md: Path) -> None:
+def collect(root: Path, *, quick: bool) -> dict:
+    """Every measurement of the report (sizes at N = 10, 16, 30; runs at -O2 for N = 5
+    (MIT) ... 30, at -Os for N = 10; -Wdouble-promotion of the float build)."""
     horizons = (10, 16) if quick else (10, 16, 30)
     sizes = [size_row(t, o, n, root) for n in horizons for t in emb.Target for o in emb.Opt]
     runs: list[RunRow] = []
@@ -264,8 +267,45 @@ def cmd_report(root: Path, *, quick: bool, out_md: Path) -> None:
             runs += run_rows(t, emb.Opt.O2, n, root, quick=quick)
         runs += [r for r in run_rows(t, emb.Opt.OS, 10, root, quick=quick) if r.dataset != "mit"]
     promo = double_promotion(_build(emb.Target.M4F, emb.Opt.O2, 10, root))
+    return {"sizes": [dataclasses.asdict(r) for r in sizes], "runs": [dataclasses.asdict(r) for r in runs],
+            "double_promotion": promo}
+
+
+def _summary(sizes: list[SizeRow], runs: list[RunRow]) -> str:
+    def size(t: str, n: int) -> SizeRow | None:
+        return next((r for r in sizes if r.target == t and r.opt == "-O2" and r.horizon == n), None)
+
+    out = []
+    f10, d10 = size("m4f", 10), size("m7", 10)
+    if f10 and d10:
+        out.append(f"- Static RAM of the m4f float build at N = 10: {f10.static_ram / 1024:.1f} KiB (goal <= 64 KiB: "
+                   f"{'met' if f10.static_ram <= 64 * 1024 else 'not met'}); double workspace at N = 10: "
+                   f"{d10.workspace / 1024:.1f} KiB (goal <= 100 KiB: "
+                   f"{'met' if d10.workspace <= 100 * 1024 else 'not met'}).")
+    bad = [r for r in runs if not r.passes()]
+    out.append(f"- Accuracy: {sum(r.n for r in runs)} board solves in {len(runs)} (target, opt, N, set) runs; "
+               + ("all within tolerance." if not bad else
+                  "outside tolerance: " + ", ".join(f"{r.target} N={r.horizon} {r.dataset}" for r in bad) + "."))
+    for t in ("m4f", "m7"):
+        rec = [r for r in runs if r.target == t and r.opt == "-O2" and r.horizon == 10 and r.dataset in ("binding", "trot")]
+        if rec:
+            med = max(r.insn_median for r in rec)
+            mx = max(r.insn_max for r in rec)
+            bld = max(r.build_median for r in rec)
+            mhz = emb.Target(t).clock_mhz
+            out.append(f"- {t} N = 10 recorded sets: median update <= {med:,.0f} instructions, max {mx:,} "
+                       f"(~{med / mhz / 1e3:.2f} / {mx / mhz / 1e3:.2f} ms at {mhz} MHz, 1 instruction per cycle "
+                       f"assumed); of the median, {bld:,.0f} instructions are the QP build alone.")
+    return "\n".join(out)
+
+
+def render(data: dict, root: Path) -> str:
+    sizes = [SizeRow(**r) for r in data["sizes"]]
+    runs = [RunRow(**r) for r in data["runs"]]
+    promo = data["double_promotion"]
     text = ["# Cortex-M builds and QEMU runs (issue #13)", "",
-            "Produced by `python embedded/run.py report` (embedded/run.py, embedded/emb.py).", "",
+            "Produced by `python embedded/run.py report` (embedded/run.py, embedded/emb.py); raw numbers in "
+            "RESULTS.json.", "", "## Summary", "", _summary(sizes, runs), "",
             "## Method", "", _method(root), "## Sizes", "",
             "Linked harness ELF (problem + runtime + startup/harness, `--gc-sections`; the compiled-in case "
             "table is its own section and not counted). `.text` includes the vector table; `static RAM` is "
@@ -274,9 +314,8 @@ def cmd_report(root: Path, *, quick: bool, out_md: Path) -> None:
             "holds it (both inside .bss); `stack used` is the painted-stack high-water mark over the run.", "",
             size_table(sizes), "",
             "Strict flags: every object above compiles with `-Werror` on both targets (the build fails "
-            "otherwise). `-Wdouble-promotion` on the float build (problem incl. the full-QP data file, "
-            "runtime), warnings per file: " + (", ".join(f"{k} {v}" for k, v in sorted(promo.items())) or "none")
-            + ".", "",
+            "otherwise). `-Wdouble-promotion` on the float build (problem and runtime), warnings per file: "
+            + (", ".join(f"{k} {v}" for k, v in sorted(promo.items())) or "none") + ".", "",
             "## RAM", "", _ram_section(sizes, root), "",
             "## Accuracy in QEMU", "",
             "Tolerances: m7 (double) within 1e-9 N of x86 double; m4f (float) within 1e-3 relative or 0.05 N, "
@@ -284,25 +323,29 @@ def cmd_report(root: Path, *, quick: bool, out_md: Path) -> None:
             "horizons 5, 10, 16), `binding` tests/data/trot_mujoco_binding.npz (251, friction rows bind), "
             "`trot` bench/data/trot_mujoco.npz (520), both re-horizoned for N != 10 "
             "(`mpcgen.bench.record.rehorizon`), `random` `mpcgen.cases.random_case(mit=True)` over all kinds "
-            "(standing ... flight).", "", accuracy_table(runs), "",
-            "## Instructions per update", "", insn_table(runs), ""]
-    out_md.write_text("\n".join(text))
-    (out_md.with_suffix(".json")).write_text(json.dumps({"sizes": [dataclasses.asdict(r) for r in sizes],
-                                                         "runs": [dataclasses.asdict(r) for r in runs]}, indent=1))
-    print(out_md.read_text())
+            "(standing ... flight). The last column compares with the x86 build of the same scalar type.", "",
+            accuracy_table(runs), "",
+            "## Instructions per update", "",
+            "Instructions of one `mpc_solve` (cold); the last column is `<name>_build_qp` alone (model, "
+            "condensing, QP build) on the same parameters.", "", insn_table(runs), ""]
+    return "\n".join(text)
 
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("command", choices=("build", "report"))
+    ap.add_argument("command", choices=("build", "report", "render"))
     ap.add_argument("--quick", action="store_true", help="report: N = 10, 16 and fewer recorded cases")
-    ap.add_argument("--out", type=Path, default=emb.HERE / "RESULTS.md")
+    ap.add_argument("--out", type=Path, default=emb.HERE / "RESULTS.md", help="Markdown; the JSON goes beside it")
     args = ap.parse_args(argv)
     root = _root()
     if args.command == "build":
         cmd_build(root)
-    else:
-        cmd_report(root, quick=args.quick, out_md=args.out)
+        return
+    raw = args.out.with_suffix(".json")
+    if args.command == "report":
+        raw.write_text(json.dumps(collect(root, quick=args.quick), indent=1) + "\n")
+    args.out.write_text(render(json.loads(raw.read_text()), root))
+    print(args.out.read_text())
 
 
 if __name__ == "__main__":
