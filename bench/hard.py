@@ -52,7 +52,7 @@ class HardConfig:
     n_random: int = 300
     reps: int = 15
     native_reps: int = 3
-    anchor_budget_s: float = 5.0
+    anchor_budget_s: float = 3.0
     anchor_repeats: int = 3  # Python-timed anchors: solves per problem (median)
     min_problems: int = 30
     closed_loop: bool = True
