@@ -173,7 +173,8 @@ def test_killed_sweep_resumes_with_missing_rows_only(tmp_path):
     assert (res.skipped, res.ran) == (len(before), 4 - len(before))
     assert {r["run_id"] for r in new} == {SW.run_id(p) for p in spec.points()} - set(before)
     rows = SW.load_rows(out)
-    assert {r["run_id"]: r for r in rows if r["run_id"] in before} == before
+    kept = {r["run_id"]: json.dumps(r, sort_keys=True) for r in rows if r["run_id"] in before}
+    assert kept == {k: json.dumps(r, sort_keys=True) for k, r in before.items()}  # untouched (NaN-safe)
     check_rows(rows, spec)
     with pytest.raises(SW.SpecError):
         SW.run_sweep(spec, out, workers=1, progress=False)  # a full folder without resume
