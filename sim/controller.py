@@ -137,6 +137,15 @@ class Controller:
         self._swing = [None] * 4
         self._first_swing = [True] * 4
 
+    def footholds_w(self, feet_w: np.ndarray, stance: np.ndarray) -> np.ndarray:
+        """(4, 3) where each foot is or will be: ``feet_w`` for stance legs, the planned
+        foothold of the current swing for swinging legs."""
+        out = np.array(feet_w, dtype=float)
+        for leg in range(4):
+            if not stance[leg] and self._swing[leg] is not None:
+                out[leg] = self._swing[leg].pf_w
+        return out
+
     def static_forces_w(self) -> np.ndarray:
         """(4, 3) equal share of the weight on every foot (world, ground on robot)."""
         f = np.zeros((4, 3))

@@ -49,7 +49,7 @@ GAIT_PROFILES: dict[str, GaitProfile] = {
     "trot_running": GaitProfile(natural_vx=2.0, low_vx=0.5),
     "bounding": GaitProfile(natural_vx=1.5, low_vx=0.5, go1_natural_vx=1.0),
     "pronking": GaitProfile(natural_vx=1.0, low_vx=0.3),
-    "pacing": GaitProfile(natural_vx=0.5, low_vx=0.2, foot_y=0.05, weight_changes=_ROLL_STIFF),
+    "pacing": GaitProfile(natural_vx=0.5, low_vx=0.2, foot_y=0.08, weight_changes=_ROLL_STIFF),
     "galloping": GaitProfile(natural_vx=2.0, low_vx=0.5, foot_y=0.04, weight_changes=_ROLL_STIFF),
     "walking": GaitProfile(natural_vx=0.5, low_vx=0.2),
 }

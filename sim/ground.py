@@ -11,7 +11,10 @@ to the controller.
 0.1 m of the measured CoM; yaw from the measured yaw) with three changes that make it
 follow that plane: each row's CoM height is the plane under the row's x, y plus the
 commanded height, its vertical velocity is the plane's rise along the command, and
-roll and pitch are the plane's (a body parallel to the ground).
+its pitch is the plane's along the heading (a body parallel to the ground). Roll stays
+MIT's 0: across the body the feet are only 0.23 m apart, and one foot landing on a
+step's edge or a bump tilts the fitted plane by tens of degrees sideways (a 5 cm step
+gave +-40 degrees of roll when the reference followed it).
 """
 from __future__ import annotations
 
@@ -70,11 +73,11 @@ def ground_reference(state: ReferenceState, plane: GroundPlane, *, command: np.n
     if state.p_des is None:
         state.p_des = np.array(position[0:2], dtype=float)
     state.p_des = np.clip(state.p_des + dt * v_w, position[0:2] - MAX_POS_ERROR, position[0:2] + MAX_POS_ERROR)
-    roll, pitch = plane.attitude(yaw)
+    _, pitch = plane.attitude(yaw)
     _, b, cc = plane.coef
     ref = np.zeros((horizon, 12))
     steps = np.arange(horizon)
-    ref[:, 0], ref[:, 1] = roll, pitch
+    ref[:, 1] = pitch
     ref[:, 2] = yaw + dt * wz * steps
     ref[:, 3] = state.p_des[0] + dt * v_w[0] * steps
     ref[:, 4] = state.p_des[1] + dt * v_w[1] * steps

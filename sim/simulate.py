@@ -29,19 +29,24 @@ contact_actual         (T, 4) bool  foot sphere touching the floor
 body_contact           (T,) bool    a geom of the base body (trunk) touching the floor
 mpc_forces_w           (T, 4, 3)    N, MPC first-step forces being applied (held)
 grf_w                  (T, 4, 3)    N, simulated contact forces on the feet
-tau                    (T, 4, 3)    N m, joint torques sent (after clipping)
+tau                    (T, 4, 3)    N m, joint torques applied (after clipping, the leg-
+                                    command delay and the motor model)
+tau_unclipped          (T, 4, 3)    N m, the controller's torque command before clipping
 q_legs / qd_legs       (T, 4, 3)    rad, rad/s, leg joints (legs x joints from body)
 p_foot_w / p_foot_des_w (T, 4, 3)   m, foot contact points and their targets
 push_force_w           (T, 3)       N, external force on the base
 mpc_reference          (T, 12)      first row of the last solve's reference (MPC state
                                     order: rpy, CoM position, omega_w, CoM velocity)
+ground_height          (T,)         m, terrain height under the base (0 on flat ground)
 =====================  ===========  ==================================================
 
 and per MPC solve (M rows): ``solve_t`` (s), ``solve_status`` (0 solved, 1 max_iter,
 2 numerical error, 3 invalid input), ``solve_iterations``, ``solve_time_us`` (the C
 runtime's own timing of the whole update), ``solve_wall_us`` (Python call, ctypes
 included); and scalars: ``robot``, ``gait``, ``scenario``, ``target`` (vx, vy, yaw
-rate), ``base_height_nominal``, ``dt``, ``wall_time`` (s, loop only), ``sim_time``.
+rate), ``base_height_nominal``, ``dt``, ``wall_time`` (s, loop only), ``sim_time``,
+``terrain`` (the ``--terrain`` text), ``conditions`` (command, terrain and imperfections
+in words, as titles show them).
 """
 from __future__ import annotations
 
@@ -146,12 +151,15 @@ class Scenario:
     payload_offset: tuple[float, float, float] = (0.03, 0.0, 0.0)  # m from the standing CoM, base frame
     latency_ms: float = 0.0  # delay of the leg torque commands (multiple of 2 ms)
     mpc_latency_ticks: int = 0  # the MPC solves with the state this many control ticks old (13: one MPC step)
+    latency_compensation: bool = True  # predict an old MPC state forward by its age (constant velocity)
     follow_ground: bool | None = None  # reference on the estimated ground plane (None: when terrain is not flat)
     gait_settings: bool = True  # apply the gait's settings of mpcgen.sim.gaits (stance width, weights, mu)
 
     def with_(self, **changes) -> Scenario:
         return dataclasses.replace(self, **changes)
 
+
+GRAVITY = 9.81
 
 # Standard deviations at noise = 1: base position m, attitude rad, linear velocity m/s,
 # angular velocity rad/s, joint angle rad, joint velocity rad/s.
@@ -355,7 +363,9 @@ class _Loop:
         self.model, self.data = sim.model, mujoco.MjData(sim.model)
         spec = spec_for_robot(sc.robot, horizon=sc.horizon, dt=sc.dt_mpc)
         self.stage = stage_factory(spec)
-        self.stage.set_robot(**_robot_mpc_params(sc, spec))
+        mpc_params = _robot_mpc_params(sc, spec)
+        self.stage.set_robot(**mpc_params)
+        self.mpc_mass, self.mpc_inertia = float(mpc_params["mass"]), np.asarray(mpc_params["inertia"])
         self.kin = LegKinematics(sim)
         self.config = config = _controller_config(sc, sim.robot.base_height)
         self.ctrl = Controller(sim, config, mass_total=sim.robot.mass)
@@ -385,11 +395,11 @@ class _Loop:
     def leg_command(self, i: int, t: float) -> tuple[int, LegCommand, np.ndarray, KinematicState]:
         """(phase, leg command, planned contacts, measured state) of tick ``i``."""
         ks = self.kin.update(*self.measure(self.data.qpos, self.data.qvel))
-        self.mpc_delay.append(ks)
         if i < self.n_standup:
             sc, dt = self.scenario, TIMESTEP
             hold, rise = 0.25 * sc.standup_time, 0.6 * sc.standup_time  # settle in the crouch, then rise
             cmd = self.ctrl.standup_torques(ks, progress=(i * dt - hold) / rise, load=min(1.0, i * dt / hold))
+            self.mpc_delay.append((ks, ks.p_foot_w))
             return 0, cmd, np.ones(4, dtype=bool), ks
         force_solve = i in (self.n_standup, self.n_pre)
         if i == self.n_standup:
@@ -403,10 +413,14 @@ class _Loop:
         if phase == 2:
             self._ramp_command()
         gs = self.stage.gait_state()
+        # what an MPC solving late knows: the state then, and the feet then (a swinging
+        # foot at its planned foothold: it will be on the ground when the forces act)
+        self.mpc_delay.append((ks, self.ctrl.footholds_w(ks.p_foot_w, gs.contact) if self.mpc_delay.maxlen > 1
+                               else ks.p_foot_w))
         if self.ground is not None:
             self.ground.update(ks.p_foot_w, gs.contact, gs.stance_phase)
         if force_solve or self.stage.solve_due():
-            self._solve(self.mpc_delay[0], t, phase)
+            self._solve(*self.mpc_delay[0], t, phase)
         v_cmd_b = np.array([self.cmd[0], self.cmd[1], 0.0])
         dyn = self.kin.leg_dynamics() if self.config.swing_feedforward else None
         cmd = self.ctrl.locomotion_torques(ks, gs, self.f_mpc, v_cmd_b, self.cmd[2], dyn, ground=self.ground)
@@ -418,17 +432,24 @@ class _Loop:
         for k, rate in enumerate((sc.accel, sc.accel, sc.yaw_accel)):
             self.cmd[k] = _ramp(self.cmd[k], self.target[k], rate, dt)
 
-    def _solve(self, ks: KinematicState, t: float, phase: int) -> None:
-        """One MPC update from state ``ks`` (the latest, or an older one with MPC latency)."""
+    def _solve(self, ks: KinematicState, feet_w: np.ndarray, t: float, phase: int) -> None:
+        """One MPC update from state ``ks`` and feet ``feet_w`` (world; the latest, or older
+        ones with MPC latency)."""
         stage = self.stage
-        stage.set_state(ks.p_com_w, ks.v_com_w, ks.quat_wxyz, ks.omega_w)
-        stage.set_feet(ks.p_foot_w - ks.p_com_w)
+        p_com, v_com, quat, omega = ks.p_com_w, ks.v_com_w, ks.quat_wxyz, ks.omega_w
+        age = (len(self.mpc_delay) - 1) * TIMESTEP
+        if age > 0.0 and self.scenario.latency_compensation:
+            p_com, v_com, quat, omega = self._predict(ks, feet_w, age)
+        yaw = float(np.arctan2(2.0 * (quat[1] * quat[2] + quat[0] * quat[3]),
+                               quat[0] ** 2 + quat[1] ** 2 - quat[2] ** 2 - quat[3] ** 2))
+        stage.set_state(p_com, v_com, quat, omega)
+        stage.set_feet(feet_w - p_com)
         if self.ground is not None and phase == 2:
             stage.set_reference(ground_reference(
-                self.ref_state, self.ground, command=self.cmd, height=self.com_height, position=ks.p_com_w,
-                yaw=float(ks.rpy[2]), dt=self.scenario.dt_mpc, horizon=stage.horizon))
+                self.ref_state, self.ground, command=self.cmd, height=self.com_height, position=p_com,
+                yaw=yaw, dt=self.scenario.dt_mpc, horizon=stage.horizon))
         else:
-            height = self.com_height + (self.ground.height(*ks.p_com_w[0:2]) if self.ground is not None else 0.0)
+            height = self.com_height + (self.ground.height(*p_com[0:2]) if self.ground is not None else 0.0)
             stage.set_command(self.cmd[0], self.cmd[1], self.cmd[2], height)
         status = stage.solve()
         info = stage.info()
@@ -438,6 +459,20 @@ class _Loop:
                            ("solve_iterations", info.iterations), ("solve_time_us", info.solve_time_us),
                            ("solve_wall_us", stage.last_wall_time_us)):
             self.solves[key].append(value)
+
+    def _predict(self, ks: KinematicState, feet_w: np.ndarray, age: float):
+        """The state ``age`` s after ``ks`` under the forces being applied (the MPC's own
+        single-rigid-body model, the MPC's mass and inertia): a Smith predictor for
+        the MPC's latency. Returns (p_com, v_com, quat, omega_w)."""
+        f = self.f_mpc
+        acc = f.sum(axis=0) / self.mpc_mass + np.array([0.0, 0.0, -GRAVITY])
+        torque = np.cross(feet_w - ks.p_com_w, f).sum(axis=0)
+        R = ks.R_wb
+        alpha = R @ np.linalg.solve(self.mpc_inertia, R.T @ torque)
+        p = ks.p_com_w + age * ks.v_com_w + 0.5 * age**2 * acc
+        theta = age * ks.omega_w + 0.5 * age**2 * alpha
+        return p, ks.v_com_w + age * acc, _quat_mul(_rotation_from_small_angle(theta), ks.quat_wxyz), \
+            ks.omega_w + age * alpha
 
     def actuate(self, cmd: LegCommand, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Send the (delayed, motor-limited) torques and the pushes; (torque applied, push)."""

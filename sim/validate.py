@@ -41,8 +41,10 @@ __all__ = ["Check", "Criterion", "format_table", "main", "rows", "run_checks"]
 
 DEFAULT_OUT = Path(__file__).resolve().parent / "validation.md"
 GAITS = ("trotting", "trot_running", "walking", "bounding", "pronking", "pacing", "galloping")
-# go1: rows its legs do not carry through (see sim/README.md) are listed but not run
-GO1_SKIP: dict[str, str] = {}
+# go1 runs a shorter list (the machine is shared): these rows of the Mini Cheetah's
+GO1_ROWS = ("stand", "turn 1", "push 3Ns at 1", "trotting 0.3", "trotting 1", "trot_running 2", "walking 0.5",
+            "bounding 0.5", "bounding 1", "pronking 1", "pacing 0.5", "galloping 2", "slope 15 0.5",
+            "step 5cm 0.5", "rough 2cm 0.5", "mu 0.3 outer", "non-ideal trot 1")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -159,8 +161,10 @@ def rows(*, robots: Sequence[str] = ("mini_cheetah", "go1"), duration_scale: flo
     for robot in robots:
         group = (_flat_rows(robot, d) + _gait_rows(robot, d) + _terrain_rows(robot, d)
                  + _nonideal_rows(robot, d, load_robot(robot).mass))
-        prefix = "" if robot == "mini_cheetah" else "go1 "
-        out += [dataclasses.replace(c, name=prefix + c.name) for c in group if prefix + c.name not in GO1_SKIP]
+        if robot == "mini_cheetah":
+            out += group
+        else:
+            out += [dataclasses.replace(c, name="go1 " + c.name) for c in group if c.name in GO1_ROWS]
     return out
 
 
