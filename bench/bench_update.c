@@ -2,7 +2,7 @@
 /* Times whole MPC updates (QP build + solve) of one generated problem on recorded
  * parameter vectors.
  *
- * Usage: bench_update PARAMS.bin REPEATS MODE [U_OUT.bin [EVICT_BYTES]]
+ * Usage: bench_update PARAMS.bin REPEATS MODE [U_OUT.bin [EVICT_BYTES [EVICT_EVERY]]]
  *        bench_update --sizes
  *   PARAMS.bin  n_cases x NP doubles (native endianness), one parameter vector a case
  *   MODE        cold: every timed update starts cold (settings.warm_start = 0)
@@ -18,6 +18,8 @@
  *               buffer of this size (more than the last-level cache) and read it back,
  *               so the update starts with the solver's data and code out of the data
  *               caches, as in a closed loop that runs a simulator between MPC ticks
+ *   EVICT_EVERY optional: evict only before the updates of cases 0, k, 2k, ... (an
+ *               eviction costs milliseconds); the other cases are timed hot
  *
  * Prints one line per case:
  *   median_us p99_us min_us build_us iterations status n_active
@@ -41,6 +43,7 @@ static PFX(workspace) ws;       /* the timed updates */
 static PFX(workspace) ws_build; /* builds only */
 static volatile unsigned char *evict_buf;
 static size_t evict_bytes;
+static int evict_every = 1;
 
 /* Pushes the caches' contents out: touch every line of a buffer larger than the LLC. */
 static void evict(void)
@@ -110,6 +113,7 @@ int main(int argc, char **argv)
         evict_bytes = (size_t)atol(argv[5]);
         evict_buf = calloc(evict_bytes, 1);
         if (!evict_buf) return 2;
+        if (argc > 6 && atoi(argv[6]) > 1) evict_every = atoi(argv[6]);
     }
     PFX(default_settings)(&s);
     s.warm_start = mode != 0;
@@ -132,7 +136,7 @@ int main(int argc, char **argv)
                     PFX(init)(&ws);
                 }
             }
-            if (evict_bytes) evict();
+            if (evict_bytes && c % evict_every == 0) evict();
             t0 = now_us();
             PFX(solve)(&ws, p, &s, u, &info);
             times[r] = now_us() - t0;

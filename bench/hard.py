@@ -54,13 +54,15 @@ class HardConfig:
     native_reps: int = 3
     anchor_budget_s: float = 3.0
     anchor_repeats: int = 3  # Python-timed anchors: solves per problem (median)
+    evict_samples: int = 60  # cold-cache updates timed per set (an eviction costs ~0.1 s here)
     min_problems: int = 30
     closed_loop: bool = True
 
 
 HARD_FULL = HardConfig()
 HARD_QUICK = HardConfig(horizons=(10,), sets=("slippery_push", "go1_trot25"), n_problems=60, n_random=30, reps=5,
-                        native_reps=1, anchor_budget_s=0.4, anchor_repeats=1, min_problems=5, closed_loop=False)
+                        native_reps=1, anchor_budget_s=0.4, anchor_repeats=1, evict_samples=10, min_problems=5,
+                        closed_loop=False)
 
 
 def _ours(pset: ProblemSet, robot: str, cfg: HardConfig, u_ref: np.ndarray, progress: Callable[[str], None],
@@ -79,9 +81,12 @@ def _ours(pset: ProblemSet, robot: str, cfg: HardConfig, u_ref: np.ndarray, prog
         for start, cache, evict in runs:
             progress(f"hard N={n} {pset.name}: ours {name}/{start}/{cache}")
             reps = cfg.reps if not evict else 1
-            r = harness.run_harness(binary, pset.params, reps=reps, mode=start, nu=spec.nu, evict=evict)
+            every = max(1, -(-len(pset) // cfg.evict_samples)) if evict else 1
+            r = harness.run_harness(binary, pset.params, reps=reps, mode=start, nu=spec.nu, evict=evict,
+                                    evict_every=every)
             key = f"{name}/{start}/{cache}"
-            e = {"update": time_stats(r.median_us), "build": time_stats(r.build_us), "reps": reps,
+            t = r.median_us[::every]  # evict: the evicted updates only
+            e = {"update": time_stats(t), "build": time_stats(r.build_us), "reps": reps, "timed_problems": int(t.size),
                  "iterations_total": int(r.iterations.sum()), "iterations_median": float(np.median(r.iterations)),
                  "iterations_max": int(r.iterations.max()), "n_active_max": int(r.n_active.max()),
                  "not_solved": int(np.count_nonzero(r.status != 0)), "n_problems": len(pset),
@@ -205,12 +210,15 @@ def closed_loop_check(progress: Callable[[str], None]) -> dict:
     spec = hard_sets.spec_for("mini_cheetah", 10)
     binary = harness.compile_harness(spec, problem_folder(spec), "O2")
     out = {"meta": meta, "in_loop": time_stats(sim_us), "n_problems": int(params.shape[0])}
+    every = 4
+    out["evict_every"] = every
     for label, mode, reps, ev in (("hot_warm", "warm", 15, 0), ("hot_cold", "cold", 15, 0),
                                   ("evict_warm", "warm", 1, harness.evict_bytes()),
                                   ("evict_cold", "cold", 1, harness.evict_bytes())):
         progress(f"closed-loop check: {label}")
-        r = harness.run_harness(binary, params, reps=reps, mode=mode, nu=spec.nu, evict=ev)
-        out[label] = time_stats(r.median_us)
+        r = harness.run_harness(binary, params, reps=reps, mode=mode, nu=spec.nu, evict=ev,
+                                evict_every=every if ev else 1)
+        out[label] = time_stats(r.median_us[::every] if ev else r.median_us)
         out[label]["iterations_max"] = int(r.iterations.max())
     return out
 
@@ -309,9 +317,11 @@ def render(hard: dict) -> list[str]:
              "with large velocity errors, tilts to 0.8 rad, mu 0.01-0.3, f_max 0.6-1.5 x the weight share, 1-3 "
              "contacts per step (`hard_sets.random_hard_params`). *active*: share of problems with an active "
              "constraint at the solution (ours, cold), active-set size median (of those) / max. Ours: whole update "
-             "(`<name>_solve`), C harness, -O2; *hot*: median of repeated calls per problem; *evict*: one call per "
-             f"problem after writing {hard['evict_bytes'] / 2**20:.0f} MiB (2x the {hard['llc_bytes'] / 2**20:.0f} MiB "
-             "last-level cache), in order. Times are per-problem figures; median / p99 / max over problems. "
+             "(`<name>_solve`), C harness, -O2; *hot*: median of repeated calls per problem; *evict*: one call "
+             f"after writing {hard['evict_bytes'] / 2**20:.0f} MiB (2x the {hard['llc_bytes'] / 2**20:.0f} MiB "
+             f"last-level cache), on every k-th problem of the set in order ({hard['config']['evict_samples']} per "
+             "set; warm-started from the previous problem on recorded sets). Times are per-problem figures; "
+             "median / p99 / max over problems. "
              f"Iterations: total over the set. Anchor tolerances: {tol}.", ""]
     for n, sets in sorted(hard.get("horizons", {}).items(), key=lambda kv: int(kv[0])):
         lines += [f"### N = {n}", "",
@@ -337,10 +347,30 @@ def render(hard: dict) -> list[str]:
                     cells.append(f"{_f(e['median_us'])} / {_f(e['p99_us'])}{part}; {e['err_max_N']:.0e}")
             lines.append(f"| {name} | " + " | ".join(cells) + " |")
         lines.append("")
+    lines += _dense_table(hard)
     cl = hard.get("closed_loop")
     if cl:
         lines += ["### Closed-loop median", "", closed_loop_text(cl) if "error" not in cl else cl["error"], ""]
     return lines
+
+
+def _dense_table(hard: dict) -> list[str]:
+    """Stage-wise (Riccati) against dense Cholesky factorisation, same active-set solver."""
+    lines = ["### Dense vs stage-wise factorisation", "",
+             "Whole update, hot; median / p99 / max us; *dense / stage-wise* = ratio of the medians (< 1: dense "
+             "faster).", "",
+             "| N | set | start | stage-wise | dense | dense / stage-wise (median) | (p99) |", "|---|---|---|---|---|---|---|"]
+    for n, sets in sorted(hard.get("horizons", {}).items(), key=lambda kv: int(kv[0])):
+        for name, r in sets.items():
+            for start in ("cold", "warm"):
+                a, b = r["ours"].get(f"exact/{start}/hot"), r["ours"].get(f"exact_dense/{start}/hot")
+                if not a or not b:
+                    continue
+                ua, ub = a["update"], b["update"]
+                lines.append(f"| {n} | {name} | {start} | {_f(ua['median_us'])} / {_f(ua['p99_us'])} / "
+                             f"{_f(ua['max_us'])} | {_f(ub['median_us'])} / {_f(ub['p99_us'])} / {_f(ub['max_us'])} | "
+                             f"{ub['median_us'] / ua['median_us']:.2f} | {ub['p99_us'] / ua['p99_us']:.2f} |")
+    return lines + [""]
 
 
 def _summary_row(name: str, r: dict) -> str:

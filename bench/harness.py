@@ -157,13 +157,15 @@ def evict_bytes() -> int:
 
 
 def run_harness(binary: Path, params: np.ndarray, *, reps: int, mode: str, nu: int,
-                evict: int = 0) -> HarnessResult:
+                evict: int = 0, evict_every: int = 1) -> HarnessResult:
     """Run the harness on parameter vectors (M, NP); ``evict`` > 0: write a buffer of
-    that many bytes before every timed update (cold caches)."""
+    that many bytes before the timed updates of cases 0, evict_every, 2 evict_every, ...
+    (cold caches; the other cases are timed hot)."""
     with tempfile.TemporaryDirectory(dir=bench_dir()) as tmp:
         pfile, ufile = Path(tmp, "params.bin"), Path(tmp, "u.bin")
         np.ascontiguousarray(params, dtype=np.float64).tofile(pfile)
-        res = _run([*_pin(), str(binary), str(pfile), str(reps), mode, str(ufile), str(int(evict))])
+        res = _run([*_pin(), str(binary), str(pfile), str(reps), mode, str(ufile), str(int(evict)),
+                    str(int(evict_every))])
         u = np.fromfile(ufile, dtype=np.float64).reshape(-1, nu)
     rows = np.array([[float(v) for v in line.split()] for line in res.stdout.strip().splitlines()])
     if rows.shape[0] != params.shape[0]:
