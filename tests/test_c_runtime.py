@@ -11,7 +11,6 @@ runs of all problems go in parallel.
 from __future__ import annotations
 
 import concurrent.futures
-import json
 import os
 import re
 import shutil
@@ -70,14 +69,16 @@ def _require_tools() -> None:
 # --------------------------------------------------------------------------
 
 def _problem_folder(spec: ProblemSpec) -> Path:
-    """Generate ``spec`` under build/tests-c/problems, unless the folder already holds it."""
+    """Generate ``spec`` under build/tests-c/problems, unless the folder already holds it
+    (same build.problem_key: options, and the generator's own files and version)."""
     folder = BUILD_ROOT / "problems" / spec.name
-    key = codegen.problem_hash(spec)
-    manifest = folder / "manifest.json"
-    if not (manifest.exists() and json.loads(manifest.read_text()).get("problem_hash") == key):
+    key = build.problem_key(spec)
+    stamp = folder / ".problem_key"
+    if not (stamp.exists() and stamp.read_text() == key):
         if folder.exists():
             shutil.rmtree(folder)
         codegen.generate(spec, folder)
+        build.atomic_write_text(stamp, key)
     return folder
 
 
