@@ -301,9 +301,12 @@ def sim_argv(settings: dict) -> tuple[list[str], list[str]]:
     preset, sc = SCENARIOS[preset_name], cfg.scenario
     argv, notes = ["--scenario", preset_name], []
     mit = sc.weights == tuple(MIT_WEIGHTS) and sc.alpha == MIT_ALPHA
+    explicit = set(settings) | {"robot", "horizon"} | ({"dt_mpc"} if "dt" in settings else set())
+    if any(k.startswith("push") for k in settings):
+        explicit.add("pushes")
     for f in dataclasses.fields(Scenario):
         value, base = getattr(sc, f.name), getattr(preset, f.name)
-        if value == base and f.name not in ("robot", "horizon"):
+        if value == base and f.name not in explicit:
             continue
         if f.name == "pushes":
             if not value:
