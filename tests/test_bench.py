@@ -2,17 +2,15 @@
 and horizon of the run, and its accuracy column is computed from the solutions."""
 from __future__ import annotations
 
+import copy
 import dataclasses
 import json
 
 import numpy as np
 import pytest
 
-pytest.importorskip("osqp")
-pytest.importorskip("daqp")
-pytest.importorskip("proxsuite")
-
-from mpcgen.bench import others, record, run  # noqa: E402
+from mpcgen import condense, reference
+from mpcgen.bench import others, record, run
 
 TINY = dataclasses.replace(
     run.QUICK, name="test", horizons=(4, 5), n_trot={4: 4, 5: 4}, reps={4: 3, 5: 3}, random_per_kind=1,
@@ -29,6 +27,14 @@ def results(tmp_path_factory):
         rec_path = None  # records (MuJoCo, or the SRB stand-in) into bench/data
     res = run.run(TINY, out, progress=run.Progress(enabled=False), recording=rec_path)
     return out, res
+
+
+@pytest.fixture(scope="module")
+def recording(results):
+    """The recording the run used (recorded by it if there was none)."""
+    return record.load_or_record(max(TINY.n_trot.values()), path=record.default_path("mujoco")
+                                 if record.default_path("mujoco").exists() else None,
+                                 progress=run.Progress(enabled=False))
 
 
 def test_files_written(results):
@@ -59,14 +65,27 @@ def test_every_solver_and_horizon(results):
         assert sizes["code"]["update_linked"]["text"] > 0
 
 
-def test_accuracy_is_computed_not_copied(results):
+def test_accuracy_is_computed_not_copied(results, recording):
+    """Each variant's reported worst error equals the error of its stored worst solution
+    against an independent reference: the full condensed QP (mpcgen.condense) rebuilt here
+    from the same recorded problem and solved by ProxQP through mpcgen.reference."""
     _, res = results
-    r = res["horizons"]["5"]["trot"]
+    n = 5
+    r = res["horizons"][str(n)]["trot"]
+    pset = run.trot_set(recording, n, r["n_problems"])
+    qp = condense.condensed_qp(pset.spec)
+    refs: dict[int, np.ndarray] = {}
     for key, e in {**r["others"], **r["ours"]}.items():
         w = e["worst"]
-        u, u_ref = np.array(w["u"]), np.array(w["u_ref"])
-        # the reported error is recomputed from the stored solution and reference
-        assert np.abs(u - u_ref).max() == pytest.approx(e["err_max_N"], rel=1e-12, abs=1e-15), key
+        i = w["problem"]
+        if i not in refs:
+            h, g, a, lba, uba = (np.array(o.full()) for o in qp(pset.params[i]))
+            sol = reference.solve(h, g.ravel(), a, lba.ravel(), uba.ravel(), "proxqp")
+            assert sol.success, (key, i)
+            refs[i] = np.asarray(sol.x)
+        u = np.array(w["u"])
+        independent = float(np.abs(u - refs[i]).max())
+        assert independent == pytest.approx(e["err_max_N"], abs=1e-6 * max(1.0, np.abs(u).max())), key
     # the exact solvers agree with the reference; OSQP on the sparse QP (eps 1e-4) does not to 1e-9
     assert r["ours"]["exact/cold/O2"]["err_max_N"] < 1e-8
     assert r["others"]["daqp/full/cold"]["err_max_N"] < 1e-8
@@ -79,8 +98,45 @@ def test_accuracy_is_computed_not_copied(results):
     assert run.error_stats(u_ref[None, :], u_ref[None, :])["err_max_N"] == 0.0
 
 
-def test_targets_listed(results):
+def test_reference_cross_check(results):
+    """The bench's reference (DAQP, reduced QP) agrees with ProxQP at eps_abs 1e-12 on the
+    full QP on every checked problem, for every horizon and problem kind."""
     _, res = results
-    assert res["targets"], "no targets evaluated"
-    for t in res["targets"]:
+    for n in TINY.horizons:
+        for kind in ("trot", "random"):
+            ref = res["horizons"][str(n)][kind]["reference"]
+            assert ref["checked_problems"] >= 1, (n, kind)
+            assert 0.0 <= ref["max_abs_diff_N"] < 1e-6, (n, kind, ref)
+
+
+def _best_reduced(others_entries: dict) -> float:
+    return min(e["median_us"] for e in others_entries.values()
+               if "error" not in e and e["compare_form"] == "reduced"
+               and e.get("not_solved", 0) <= 0.5 * e.get("n_problems", 1))
+
+
+def test_targets_listed(results):
+    """The recorded targets are the evaluation of the run's own numbers: the tiny run has
+    no N = 10, so it says so; its N = 5 numbers presented as N = 10 are judged (met when
+    ours is fast enough, not met when ours is made 1000x slower)."""
+    _, res = results
+    assert res["targets"] == run.evaluate_targets(res)
+    assert [t["met"] for t in res["targets"]] == [None]
+    fake = {"horizons": {"10": copy.deepcopy(res["horizons"]["5"])}}
+    ours = fake["horizons"]["10"]["trot"]["ours"][run.HEADLINE]
+    targets = run.evaluate_targets(fake)
+    for t in targets:
         assert set(t) == {"target", "met", "detail"}
+    by_name = {t["target"]: t for t in targets}
+    t2x = by_name[">= 2x faster than the fastest other solver on the reduced QP (N = 10, trot)"]
+    solve = ours["solve"]["median_us"]
+    assert t2x["met"] == (_best_reduced(fake["horizons"]["10"]["trot"]["others"]) / solve >= 2)
+    assert f"{solve:.2f} us" in t2x["detail"]
+    for factor, expected in ((1e3, False), (1e-3, True)):
+        scaled = copy.deepcopy(fake)
+        o = scaled["horizons"]["10"]["trot"]["ours"][run.HEADLINE]
+        o["solve"]["median_us"] *= factor
+        o["update"]["median_us"] *= factor
+        speed = [t for t in run.evaluate_targets(scaled) if "faster" in t["target"] and "N = 10" in t["target"]]
+        assert len(speed) >= 3
+        assert all(t["met"] is expected for t in speed), (factor, speed)
