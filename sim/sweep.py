@@ -42,6 +42,7 @@ from typing import Any, Callable, Iterable, Sequence
 
 from mpcgen.problem import MIT_ALPHA, MIT_WEIGHTS, SolverKind
 
+from .gaits import gait_profile
 from .mpc_stage import MpcStage, gait_name
 from .simulate import SCENARIOS, Push, Scenario, simulate, summarize
 
@@ -66,9 +67,8 @@ ALIASES = {
 }
 NOT_SWEEPABLE = ("controller",)
 # Scenario fields mpcgen sim has no flag for (reported beside the command).
-NO_SIM_FLAG = ("name", "standup_time", "settle_time", "accel", "yaw_accel", "weights", "alpha", "f_max", "mu",
-               "controller", "foot_friction", "dt_mpc")
-SIM_FLAGS = {"pushes": "--push", "weights": "--mit-weights"}
+NO_SIM_FLAG = ("name", "standup_time", "settle_time", "accel", "yaw_accel", "weights", "alpha", "f_max",
+               "controller", "foot_friction", "dt_mpc", "payload_offset", "latency_compensation", "gait_settings")
 TIMING_METRICS = ("solve_us_median", "solve_us_max", "wall_time_s", "real_time_factor")
 
 
@@ -246,9 +246,17 @@ def _push_of(settings: dict, scenario: Scenario) -> tuple[Push, ...]:
     return (push, *scenario.pushes[1:])
 
 
+def _natural_speed(gait: str, robot: str) -> dict:
+    """A gait given without a scenario: its name and natural speed (as mpcgen sim --gait)."""
+    profile = gait_profile(gait)
+    natural = profile.go1_natural_vx if robot == "go1" and profile.go1_natural_vx else profile.natural_vx
+    return {"name": gait, "vx": natural, "vy": 0.0, "yaw_rate": 0.0}
+
+
 def resolve(settings: dict) -> RunConfig:
-    """The run a point describes: preset ``scenario`` (default trot, as mpcgen sim), then
-    the settings applied over it the way mpcgen sim applies its options."""
+    """The run a point describes: preset ``scenario`` (default trot; a ``gait`` without a
+    scenario runs at its natural speed), then the settings applied over it the way
+    mpcgen sim applies its options."""
     preset = settings.get("scenario", "trot")
     if preset not in SCENARIOS:
         raise SpecError(f"scenario {preset!r}: one of {', '.join(SCENARIOS)}")
@@ -257,6 +265,8 @@ def resolve(settings: dict) -> RunConfig:
     changes = {k: v for k, v in settings.items() if k in fields}
     if "gait" in changes:
         changes["gait"] = gait_name(changes["gait"])
+        if "scenario" not in settings:
+            changes = {**_natural_speed(changes["gait"], changes.get("robot", sc.robot)), **changes}
     if "pushes" in changes:
         changes["pushes"] = tuple(Push.parse(p) for p in changes["pushes"])
     if "weights" in changes and changes["weights"] is not None:
@@ -299,14 +309,14 @@ def sim_argv(settings: dict) -> tuple[list[str], list[str]]:
     cfg = resolve(settings)
     preset_name = settings.get("scenario", "trot")
     preset, sc = SCENARIOS[preset_name], cfg.scenario
-    argv, notes = ["--scenario", preset_name], []
+    argv, notes = (["--scenario", preset_name] if "scenario" in settings or "gait" not in settings else []), []
     mit = sc.weights == tuple(MIT_WEIGHTS) and sc.alpha == MIT_ALPHA
     explicit = set(settings) | {"robot", "horizon"} | ({"dt_mpc"} if "dt" in settings else set())
     if any(k.startswith("push") for k in settings):
         explicit.add("pushes")
     for f in dataclasses.fields(Scenario):
         value, base = getattr(sc, f.name), getattr(preset, f.name)
-        if value == base and f.name not in explicit:
+        if (value == base and f.name not in explicit) or (f.name == "name" and "name" not in settings):
             continue
         if f.name == "pushes":
             if not value:
@@ -318,6 +328,9 @@ def sim_argv(settings: dict) -> tuple[list[str], list[str]]:
                 argv.append("--mit-weights")
         elif f.name in NO_SIM_FLAG:
             notes.append(f"{f.name}={value!r}")
+        elif isinstance(value, bool):
+            if value or base is not False:
+                argv.append(f"--{'' if value else 'no-'}{f.name.replace('_', '-')}")
         else:
             argv += [f"--{f.name.replace('_', '-')}", _fmt(value)]
     if cfg.solver is not None:

@@ -4,6 +4,7 @@ one the way ``mpcgen sim`` makes them; a killed sweep resumes with the missing r
 only; failing and hung runs become rows; maps and summary come from the table."""
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -71,8 +72,6 @@ def test_spec_axes_ranges_and_names():
     points = spec.points()
     assert len(points) == 18 and len({SW.run_id(p) for p in points}) == 18
     assert SW.resolve(points[-1]).scenario == Scenario(name="trot", vx=1.0, seed=5, dt_mpc=0.026, duration=1.0)
-    import dataclasses
-
     assert {f.name for f in dataclasses.fields(Scenario)} - {"controller"} <= set(SW.sweepable_names())
     for bad in ({"axes": {"no_such_option": [1]}}, {"axes": {"vx": {"start": 0, "stop": 1}}},
                 {"axes": {"seed": [0.5]}}, {"axes": {"vx": [1]}, "fixed": {"vx": 2}}, {"axez": {}}):
@@ -82,14 +81,25 @@ def test_spec_axes_ranges_and_names():
 
 def test_sim_command_reproduces_the_point():
     points = [{"scenario": "push", "push_force": 50.0, "push_direction": 0.0, "push_t": 1.0},
-              {"gait": "bound", "vy": 0.2, "seed": 3, "noise": 1.0, "horizon": 12, "mit_weights": True},
-              {"scenario": "stand", "push": "0.5:1,2,3:0.2", "duration": 2.0}]
+              {"scenario": "trot", "gait": "bound", "vy": 0.2, "seed": 3, "noise": 1.0, "horizon": 12,
+               "mit_weights": True},
+              {"scenario": "stand", "push": "0.5:1,2,3:0.2", "duration": 2.0},
+              {"gait": "pace"}, {"gait": "trot", "robot": "go1", "vx": 0.3},
+              {"motor_model": True, "follow_ground": False, "payload": 2.0, "terrain": "slope:5", "mu": 0.6,
+               "inscribed_pyramid": False, "latency_ms": 4.0, "mpc_latency_ticks": 13, "floor_friction": 0.5}]
     parser = _sim_parser()
     for p in points:
+        p = SW.spec_from_dict({"fixed": p}).points()[0]  # typed as a spec types it
         argv, notes = SW.sim_argv(p)
         assert notes == []
-        assert scenario_from_args(parser.parse_args(argv)) == SW.resolve(p).scenario
+        assert scenario_from_args(parser.parse_args(argv)) == SW.resolve(p).scenario, p
+    # every Scenario field has a sim flag of its name, or the sweep knows it has none
+    flags = {o for a in parser._actions for o in a.option_strings}
+    for f in dataclasses.fields(Scenario):
+        if f.name not in SW.NO_SIM_FLAG and f.name != "pushes":
+            assert f"--{f.name.replace('_', '-')}" in flags, f.name
     assert SW.resolve(points[1]).scenario.weights == tuple(MIT_WEIGHTS)
+    assert SW.resolve(points[3]).scenario.vx > 0  # a gait alone runs at its natural speed
     assert SW.resolve(points[0]).scenario.pushes[0].force_w == (50.0, 0.0, 0.0)
     argv, notes = SW.sim_argv({"dt": 0.02, "foot_friction": 0.5})
     assert sorted(notes) == ["dt_mpc=0.02", "foot_friction=0.5"]
