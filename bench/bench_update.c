@@ -22,8 +22,11 @@
  *               eviction costs milliseconds); the other cases are timed hot
  *
  * Prints one line per case:
- *   median_us p99_us min_us build_us iterations status n_active
+ *   median_us p99_us min_us build_us iterations status n_active cpu_median_us cpu_min_us
  * median/p99/min over REPEATS timed updates (solve = check + model + condense + QP);
+ * cpu_*: the same updates on the thread's CPU clock (CLOCK_THREAD_CPUTIME_ID: time the
+ * scheduler gave the thread, so preemption by other processes is not counted; read
+ * outside the wall-clock interval);
  * build_us: <name>_build_qp, the build of <name>_solve (check + model + condense, mean).
  * --sizes prints sizeof(workspace), sizeof(settings), sizeof(info).
  *
@@ -62,6 +65,13 @@ static double now_us(void)
     return (double)t.tv_sec * 1e6 + (double)t.tv_nsec * 1e-3;
 }
 
+static double cpu_us(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return (double)t.tv_sec * 1e6 + (double)t.tv_nsec * 1e-3;
+}
+
 static int cmp(const void *a, const void *b)
 {
     const double x = *(const double *)a, y = *(const double *)b;
@@ -73,7 +83,7 @@ int main(int argc, char **argv)
     FILE *f, *fu = NULL;
     long size;
     int n, reps, c, r, mode;
-    double *params, *times, u[UP(_NU)];
+    double *params, *times, *cpu_times, u[UP(_NU)];
     PFX(settings) s;
     PFX(info) info;
     if (argc == 2 && strcmp(argv[1], "--sizes") == 0) {
@@ -103,7 +113,8 @@ int main(int argc, char **argv)
     n = (int)(size / (long)(sizeof(double) * UP(_NP)));
     params = malloc((size_t)size);
     times = malloc(sizeof(double) * (size_t)reps);
-    if (!params || !times || fread(params, 1, (size_t)size, f) != (size_t)size) return 2;
+    cpu_times = malloc(sizeof(double) * (size_t)reps);
+    if (!params || !times || !cpu_times || fread(params, 1, (size_t)size, f) != (size_t)size) return 2;
     fclose(f);
     if (argc > 4 && strcmp(argv[4], "-") != 0) {
         fu = fopen(argv[4], "wb");
@@ -122,7 +133,7 @@ int main(int argc, char **argv)
     PFX(init)(&ws_build);
     for (c = 0; c < n; ++c) {
         const double *p = params + (size_t)c * UP(_NP);
-        double t0, build_us = 0.0;
+        double t0, c0, build_us = 0.0;
         if (mode != 2) { /* <name>_build_qp is the build of <name>_solve */
             t0 = now_us();
             for (r = 0; r < reps; ++r) PFX(build_qp)(&ws_build, p);
@@ -137,18 +148,22 @@ int main(int argc, char **argv)
                 }
             }
             if (evict_bytes && c % evict_every == 0) evict();
+            c0 = cpu_us();
             t0 = now_us();
             PFX(solve)(&ws, p, &s, u, &info);
             times[r] = now_us() - t0;
+            cpu_times[r] = cpu_us() - c0;
         }
         if (fu && fwrite(u, sizeof(double), UP(_NU), fu) != UP(_NU)) return 2;
         qsort(times, (size_t)reps, sizeof(double), cmp);
-        printf("%.4f %.4f %.4f %.4f %d %d %d\n", times[reps / 2], times[(reps * 99) / 100], times[0], build_us,
-               info.iterations, info.status, info.n_active);
+        qsort(cpu_times, (size_t)reps, sizeof(double), cmp);
+        printf("%.4f %.4f %.4f %.4f %d %d %d %.4f %.4f\n", times[reps / 2], times[(reps * 99) / 100], times[0],
+               build_us, info.iterations, info.status, info.n_active, cpu_times[reps / 2], cpu_times[0]);
     }
     if (fu) fclose(fu);
     free(params);
     free(times);
+    free(cpu_times);
     free((void *)evict_buf);
     return 0;
 }

@@ -8,8 +8,8 @@
  *   X_OUT.bin optional: per problem the solution x (n doubles)
  *
  * Prints one line per problem:
- *   wall_us own_us iterations exitflag
- * each the median over REPEATS: wall = clock_gettime around daqp_quadprog (which also
+ *   wall_us own_us iterations exitflag cpu_us
+ * each the median over REPEATS (cpu: the wall interval's call on the thread's CPU clock): wall = clock_gettime around daqp_quadprog (which also
  * allocates and frees its workspace), own = DAQP's setup_time + solve_time. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -21,6 +21,13 @@ static double now_us(void)
 {
     struct timespec t;
     clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec * 1e6 + (double)t.tv_nsec * 1e-3;
+}
+
+static double cpu_us(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
     return (double)t.tv_sec * 1e6 + (double)t.tv_nsec * 1e-3;
 }
 
@@ -40,7 +47,7 @@ int main(int argc, char **argv)
 {
     FILE *f, *fx = NULL;
     long size;
-    double *all, *cur, *t_wall, *t_own, *x, *lam;
+    double *all, *cur, *t_wall, *t_own, *t_cpu, *x, *lam;
     int n_problems, reps, c, r, i;
     if (argc < 3) {
         fprintf(stderr, "usage: %s QPS.bin REPEATS [X_OUT.bin]\n", argv[0]);
@@ -59,6 +66,7 @@ int main(int argc, char **argv)
     if (argc > 3 && !(fx = fopen(argv[3], "wb"))) return 2;
     t_wall = malloc(sizeof(double) * (size_t)reps);
     t_own = malloc(sizeof(double) * (size_t)reps);
+    t_cpu = malloc(sizeof(double) * (size_t)reps);
     x = malloc(sizeof(double) * 4096);
     lam = malloc(sizeof(double) * 8192);
     n_problems = (int)all[0];
@@ -87,16 +95,19 @@ int main(int argc, char **argv)
         res.x = x;
         res.lam = lam;
         for (r = 0; r < reps; ++r) {
-            double t0;
+            double t0, c0;
             for (i = 0; i < qp.m; ++i) sense[i] = 0;
             daqp_default_settings(&settings);
+            c0 = cpu_us();
             t0 = now_us();
             daqp_quadprog(&res, &qp, &settings);
             t_wall[r] = now_us() - t0;
+            t_cpu[r] = cpu_us() - c0;
             t_own[r] = (res.setup_time + res.solve_time) * 1e6;
         }
         if (fx && fwrite(x, sizeof(double), (size_t)qp.n, fx) != (size_t)qp.n) return 2;
-        printf("%.4f %.4f %d %d\n", median(t_wall, reps), median(t_own, reps), res.iter, res.exitflag);
+        printf("%.4f %.4f %d %d %.4f\n", median(t_wall, reps), median(t_own, reps), res.iter, res.exitflag,
+               median(t_cpu, reps));
         free(sense);
     }
     if (fx) fclose(fx);

@@ -87,6 +87,7 @@ def _ours(pset: ProblemSet, robot: str, cfg: HardConfig, u_ref: np.ndarray, prog
             key = f"{name}/{start}/{cache}"
             t = r.median_us[::every]  # evict: the evicted updates only
             e = {"update": time_stats(t), "build": time_stats(r.build_us), "reps": reps, "timed_problems": int(t.size),
+                 "update_cpu": time_stats(r.cpu_median_us[::every]) if r.cpu_median_us is not None else None,
                  "iterations_total": int(r.iterations.sum()), "iterations_median": float(np.median(r.iterations)),
                  "iterations_max": int(r.iterations.max()), "n_active_max": int(r.n_active.max()),
                  "not_solved": int(np.count_nonzero(r.status != 0)), "n_problems": len(pset),
@@ -108,13 +109,19 @@ def _anchor(solver: str, form: str, start: str, pset: ProblemSet, cfg: HardConfi
         speed = solver == "hpipm_native_speed"
         run = native.run_hpipm(qps, reps=cfg.native_reps, mode="speed" if speed else native.HPIPM_MODE,
                                tol=others.HPIPM_TOL if speed else native.HPIPM_TOL)
-        return run.result, {k: float(np.median(v)) for k, v in run.parts.items()}
+        return run.result, _parts(run)
     if solver == "daqp_native":
         run = native.run_daqp(qps, reps=cfg.native_reps)
-        return run.result, {k: float(np.median(v)) for k, v in run.parts.items()}
+        return run.result, _parts(run)
     v = others.run_variant(solver, form, start, lambda i: qps[i], len(pset), repeats=cfg.anchor_repeats,
                            budget_s=cfg.anchor_budget_s, min_problems=cfg.min_problems)
     return v, {}
+
+
+def _parts(run: native.NativeRun) -> dict:
+    out = {f"{k}_median": float(np.median(v)) for k, v in run.parts.items()}
+    out["cpu"] = time_stats(run.parts["cpu_us"])
+    return out
 
 
 def _anchors(pset: ProblemSet, cfg: HardConfig, u_ref: np.ndarray, progress: Callable[[str], None], *,
@@ -321,13 +328,16 @@ def render(hard: dict) -> list[str]:
              f"after writing {hard['evict_bytes'] / 2**20:.0f} MiB (2x the {hard['llc_bytes'] / 2**20:.0f} MiB "
              f"last-level cache), on every k-th problem of the set in order ({hard['config']['evict_samples']} per "
              "set; warm-started from the previous problem on recorded sets). Times are per-problem figures; "
-             "median / p99 / max over problems. "
+             "median / p99 / max over problems. *CPU clock*: the same hot updates on the thread's CPU clock "
+             "(`CLOCK_THREAD_CPUTIME_ID`: preemption by the machine's other processes not counted; native anchors "
+             "too, in their cells). "
              f"Iterations: total over the set. Anchor tolerances: {tol}.", ""]
     for n, sets in sorted(hard.get("horizons", {}).items(), key=lambda kv: int(kv[0])):
         lines += [f"### N = {n}", "",
                   "| set | problems | active | sizes | ours warm hot med / p99 / max | ours cold hot med / p99 / max | "
-                  "ours evict med / p99 | dense cold med / p99 | iterations cold / warm | fastest anchor med (x) | "
-                  "fastest anchor p99 (x) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+                  "ours headline, CPU clock, med / p99 / max | ours evict med / p99 | dense cold med / p99 | "
+                  "iterations cold / warm | fastest anchor med (x) | fastest anchor p99 (x) |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for name, r in sets.items():
             lines.append(_summary_row(name, r))
         keys = [f"{s}/{f}/{st}" for s, f, st in ANCHORS]
@@ -344,7 +354,8 @@ def render(hard: dict) -> list[str]:
                     cells.append("failed")
                 else:
                     part = "" if e["n_problems"] == e["n_planned"] else f" ({e['n_problems']})"
-                    cells.append(f"{_f(e['median_us'])} / {_f(e['p99_us'])}{part}; {e['err_max_N']:.0e}")
+                    cpu = f" (CPU {_f(e['cpu']['median_us'])} / {_f(e['cpu']['p99_us'])})" if "cpu" in e else ""
+                    cells.append(f"{_f(e['median_us'])} / {_f(e['p99_us'])}{part}{cpu}; {e['err_max_N']:.0e}")
             lines.append(f"| {name} | " + " | ".join(cells) + " |")
         lines.append("")
     lines += _dense_table(hard)
@@ -386,11 +397,13 @@ def _summary_row(name: str, r: dict) -> str:
         return f"{_f(u['median_us'])} / {_f(u['p99_us'])}" + (f" / {_f(u['max_us'])}" if with_max else "")
 
     warm = o.get("exact/warm/hot")
+    c = o[r["headline"]].get("update_cpu")
+    cpu = f"{_f(c['median_us'])} / {_f(c['p99_us'])} / {_f(c['max_us'])}" if c else "-"
     iters = f"{cold['iterations_total']} / {warm['iterations_total'] if warm else '-'}"
     ev = "exact/warm/evict" if r["recorded"] else "exact/cold/evict"
     bm, bp = _fastest(r["anchors"], "ratio_median"), _fastest(r["anchors"], "ratio_p99")
     fm = f"{_f(bm[1]['median_us'])} {bm[0]} ({bm[1]['ratio_median']:.1f}x)" if bm else "-"
     fp = f"{_f(bp[1]['p99_us'])} {bp[0]} ({bp[1]['ratio_p99']:.1f}x)" if bp else "-"
     return (f"| {name} | {r['n_problems']} | {act['share'] * 100:.0f} % | {act['size_median']:.0f} / {act['size_max']} | "
-            f"{mpm('exact/warm/hot')} | {mpm('exact/cold/hot')} | {mpm(ev, False)} | "
+            f"{mpm('exact/warm/hot')} | {mpm('exact/cold/hot')} | {cpu} | {mpm(ev, False)} | "
             f"{mpm('exact_dense/cold/hot', False)} | {iters} | {fm} | {fp} |")

@@ -131,6 +131,7 @@ class HarnessResult:
     u: np.ndarray  # (M, 12 N) forces of each case's last update
     reps: int
     mode: str
+    cpu_median_us: np.ndarray | None = None  # (M,) the same updates on the thread's CPU clock
 
 
 def _pin() -> list[str]:
@@ -172,7 +173,8 @@ def run_harness(binary: Path, params: np.ndarray, *, reps: int, mode: str, nu: i
         raise HarnessError(f"harness printed {rows.shape[0]} lines for {params.shape[0]} cases")
     return HarnessResult(median_us=rows[:, 0], p99_us=rows[:, 1], min_us=rows[:, 2], build_us=rows[:, 3],
                          iterations=rows[:, 4].astype(int), status=rows[:, 5].astype(int),
-                         n_active=rows[:, 6].astype(int), u=u, reps=reps, mode=mode)
+                         n_active=rows[:, 6].astype(int), u=u, reps=reps, mode=mode,
+                         cpu_median_us=rows[:, 7] if rows.shape[1] > 7 else None)
 
 
 def struct_sizes(binary: Path) -> dict[str, int]:

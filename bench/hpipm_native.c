@@ -13,8 +13,9 @@
  *   U_OUT.bin optional: per problem the concatenated u_0 .. u_{N-1} (sum nu doubles)
  *
  * Prints one line per problem:
- *   create_us set_us solve_us iterations status
- * each the median over REPEATS; create = dim + qp + sol + arg + ws create in a buffer
+ *   create_us set_us solve_us iterations status cpu_us
+ * each the median over REPEATS; cpu = set + solve on the thread's CPU clock (read
+ * outside the wall-clock intervals); create = dim + qp + sol + arg + ws create in a buffer
  * allocated and zeroed beforehand (sizes depend on the stance pattern), set = copying the QP in
  * (d_ocp_qp_set_*), solve = d_ocp_qp_ipm_solve. */
 #include <stdio.h>
@@ -34,6 +35,13 @@ static double now_us(void)
 {
     struct timespec t;
     clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec * 1e6 + (double)t.tv_nsec * 1e-3;
+}
+
+static double cpu_us(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
     return (double)t.tv_sec * 1e6 + (double)t.tv_nsec * 1e-3;
 }
 
@@ -212,7 +220,7 @@ int main(int argc, char **argv)
     long dsize, fsize;
     int *dims_all, n_problems, reps, c, r, k;
     const int *dims;
-    double *data, *t_create, *t_set, *t_solve, u[64];
+    double *data, *t_create, *t_set, *t_solve, *t_cpu, u[64];
     char *mem = NULL;
     size_t mem_size = 0;
     FILE *fu = NULL;
@@ -232,6 +240,7 @@ int main(int argc, char **argv)
     t_create = malloc(sizeof(double) * (size_t)reps);
     t_set = malloc(sizeof(double) * (size_t)reps);
     t_solve = malloc(sizeof(double) * (size_t)reps);
+    t_cpu = malloc(sizeof(double) * (size_t)reps);
     n_problems = dims_all[0];
     dims = dims_all + 1;
     for (c = 0; c < n_problems; ++c) {
@@ -247,16 +256,19 @@ int main(int argc, char **argv)
             if (!mem) return 2;
         }
         for (r = 0; r < reps; ++r) {
-            double t0, t1, t2, t3;
+            double t0, tc, t1, t2, t3, c0;
             memset(mem, 0, need); /* HPIPM's create functions expect zeroed memory */
             t0 = now_us();
             create(&pb, &s, mem);
+            tc = now_us();
+            c0 = cpu_us();
             t1 = now_us();
             set_qp(&pb, &s);
             t2 = now_us();
             d_ocp_qp_ipm_solve(&s.qp, &s.sol, &s.arg, &s.ws);
             t3 = now_us();
-            t_create[r] = t1 - t0;
+            t_cpu[r] = cpu_us() - c0;
+            t_create[r] = tc - t0;
             t_set[r] = t2 - t1;
             t_solve[r] = t3 - t2;
         }
@@ -269,8 +281,8 @@ int main(int argc, char **argv)
                 if (fwrite(u, sizeof(double), (size_t)pb.nu[k], fu) != (size_t)pb.nu[k]) return 2;
             }
         }
-        printf("%.4f %.4f %.4f %d %d\n", median(t_create, reps), median(t_set, reps), median(t_solve, reps), iters,
-               status);
+        printf("%.4f %.4f %.4f %d %d %.4f\n", median(t_create, reps), median(t_set, reps), median(t_solve, reps),
+               iters, status, median(t_cpu, reps));
     }
     if (fu) fclose(fu);
     return 0;

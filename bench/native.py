@@ -144,7 +144,7 @@ def run_hpipm(qps: Sequence[QP], *, reps: int, mode: str = HPIPM_MODE, tol: floa
                                 "structure creation apart",
                       time_us=t, iterations=rows[:, 3].astype(int), ok=rows[:, 4] == 0, u=np.array(us),
                       n_planned=len(qps), wall_s=0.0)
-    return NativeRun(v, {"create_us": rows[:, 0], "set_us": rows[:, 1], "solve_us": rows[:, 2]})
+    return NativeRun(v, {"create_us": rows[:, 0], "set_us": rows[:, 1], "solve_us": rows[:, 2], "cpu_us": rows[:, 5]})
 
 
 def _u_positions(qp: QP) -> np.ndarray:
@@ -178,4 +178,4 @@ def run_daqp(qps: Sequence[QP], *, reps: int) -> NativeRun:
                                 "workspace allocation)",
                       time_us=rows[:, 0], iterations=rows[:, 2].astype(int), ok=rows[:, 3] == 1, u=np.array(us),
                       n_planned=len(qps), wall_s=0.0)
-    return NativeRun(v, {"wall_us": rows[:, 0], "own_us": rows[:, 1]})
+    return NativeRun(v, {"wall_us": rows[:, 0], "own_us": rows[:, 1], "cpu_us": rows[:, 4]})
