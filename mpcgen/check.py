@@ -6,10 +6,13 @@ condensed QP (CasADi, :func:`mpcgen.condense.condensed_qp`) by the reference at 
 tolerance; differences are relative to max(1 N, largest reference force)."""
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import enum
 import math
-from typing import Any, Callable, Iterable
+import os
+import sys
+from typing import Any, Callable, Iterable, Iterator
 
 import numpy as np
 import scipy.optimize
@@ -87,6 +90,20 @@ def kkt_residuals(h: np.ndarray, g: np.ndarray, a: np.ndarray, lba: np.ndarray, 
     return viol, float(np.max(np.abs(res))) / max(1.0, float(np.max(np.abs(h @ x))), float(np.max(np.abs(g))))
 
 
+@contextlib.contextmanager
+def _quiet_stdout() -> Iterator[None]:
+    """Send what C libraries print to fd 1 (qpOASES' banner) to /dev/null meanwhile."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 def _rel(u: np.ndarray, ref: np.ndarray) -> float:
     return float(np.max(np.abs(u - ref))) / max(1.0, float(np.max(np.abs(ref))))
 
@@ -110,7 +127,8 @@ def _check_one(index: int, raw: Any, case: Case, result: dict, spec: ProblemSpec
     u = np.asarray(result["U"], dtype=float).reshape(case.horizon, 4, 3)
     h, g, a, lba, uba = (np.array(o.full()) for o in condense.condensed_qp(spec)(case.params(spec)))
     g, lba, uba = g.ravel(), lba.ravel(), uba.ravel()
-    sol = reference.solve(h, g, a, lba, uba, _PLUGIN[ref])
+    with _quiet_stdout():
+        sol = reference.solve(h, g, a, lba, uba, _PLUGIN[ref])
     vs_ref = _rel(u.reshape(-1), sol.x) if sol.success else math.inf
     primal, kkt = kkt_residuals(h, g, a, lba, uba, u.reshape(-1))
     error = "" if sol.success else f"reference {ref.value} failed ({sol.status})"
