@@ -78,10 +78,41 @@ static int cmp(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
+/* The parameter vectors of PARAMS.bin (n_cases x NP doubles); NULL on failure. */
+static double *read_params(const char *path, int *n)
+{
+    FILE *f = fopen(path, "rb");
+    long size;
+    double *params;
+    if (!f) return NULL;
+    fseek(f, 0, SEEK_END);
+    size = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    *n = (int)(size / (long)(sizeof(double) * UP(_NP)));
+    params = malloc((size_t)size + 1);
+    if (params && fread(params, 1, (size_t)size, f) != (size_t)size) {
+        free(params);
+        params = NULL;
+    }
+    fclose(f);
+    return params;
+}
+
+/* EVICT_BYTES and EVICT_EVERY from the command line; 1 if the buffer cannot be had. */
+static int setup_evict(int argc, char **argv)
+{
+    if (argc > 5 && atol(argv[5]) > 0) {
+        evict_bytes = (size_t)atol(argv[5]);
+        evict_buf = calloc(evict_bytes, 1);
+        if (!evict_buf) return 1;
+        if (argc > 6 && atoi(argv[6]) > 1) evict_every = atoi(argv[6]);
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
-    FILE *f, *fu = NULL;
-    long size;
+    FILE *fu = NULL;
     int n, reps, c, r, mode;
     double *params, *times, *cpu_times, u[UP(_NU)];
     PFX(settings) s;
@@ -105,27 +136,15 @@ int main(int argc, char **argv)
         return 2;
     }
     if (mode == 2) reps = 1;
-    f = fopen(argv[1], "rb");
-    if (!f) return 2;
-    fseek(f, 0, SEEK_END);
-    size = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    n = (int)(size / (long)(sizeof(double) * UP(_NP)));
-    params = malloc((size_t)size);
+    params = read_params(argv[1], &n);
     times = malloc(sizeof(double) * (size_t)reps);
     cpu_times = malloc(sizeof(double) * (size_t)reps);
-    if (!params || !times || !cpu_times || fread(params, 1, (size_t)size, f) != (size_t)size) return 2;
-    fclose(f);
+    if (!params || !times || !cpu_times) return 2;
     if (argc > 4 && strcmp(argv[4], "-") != 0) {
         fu = fopen(argv[4], "wb");
         if (!fu) return 2;
     }
-    if (argc > 5 && atol(argv[5]) > 0) {
-        evict_bytes = (size_t)atol(argv[5]);
-        evict_buf = calloc(evict_bytes, 1);
-        if (!evict_buf) return 2;
-        if (argc > 6 && atoi(argv[6]) > 1) evict_every = atoi(argv[6]);
-    }
+    if (setup_evict(argc, argv)) return 2;
     PFX(default_settings)(&s);
     s.warm_start = mode != 0;
     s.warm_shift = 1;
