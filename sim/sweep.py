@@ -69,6 +69,9 @@ NOT_SWEEPABLE = ("controller",)
 # Scenario fields mpcgen sim has no flag for (reported beside the command).
 NO_SIM_FLAG = ("name", "standup_time", "settle_time", "accel", "yaw_accel", "weights", "alpha", "f_max",
                "controller", "foot_friction", "dt_mpc", "payload_offset", "latency_compensation", "gait_settings")
+METRIC_LABELS = {"velocity_error_abs_mean": "|v - command| [m/s]", "vx_error_mean": "|mean vx - vx cmd| [m/s]",
+                 "height_error_mean": "|height error| [m]", "roll_max_deg": "max |roll| [deg]",
+                 "pitch_max_deg": "max |pitch| [deg]", "solve_us_max": "max solve time [us]"}
 TIMING_METRICS = ("solve_us_median", "solve_us_max", "wall_time_s", "real_time_factor")
 
 
@@ -648,7 +651,7 @@ def run_sweep(spec: SweepSpec, folder: str | Path, *, scheduler: str | None = No
     client, cluster = (None, None) if not todo else _client(scheduler, workers)
     try:
         futures = {client.submit(run_point, p, timeout=timeout, runner=runner, pure=False): p for p in todo}
-        for fut in as_completed(futures):
+        for fut in as_completed(futures) if futures else ():
             try:
                 row = fut.result()
             except Exception as exc:  # noqa: BLE001 - a lost worker is a failed row
@@ -719,9 +722,10 @@ def plot_maps(folder: str | Path, *, x: str, y: str, metric: str = "velocity_err
     success, error, count = _cell_stats(rows, x, y, xs, ys, metric)
     others = [a for a in axes if a not in (x, y)]
     fig, panels = plt.subplots(1, 2, figsize=(11, 4.4), constrained_layout=True)
-    for ax, data, title, cmap, fmt in ((panels[0], 100 * success, "success rate [%]", "RdYlGn", "{:.0f}"),
-                                       (panels[1], error, f"mean {metric} (runs that finished)", "viridis",
-                                        "{:.3g}")):
+    label = METRIC_LABELS.get(metric, metric)
+    for ax, data, title, cmap, fmt in ((panels[0], 100 * success, "success rate [%] (finished, no fall)", "RdYlGn",
+                                        "{:.0f}"),
+                                       (panels[1], error, f"mean {label}", "viridis", "{:.3g}")):
         im = ax.imshow(data, origin="lower", cmap=cmap, aspect="auto",
                        vmin=0 if "success" in title else None, vmax=100 if "success" in title else None)
         ax.set_xticks(range(len(xs)), [f"{v:g}" if isinstance(v, float) else str(v) for v in xs])
