@@ -58,3 +58,9 @@ clean:
 .PHONY: embedded
 embedded: setup ## Cortex-M4F (float) + Cortex-M7 (double) bare-metal builds of N = 10, 16 at -O2/-Os, run once in QEMU; sizes table (embedded/run.py)
 	$(PY) embedded/run.py build
+
+# ---- fuzzing (tests/fuzz/): libFuzzer + ASan/UBSan on the generated solvers and the runtime ----
+FUZZ_SECONDS ?= 60
+.PHONY: fuzz
+fuzz: setup ## run each fuzz target (solve_exact, solve_admm, runtime) for FUZZ_SECONDS (default 60), seed SEED (1)
+	$(MAKE) -C tests/fuzz run FUZZ_SECONDS=$(FUZZ_SECONDS) SEED=$(or $(SEED),1) PY=$(CURDIR)/$(PY)
