@@ -51,7 +51,8 @@ class HardConfig:
     n_problems: int = hard_sets.N_PROBLEMS
     n_random: int = 300
     reps: int = 15
-    native_reps: int = 3
+    native_reps: int = 1
+    native_problems: int = 130  # native anchors: the first problems of each set (HPIPM: ~10 ms each here)
     anchor_budget_s: float = 3.0
     anchor_repeats: int = 3  # Python-timed anchors: solves per problem (median)
     evict_samples: int = 60  # cold-cache updates timed per set (an eviction costs ~0.1 s here)
@@ -61,7 +62,7 @@ class HardConfig:
 
 HARD_FULL = HardConfig()
 HARD_QUICK = HardConfig(horizons=(10,), sets=("slippery_push", "go1_trot25"), n_problems=60, n_random=30, reps=5,
-                        native_reps=1, anchor_budget_s=0.4, anchor_repeats=1, evict_samples=10, min_problems=5,
+                        native_reps=1, native_problems=20, anchor_budget_s=0.4, anchor_repeats=1, evict_samples=10, min_problems=5,
                         closed_loop=False)
 
 
@@ -107,11 +108,14 @@ def _anchor(solver: str, form: str, start: str, pset: ProblemSet, cfg: HardConfi
     qps = [pset.qp(form, i) for i in range(len(pset))]
     if solver in ("hpipm_native", "hpipm_native_speed"):
         speed = solver == "hpipm_native_speed"
-        run = native.run_hpipm(qps, reps=cfg.native_reps, mode="speed" if speed else native.HPIPM_MODE,
+        run = native.run_hpipm(qps[: cfg.native_problems], reps=cfg.native_reps,
+                               mode="speed" if speed else native.HPIPM_MODE,
                                tol=others.HPIPM_TOL if speed else native.HPIPM_TOL)
+        run.result.n_planned = len(qps)
         return run.result, _parts(run)
     if solver == "daqp_native":
-        run = native.run_daqp(qps, reps=cfg.native_reps)
+        run = native.run_daqp(qps[: cfg.native_problems], reps=cfg.native_reps)
+        run.result.n_planned = len(qps)
         return run.result, _parts(run)
     v = others.run_variant(solver, form, start, lambda i: qps[i], len(pset), repeats=cfg.anchor_repeats,
                            budget_s=cfg.anchor_budget_s, min_problems=cfg.min_problems)
