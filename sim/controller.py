@@ -55,6 +55,7 @@ from .swing import SwingTrajectory, foothold_w
 __all__ = ["Controller", "ControllerConfig", "LegCommand", "smoothstep"]
 
 GRAVITY = 9.81
+GROUND_MARGIN = 0.02  # m, footholds on an estimated ground aim this far below it
 FRICTION_VELOCITY = 0.5  # rad/s, smoothing of the friction feed-forward sign(qd) ~ tanh(qd / this)
 
 
@@ -211,8 +212,12 @@ class Controller:
                     v_cmd_b=v_cmd_b, v_cmd_w=v_cmd_w, yaw_rate_cmd=yaw_rate_cmd,
                     stance_time=float(gs.stance_duration[leg]),
                     swing_time_remaining=float(gs.time_remaining[leg]), predict_yaw=c.predict_yaw)
-                if ground is not None:
-                    pf[2] += ground.height(float(pf[0]), float(pf[1]))
+                if ground is not None:  # lift-off height plus the plane's rise from there (the
+                    # plane's slope, not its offset: at a step the fit's offset puts the hind
+                    # footholds in the air), aimed GROUND_MARGIN low to land rather than hover
+                    p0 = traj.p0_w
+                    pf[2] += float(p0[2]) - GROUND_MARGIN + ground.height(float(pf[0]), float(pf[1])) - ground.height(
+                        float(p0[0]), float(p0[1]))
                 traj.pf_w = pf
                 p_des_w[leg], v_des_w[leg], a_des_w[leg] = traj.evaluate(
                     float(gs.swing_phase[leg]), float(gs.swing_duration[leg]))

@@ -46,7 +46,7 @@ _ROLL_STIFF = ((0, 2.0), (6, 0.2))
 GAIT_PROFILES: dict[str, GaitProfile] = {
     "standing": GaitProfile(natural_vx=0.0, low_vx=0.0),
     "trotting": GaitProfile(natural_vx=1.0, low_vx=0.3),
-    "trot_running": GaitProfile(natural_vx=2.0, low_vx=0.5),
+    "trot_running": GaitProfile(natural_vx=2.0, low_vx=0.5, go1_natural_vx=1.5),
     "bounding": GaitProfile(natural_vx=1.5, low_vx=0.5, go1_natural_vx=1.0),
     "pronking": GaitProfile(natural_vx=1.0, low_vx=0.3),
     "pacing": GaitProfile(natural_vx=0.5, low_vx=0.2, foot_y=0.08, weight_changes=_ROLL_STIFF),
