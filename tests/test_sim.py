@@ -4,18 +4,17 @@ from __future__ import annotations
 
 import argparse
 
+import mujoco
 import numpy as np
+import pinocchio as pin
 import pytest
 
-mujoco = pytest.importorskip("mujoco")
-pin = pytest.importorskip("pinocchio")
-
-from mpcgen.sim import simulate as S  # noqa: E402
-from mpcgen.sim.controller import Controller, default_config  # noqa: E402
-from mpcgen.sim.kinematics import LegKinematics, quat_to_rotation, rotation_to_rpy  # noqa: E402
-from mpcgen.sim.models import build_sim_model, composite_inertia  # noqa: E402
-from mpcgen.sim.mpc_stage import GaitState  # noqa: E402
-from mpcgen.sim.swing import FOOTHOLD_Z, SwingTrajectory, cubic_bezier, foothold_w  # noqa: E402
+from mpcgen.sim import simulate as S
+from mpcgen.sim.controller import Controller, default_config
+from mpcgen.sim.kinematics import LegKinematics, quat_to_rotation, rotation_to_rpy
+from mpcgen.sim.models import build_sim_model, composite_inertia
+from mpcgen.sim.mpc_stage import GaitState
+from mpcgen.sim.swing import FOOTHOLD_Z, SwingTrajectory, cubic_bezier, foothold_w
 
 ROBOTS = ("mini_cheetah", "go1")
 
@@ -228,19 +227,38 @@ def test_stand_short(tmp_path):
 
 
 def test_trot_short():
-    """Mini Cheetah trots at 1 m/s: no fall, mean forward velocity within 10 %, torques
-    within the limits, forces only on stance feet."""
-    log = S.simulate(_short("trot", vx=1.0, duration=4.0))
+    """Mini Cheetah trots at 1 m/s: no fall, mean forward velocity within 10 %, every MPC
+    update solved, the commanded torques (before clipping) within the joint limits, forces
+    only on stance feet and inside the friction pyramid on x and y."""
+    sc = _short("trot", vx=1.0, duration=4.0)
+    log = S.simulate(sc)
     s = S.summarize(log, window=2.0)
     assert not s["fell"]
     assert s["vx_error_rel"] < 0.10
-    assert np.all(np.abs(log["tau"]) <= np.array([18.0, 18.0, 28.0]) + 1e-9)
-    gait = log["phase"] == 2
-    f = log["mpc_forces_w"][gait]
-    assert np.all(f[..., 2] >= -1e-9)
-    # the MPC's friction pyramid (mu = 0.4) holds for the applied forces
-    assert np.all(np.abs(f[..., 0]) <= 0.4 * f[..., 2] + 1e-6)
-    assert s["solve_us_median"] < 1000.0
+    assert s["solves"] > 100 and s["solve_failures"] == 0
+    assert np.all(np.asarray(log["solve_status"]) == 0)
+    gait = np.flatnonzero(log["phase"] == 2)[:-1]
+    # the controller never asks for more torque than the motors have (the logged "tau"
+    # is clipped to the limits, so the unclipped command is what is checked)
+    limits = np.array([18.0, 18.0, 28.0])
+    saturated = np.abs(log["tau_unclipped"][gait]) > limits
+    assert not saturated.any(), f"{saturated.sum()} saturated joint torques"
+    # The MPC solves at the last tick of each gait segment for the segment that follows:
+    # the forces held at tick i are applied at tick i + 1 and are non-zero exactly on the
+    # feet in stance there (a swing foot gets none; a stance foot carries load).
+    f = log["mpc_forces_w"]
+    has_force = np.abs(f).max(axis=2) > 1e-9
+    stance_next = log["contact_plan"][gait + 1]
+    assert not (has_force[gait] & ~stance_next).any(), "MPC force on a swing foot"
+    assert stance_next.any(axis=1).all() and (~stance_next).any(), "not a trot"
+    solved_rows = gait[np.any(f[gait] != f[gait - 1], axis=(1, 2))]
+    assert len(solved_rows) > 100
+    assert np.all(has_force[solved_rows] == log["contact_plan"][solved_rows + 1])
+    # friction pyramid of the MPC (mu = the scenario's 0.4) on both axes, fz >= 0
+    g = f[gait]
+    assert np.all(g[..., 2] >= -1e-9)
+    assert np.all(np.abs(g[..., 0]) <= sc.mu * g[..., 2] + 1e-6)
+    assert np.all(np.abs(g[..., 1]) <= sc.mu * g[..., 2] + 1e-6)
 
 
 def test_push_recovery_short():
