@@ -461,6 +461,11 @@ def render_readme(results: dict) -> str:
                              f"({'hotstarts' if qc['hotstarts'] else 'does not hotstart'}).")
     if results.get("hard"):
         lines += hard.render(results["hard"])
+        hr = meta.get("hard_run")
+        if hr:
+            lines += [f"This section was re-run alone (`--hard-only`, {hr['config']} config, {hr['wall_s']:.0f} s, "
+                      f"load average {hr['loadavg_end']} at its end); the sections above are from the run described "
+                      "at the top.", ""]
     lines += ["", "## Scaling with the horizon (trot set)", "",
               "| N | ours update us | ours solve us | fastest other (reduced) us | qpOASES reduced warm us | "
               "workspace bytes | update code text / data / bss (linked) | objects text / data / bss | "
