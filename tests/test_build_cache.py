@@ -130,3 +130,15 @@ def test_concurrent_builds_give_one_valid_build(tmp_path, monkeypatch):
     monkeypatch.setenv("MPCGEN_CACHE", str(cache))
     folder, lib = build.build_problem(SPEC)
     assert (str(folder), str(lib)) == (folders[0], libs[0]) and lib.stat().st_mtime_ns == mtime
+
+
+def test_makefiles_read_the_flags_from_mpcgen_build():
+    """tests/c/Makefile takes its strict flags from `python -m mpcgen.build --print-cflags`."""
+    import subprocess
+    import sys
+
+    res = subprocess.run([sys.executable, "-m", "mpcgen.build", "--print-cflags"], capture_output=True, text=True,
+                         check=True)
+    assert res.stdout.split() == list(build.STRICT_CFLAGS)
+    makefile = (Path(__file__).parent / "c" / "Makefile").read_text()
+    assert "-m mpcgen.build --print-cflags" in makefile and "-Wconversion" not in makefile
