@@ -306,10 +306,18 @@ def evaluate(hard: dict) -> list[dict]:
 
 
 def closed_loop_text(cl: dict) -> str:
-    return (f"in the MuJoCo loop {cl['in_loop']['median_us']:.1f} us median (p99 {cl['in_loop']['p99_us']:.1f}); "
-            f"the same {cl['n_problems']} problems in the harness: hot {cl['hot_warm']['median_us']:.1f} us warm / "
-            f"{cl['hot_cold']['median_us']:.1f} us cold, after evicting the caches {cl['evict_warm']['median_us']:.1f} "
-            f"us warm / {cl['evict_cold']['median_us']:.1f} us cold (max iterations {cl['hot_warm']['iterations_max']})")
+    """The closed-loop timing check in words: how much of the gap between the loop's
+    median and the hot harness the cold caches explain."""
+    loop, hot, ev = cl["in_loop"]["median_us"], cl["hot_warm"]["median_us"], cl["evict_warm"]["median_us"]
+    gap = loop - hot
+    share = (ev - hot) / gap * 100 if gap > 0 else float("nan")
+    return (f"in the MuJoCo loop {loop:.1f} us median (p99 {cl['in_loop']['p99_us']:.1f}); the same "
+            f"{cl['n_problems']} problems in the harness: hot {hot:.1f} us warm / {cl['hot_cold']['median_us']:.1f} us "
+            f"cold, after evicting the caches {ev:.1f} us warm / {cl['evict_cold']['median_us']:.1f} us cold "
+            f"(max iterations {cl['hot_warm']['iterations_max']}: nothing binds, so binding is not the cause). "
+            f"Evicting the caches accounts for {share:.0f} % of the {gap:.1f} us gap; the remainder is not "
+            "separated here (inside the loop's timer there is also the reference and gait table, `mpc_runtime.c`, "
+            "and the simulation loads a -fPIC shared-library build)")
 
 
 # ------------------------------------------------------------------ README
