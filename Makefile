@@ -6,7 +6,8 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 CC     ?= cc
-CFLAGS_STRICT := -std=c99 -Wall -Wextra -Werror -pedantic -Wconversion
+# The strict flags live in mpcgen/build.py (one source); read after setup, hence "=".
+CFLAGS_STRICT = $(shell $(PY) -m mpcgen.build --print-cflags)
 BUILD  := build
 
 DEFAULT_PROBLEMS := mini_cheetah_n10
