@@ -67,7 +67,10 @@ def _numbers(value: Any, name: str, shape: tuple[int, ...]) -> np.ndarray:
                 kind = "nested list" if isinstance(v, list) else type(v).__name__
                 raise CaseError(f"'{name}'{where}: expected a number, got a {kind}"
                                 + (f" (expected shape {list(shape)})" if isinstance(v, list) else ""))
-            flat.append(float(v))
+            try:
+                flat.append(float(v))
+            except OverflowError:  # an integer beyond the double range
+                raise CaseError(f"'{name}'{where}: not a finite number") from None
             continue
         if not isinstance(v, list):
             got = "a number" if isinstance(v, (int, float)) and not isinstance(v, bool) else f"a {type(v).__name__}"
@@ -337,8 +340,8 @@ def _top_object(events: Iterator[tuple[str, Any]]) -> Iterator[Any]:
         yield rest
 
 
-def _json_cases(stream: BinaryIO) -> Iterator[Any]:
-    events = iter(ijson.basic_parse(stream, use_float=True))
+def _json_cases(stream: BinaryIO, backend: Any) -> Iterator[Any]:
+    events = iter(backend.basic_parse(stream, use_float=True))
     first = next(events, None)
     if first is None:
         raise CaseFileError("empty file")
@@ -365,12 +368,31 @@ def _jsonl_cases(stream: BinaryIO) -> Iterator[Any]:
             yield CaseError(f"line {lineno} cannot be read: {type(exc).__name__}")
 
 
+def _streamed_json(stream: BinaryIO) -> Iterator[Any]:
+    """:func:`_json_cases` with ijson's C parser (yajl), which cannot hold integers beyond
+    64 bits: on such a number a seekable file is read again by ijson's Python parser
+    (10x slower), skipping the cases already given."""
+    done, backend = 0, ijson
+    while True:
+        try:
+            for i, case in enumerate(_json_cases(stream, backend)):
+                if i >= done:
+                    done += 1
+                    yield case
+            return
+        except ijson.JSONError as exc:
+            if "integer overflow" not in str(exc) or backend is not ijson or not stream.seekable():
+                raise
+            stream.seek(0)
+            backend = ijson.get_backend("python")
+
+
 def iter_case_stream(stream: BinaryIO, *, fmt: CaseFormat = CaseFormat.JSON, name: str = "input") -> Iterator[Any]:
     """The raw cases of a binary stream, one at a time (memory: one case, not the file).
 
     Yields each case as parsed JSON (or a :class:`CaseError` for a JSON Lines line that
     is not JSON); raises :class:`CaseFileError` when the JSON text itself is broken."""
-    gen = _jsonl_cases(stream) if CaseFormat(fmt) is CaseFormat.JSONL else _json_cases(stream)
+    gen = _jsonl_cases(stream) if CaseFormat(fmt) is CaseFormat.JSONL else _streamed_json(stream)
     try:
         yield from gen
     except ijson.JSONError as exc:
