@@ -299,13 +299,13 @@ def _summary(sizes: list[SizeRow], runs: list[RunRow]) -> str:
     return "\n".join(out)
 
 
-def render(data: dict, root: Path) -> str:
+def render(data: dict, root: Path, *, note: str = "") -> str:
     sizes = [SizeRow(**r) for r in data["sizes"]]
     runs = [RunRow(**r) for r in data["runs"]]
     promo = data["double_promotion"]
     text = ["# Cortex-M builds and QEMU runs (issue #13)", "",
             "Produced by `python embedded/run.py report` (embedded/run.py, embedded/emb.py); raw numbers in "
-            "RESULTS.json.", "", "## Summary", "", _summary(sizes, runs), "",
+            "RESULTS.json." + (f" {note}" if note else ""), "", "## Summary", "", _summary(sizes, runs), "",
             "## Method", "", _method(root), "## Sizes", "",
             "Linked harness ELF (problem + runtime + startup/harness, `--gc-sections`; the compiled-in case "
             "table is its own section and not counted). `.text` includes the vector table; `static RAM` is "
@@ -336,6 +336,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("command", choices=("build", "report", "render"))
     ap.add_argument("--quick", action="store_true", help="report: N = 10, 16 and fewer recorded cases")
     ap.add_argument("--out", type=Path, default=emb.HERE / "RESULTS.md", help="Markdown; the JSON goes beside it")
+    ap.add_argument("--note", default="", help="a sentence for the top of RESULTS.md (e.g. the commit measured)")
     args = ap.parse_args(argv)
     root = _root()
     if args.command == "build":
@@ -344,7 +345,7 @@ def main(argv: list[str] | None = None) -> None:
     raw = args.out.with_suffix(".json")
     if args.command == "report":
         raw.write_text(json.dumps(collect(root, quick=args.quick), indent=1) + "\n")
-    args.out.write_text(render(json.loads(raw.read_text()), root))
+    args.out.write_text(render(json.loads(raw.read_text()), root, note=args.note))
     print(args.out.read_text())
 
 
