@@ -696,7 +696,7 @@ def _cell_stats(rows: Sequence[dict], x: str, y: str, xs: list, ys: list, metric
             count[j, i] = len(cell)
             if cell:
                 success[j, i] = np.mean([_succeeded(r) for r in cell])
-                vals = [r.get(metric) for r in cell if r.get("status") == RunStatus.OK.value]
+                vals = [r.get(metric) for r in cell if _succeeded(r)]
                 vals = [v for v in vals if v is not None and math.isfinite(v)]
                 error[j, i] = np.mean(vals) if vals else np.nan
     return success, error, count
@@ -704,8 +704,8 @@ def _cell_stats(rows: Sequence[dict], x: str, y: str, xs: list, ys: list, metric
 
 def plot_maps(folder: str | Path, *, x: str, y: str, metric: str = "velocity_error_abs_mean",
               path: str | Path | None = None) -> Path:
-    """Heat maps of the success rate (ok and not fallen) and the mean ``metric`` over
-    the (``x``, ``y``) grid, every other axis aggregated; a PNG (default
+    """Heat maps of the success rate (ok and not fallen) and the mean ``metric`` of the
+    successful runs over the (``x``, ``y``) grid, every other axis aggregated; a PNG (default
     ``RESULTS/sweep_<x>_<y>.png``)."""
     import matplotlib
 
@@ -725,7 +725,8 @@ def plot_maps(folder: str | Path, *, x: str, y: str, metric: str = "velocity_err
     label = METRIC_LABELS.get(metric, metric)
     for ax, data, title, cmap, fmt in ((panels[0], 100 * success, "success rate [%] (finished, no fall)", "RdYlGn",
                                         "{:.0f}"),
-                                       (panels[1], error, f"mean {label}", "viridis", "{:.3g}")):
+                                       (panels[1], error, f"mean {label}, runs that did not fall", "viridis",
+                                        "{:.3g}")):
         im = ax.imshow(data, origin="lower", cmap=cmap, aspect="auto",
                        vmin=0 if "success" in title else None, vmax=100 if "success" in title else None)
         ax.set_xticks(range(len(xs)), [f"{v:g}" if isinstance(v, float) else str(v) for v in xs])
