@@ -12,7 +12,7 @@ The public API (imported on first use, so ``import mpcgen.problem`` stays light)
 from __future__ import annotations
 
 import importlib
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from ._version import __version__
 
@@ -23,25 +23,15 @@ _EXPORTS = {
     "STATUS_NAMES": "status", "STATUS_CODES": "status",
     "Case": "cases", "CaseError": "cases", "parse_case": "cases",
     "generate": "codegen",
-    "build_problem": "pipeline",
+    "build_problem": "build",
     "Solver": "binding", "SolveResult": "binding",
     "Runtime": "runtime",
     "DEFAULT_ROBOT": "api", "spec_for_robot": "api", "standing_case": "api", "load_cases_file": "api",
-    "iter_cases_file": "api", "solve_cases": "api", "check_cases": "api", "Reference": "api",
+    "iter_cases_file": "api", "iter_solve_cases": "api", "solve_cases": "api", "CaseSolver": "api",
+    "check_cases": "check", "Reference": "check",
 }
 
 __all__ = ["__version__", *_EXPORTS]
-
-if TYPE_CHECKING:  # for type checkers and readers; at run time __getattr__ imports on use
-    from .api import (DEFAULT_ROBOT, Reference, check_cases, iter_cases_file, load_cases_file, solve_cases,
-                      spec_for_robot, standing_case)
-    from .binding import SolveResult, Solver
-    from .cases import Case, CaseError, parse_case
-    from .codegen import generate
-    from .pipeline import build_problem
-    from .problem import Discretization, Factorization, FeetMode, ProblemSpec, Scalar, SolverKind
-    from .runtime import Runtime
-    from .status import STATUS_CODES, STATUS_NAMES
 
 
 def __getattr__(name: str) -> Any:
