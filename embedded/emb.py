@@ -372,3 +372,17 @@ def float_error(u: np.ndarray, ref: np.ndarray) -> np.ndarray:
 def env_jobs() -> int:
     """Parallel compile jobs: $EMB_JOBS, default 2 (the machine is shared)."""
     return int(os.environ.get("EMB_JOBS", "2"))
+
+
+def soft_double_calls(elf: Path, *, count: int = 5) -> list[tuple[str, int]]:
+    """Functions of ``elf`` with the most call sites of the software double-precision
+    routines (__aeabi_dadd/dsub/dmul/ddiv): where a single-precision FPU emulates double."""
+    res = subprocess.run(["arm-none-eabi-objdump", "-d", str(elf)], capture_output=True, text=True, check=True)
+    calls: dict[str, int] = {}
+    func = ""
+    for ln in res.stdout.splitlines():
+        if ln.endswith(">:") and " <" in ln:
+            func = ln.split(" <", 1)[1][:-2]
+        elif "bl\t" in ln and any(f"<__aeabi_d{op}>" in ln for op in ("add", "sub", "mul", "div")):
+            calls[func] = calls.get(func, 0) + 1
+    return sorted(calls.items(), key=lambda t: -t[1])[:count]

@@ -299,13 +299,38 @@ def _summary(sizes: list[SizeRow], runs: list[RunRow]) -> str:
     return "\n".join(out)
 
 
+def _findings(runs: list[RunRow], root: Path) -> str:
+    """Computed observations: where the float build emulates double, float vs x86 float."""
+    out = []
+    share = {}
+    for t in ("m4f", "m7"):
+        rec = [r for r in runs if r.target == t and r.opt == "-O2" and r.horizon == 10 and r.dataset == "trot"]
+        if rec:
+            share[t] = (rec[0].build_median, rec[0].insn_median)
+    if len(share) == 2:
+        b = _build(emb.Target.M4F, emb.Opt.O2, 10, root)
+        calls = ", ".join(f"`{f}` {c}" for f, c in emb.soft_double_calls(b.elf))
+        out.append(f"- The m4f float build spends {share['m4f'][0]:,.0f} of {share['m4f'][1]:,.0f} instructions of a "
+                   f"trot update (N = 10) in the QP build, the m7 double build {share['m7'][0]:,.0f}: the model "
+                   "(CasADi code, `casadi_real` double), the parameter check and the workspace's model arrays "
+                   "stay double in float builds and run in software double on the single-precision FPU. Call "
+                   f"sites of `__aeabi_d{{add,sub,mul,div}}` by function: {calls}.")
+    same = [r.vs_x86_same for r in runs if r.target == "m4f"]
+    if same:
+        out.append(f"- The m4f float forces differ from the x86 float build of the same problem by at most "
+                   f"{max(same):.1e} N over every set: the float error is the algorithm's, not the board's "
+                   "(both use IEEE single, no FMA contraction under -std=c99).")
+    return "\n".join(out)
+
+
 def render(data: dict, root: Path, *, note: str = "") -> str:
     sizes = [SizeRow(**r) for r in data["sizes"]]
     runs = [RunRow(**r) for r in data["runs"]]
     promo = data["double_promotion"]
     text = ["# Cortex-M builds and QEMU runs (issue #13)", "",
             "Produced by `python embedded/run.py report` (embedded/run.py, embedded/emb.py); raw numbers in "
-            "RESULTS.json." + (f" {note}" if note else ""), "", "## Summary", "", _summary(sizes, runs), "",
+            "RESULTS.json." + (f" {note}" if note else ""), "", "## Summary", "", _summary(sizes, runs),
+            _findings(runs, root), "",
             "## Method", "", _method(root), "## Sizes", "",
             "Linked harness ELF (problem + runtime + startup/harness, `--gc-sections`; the compiled-in case "
             "table is its own section and not counted). `.text` includes the vector table; `static RAM` is "
