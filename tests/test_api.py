@@ -82,3 +82,20 @@ def test_solve_cases_from_the_library():
     fz = np.array(results[0]["forces"])[:, 2]
     assert np.all(fz > 0) and abs(fz.sum() - spec.mass * spec.gravity) < 0.2 * spec.mass * spec.gravity
     assert "'dt'" in results[1]["error"] and results[1]["forces"] == [[0.0] * 3] * 4
+
+
+def test_solve_builds_no_full_qp_export():
+    """#10 item 5: what `mpcgen solve` builds for a case holds no *_qp_data.c."""
+    spec = api.spec_for_robot("mini_cheetah", horizon=10, dt=0.026)
+    case = api.standing_case(spec)
+    folder, lib = mpcgen.build_problem(api.case_spec(case, SolverKind.EXACT))
+    assert lib.exists() and (folder / "manifest.json").exists()
+    assert not list(folder.glob("*_qp_data.c")) and not list(folder.glob("*qpd*"))
+
+
+def test_cli_subcommands_are_wired():
+    for command, option in (("sweep", "--resume"), ("check", "--reference"), ("solve", "--format"),
+                            ("generate", "--export-full-qp")):
+        res = subprocess.run([sys.executable, "-m", "mpcgen.cli", command, "--help"], capture_output=True,
+                             text=True, cwd=REPO)
+        assert res.returncode == 0 and option in res.stdout, (command, res.stderr)
