@@ -106,3 +106,23 @@ def test_reader_on_arbitrary_bytes_raises_only_case_file_errors(data):
     results = [CASE_SOLVER.solve(c) for c in iter_case_stream(io.BytesIO(data), fmt=CaseFormat.JSONL)]
     for r in results:
         _assert_result(r)
+
+
+def test_reader_holds_one_case_at_a_time(tmp_path):
+    """Streaming: reading a file of 2000 cases (about 5 MB) never holds more than a small
+    part of it in Python memory (the whole-file json.load holds ~10x the file)."""
+    import tracemalloc
+
+    path = tmp_path / "many.json"
+    with path.open("w") as f:
+        f.write('{"cases": [' + ",\n".join(json.dumps(GOOD) for _ in range(2000)) + "]}")
+    size = path.stat().st_size
+    tracemalloc.start()
+    n = 0
+    with path.open("rb") as f:
+        for case in iter_case_stream(f):
+            n += case["horizon"] == GOOD["horizon"]
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    assert n == 2000
+    assert peak < size / 10, (peak, size)
