@@ -2,19 +2,29 @@
  * @file mpc_runtime.c
  * @brief The mpcgen runtime (see mpc_runtime.h).
  */
-#if !defined(_POSIX_C_SOURCE) && !defined(MPC_NO_CLOCK)
-#define _POSIX_C_SOURCE 199309L
-#endif
 #include "mpc_runtime.h"
 
 #include <math.h>
-#ifndef MPC_NO_CLOCK
-#include <time.h>
-#endif
 
 #define OFF(name) MPC_M_(MPC_CAT_(P_, name))
 
-static const double k_mit_weights[12] = {0.25, 0.25, 10, 2, 2, 50, 0, 0, 0.3, 0.2, 0.2, 0.1};
+#if MPC_M_(HAS_DEFAULTS)
+#define MPC_DEFAULT_(x) MPC_M_(MPC_CAT_(DEFAULT_, x)) /**< the problem's default x */
+#else
+/* Transitional: headers generated before the defaults block get MIT's Mini Cheetah values. */
+#define MPC_DEFAULT_MASS 9.0
+#define MPC_DEFAULT_INERTIA {0.07, 0.0, 0.0, 0.0, 0.26, 0.0, 0.0, 0.0, 0.242}
+#define MPC_DEFAULT_MU 0.4
+#define MPC_DEFAULT_F_MAX 120.0
+#define MPC_DEFAULT_WEIGHTS {0.25, 0.25, 10.0, 2.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1}
+#define MPC_DEFAULT_ALPHA 4e-05
+#define MPC_DEFAULT_GRAVITY 9.81
+#define MPC_DEFAULT_DT 0.026
+#define MPC_DEFAULT_STANDING_HEIGHT 0.29
+#define MPC_DEFAULT_(x) MPC_CAT_(MPC_DEFAULT_, x)
+#endif
+
+#define MIT_TICKS_PER_STEP 13 /**< control ticks per MPC step in the MIT controller */
 
 static int finite_all(const double *v, int n)
 {
@@ -25,16 +35,6 @@ static int finite_all(const double *v, int n)
     return 1;
 }
 
-static double now_us(void)
-{
-#ifndef MPC_NO_CLOCK
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec * 1e6 + (double)t.tv_nsec * 1e-3;
-#else
-    return 0.0;
-#endif
-}
 
 static int positive_scalar(double v)
 {
@@ -44,25 +44,26 @@ static int positive_scalar(double v)
 
 int mpc_init(mpc_runtime *m)
 {
-    static const double inertia[9] = {0.07, 0, 0, 0, 0.26, 0, 0, 0, 0.242};
+    static const double inertia[9] = MPC_DEFAULT_(INERTIA);
+    static const double weights[12] = MPC_DEFAULT_(WEIGHTS);
     int i;
     if (!m) return MPC_ERR_NULL;
     for (i = 0; i < MPC_NP; ++i) m->p[i] = 0.0;
     for (i = 0; i < MPC_NU; ++i) m->u[i] = 0.0;
     m->p[OFF(QUATERNION)] = 1.0;
-    m->p[OFF(MASS)] = 9.0;
+    m->p[OFF(MASS)] = MPC_DEFAULT_(MASS);
     for (i = 0; i < 9; ++i) m->p[OFF(INERTIA) + i] = inertia[i];
-    m->p[OFF(MU)] = 0.4;
-    m->p[OFF(F_MAX)] = 120.0;
-    for (i = 0; i < 12; ++i) m->p[OFF(WEIGHTS) + i] = k_mit_weights[i];
-    m->p[OFF(ALPHA)] = 4e-5;
-    m->p[OFF(GRAVITY)] = 9.81;
-    m->p[OFF(DT)] = 0.026;
+    m->p[OFF(MU)] = MPC_DEFAULT_(MU);
+    m->p[OFF(F_MAX)] = MPC_DEFAULT_(F_MAX);
+    for (i = 0; i < 12; ++i) m->p[OFF(WEIGHTS) + i] = weights[i];
+    m->p[OFF(ALPHA)] = MPC_DEFAULT_(ALPHA);
+    m->p[OFF(GRAVITY)] = MPC_DEFAULT_(GRAVITY);
+    m->p[OFF(DT)] = MPC_DEFAULT_(DT);
     MPC_P_(init)(&m->ws);
     MPC_P_(default_settings)(&m->settings);
-    mpc_gait_init(&m->gait, MPC_GAIT_STANDING, 13);
+    mpc_gait_init(&m->gait, MPC_GAIT_STANDING, MIT_TICKS_PER_STEP);
     m->command.vx = m->command.vy = m->command.yaw_rate = 0.0;
-    m->command.height = 0.29;
+    m->command.height = MPC_DEFAULT_(STANDING_HEIGHT);
     m->command.roll = m->command.pitch = 0.0;
     mpc_reference_reset(&m->ref_state);
     m->reference_source = MPC_FROM_GENERATOR;
@@ -75,6 +76,14 @@ int mpc_init(mpc_runtime *m)
     m->info.iterations = m->info.n_stance = m->info.n_active = 0;
     m->info.bad_param = -1;
     m->info.solve_time_us = m->info.primal_residual = m->info.dual_residual = m->info.objective = 0.0;
+    m->clock_us = (mpc_clock_us_fn)0;
+    return MPC_OK;
+}
+
+int mpc_set_clock(mpc_runtime *m, mpc_clock_us_fn now_us)
+{
+    if (!m) return MPC_ERR_NULL;
+    m->clock_us = now_us;
     return MPC_OK;
 }
 
@@ -265,11 +274,11 @@ int mpc_set_solver(mpc_runtime *m, int max_iter, int warm_start)
 int mpc_solve(mpc_runtime *m)
 {
     MPC_P_(info) pi;
-    double t0;
+    uint32_t t0;
     int i, status, shift;
     if (!m) return MPC_ERR_NULL;
     if (!m->have_state || !m->have_feet) return MPC_ERR_NOT_READY;
-    t0 = now_us();
+    t0 = m->clock_us ? m->clock_us() : 0u;
     if (m->contact_source == MPC_FROM_GENERATOR) {
         mpc_gait_table(&m->gait, MPC_N, m->table);
     }
@@ -292,7 +301,8 @@ int mpc_solve(mpc_runtime *m)
     m->info.primal_residual = pi.primal_residual;
     m->info.dual_residual = pi.dual_residual;
     m->info.objective = pi.objective;
-    m->info.solve_time_us = now_us() - t0;
+    /* unsigned subtraction: right across one wrap of the 32-bit clock */
+    m->info.solve_time_us = m->clock_us ? (double)(uint32_t)(m->clock_us() - t0) : 0.0;
     m->solved_once = 1;
     return status;
 }
@@ -340,3 +350,7 @@ int mpc_get_info(const mpc_runtime *m, mpc_info *info)
 int mpc_horizon(void) { return MPC_N; }
 
 unsigned long mpc_runtime_size(void) { return (unsigned long)sizeof(mpc_runtime); }
+
+unsigned long mpc_info_size(void) { return (unsigned long)sizeof(mpc_info); }
+
+unsigned long mpc_gait_state_size(void) { return (unsigned long)sizeof(mpc_gait_state); }

@@ -18,6 +18,17 @@
  *
  * Every setter validates its input (finite, in range) and on failure returns an error
  * code and keeps the previous valid data.
+ *
+ * Timing: the runtime reads no clock of its own (no OS in microcontroller builds). Give it
+ * one with mpc_set_clock() (e.g. mpc_clock_posix_us() of mpc_clock_posix.c on a hosted
+ * system, a hardware timer on a board); without one mpc_info.solve_time_us stays 0.
+ *
+ * Several problems in one program: compile mpc_runtime.c once per problem with
+ * -DMPC_PREFIX=<prefix> (and that problem's MPC_PROBLEM / MPC_PROBLEM_UPPER); every
+ * function below is then named <prefix>_mpc_... (a user's file that includes this header
+ * with the same defines calls them by their plain names). One problem per translation
+ * unit. mpc_gait.c, mpc_reference.c and mpc_clock_posix.c do not depend on the problem:
+ * link them once. Without MPC_PREFIX the names are the plain mpc_... ones.
  */
 #ifndef MPC_RUNTIME_H
 #define MPC_RUNTIME_H
@@ -30,6 +41,8 @@
 #define MPC_STR_(x) MPC_STR2_(x)
 #include MPC_STR_(MPC_PROBLEM.h)
 
+#include <stdint.h>
+
 #include "mpc_gait.h"
 #include "mpc_reference.h"
 
@@ -37,6 +50,40 @@
 #define MPC_CAT_(a, b) MPC_CAT2_(a, b)
 #define MPC_P_(x) MPC_CAT_(MPC_PROBLEM, MPC_CAT_(_, x))      /**< problem symbol */
 #define MPC_M_(x) MPC_CAT_(MPC_PROBLEM_UPPER, MPC_CAT_(_, x)) /**< problem macro */
+
+#ifdef MPC_PREFIX
+#define MPC_API_(x) MPC_CAT_(MPC_PREFIX, MPC_CAT_(_, x)) /**< per-problem runtime symbol */
+#define mpc_init MPC_API_(mpc_init)
+#define mpc_set_clock MPC_API_(mpc_set_clock)
+#define mpc_set_robot MPC_API_(mpc_set_robot)
+#define mpc_set_friction MPC_API_(mpc_set_friction)
+#define mpc_set_force_limit MPC_API_(mpc_set_force_limit)
+#define mpc_set_weights MPC_API_(mpc_set_weights)
+#define mpc_set_dt MPC_API_(mpc_set_dt)
+#define mpc_set_gravity MPC_API_(mpc_set_gravity)
+#define mpc_set_state MPC_API_(mpc_set_state)
+#define mpc_set_feet MPC_API_(mpc_set_feet)
+#define mpc_set_feet_horizon MPC_API_(mpc_set_feet_horizon)
+#define mpc_set_reference MPC_API_(mpc_set_reference)
+#define mpc_set_command MPC_API_(mpc_set_command)
+#define mpc_set_contacts MPC_API_(mpc_set_contacts)
+#define mpc_set_gait MPC_API_(mpc_set_gait)
+#define mpc_set_custom_gait MPC_API_(mpc_set_custom_gait)
+#define mpc_set_iterations_per_step MPC_API_(mpc_set_iterations_per_step)
+#define mpc_advance MPC_API_(mpc_advance)
+#define mpc_get_gait_state MPC_API_(mpc_get_gait_state)
+#define mpc_set_solver MPC_API_(mpc_set_solver)
+#define mpc_solve MPC_API_(mpc_solve)
+#define mpc_get_forces MPC_API_(mpc_get_forces)
+#define mpc_get_solution MPC_API_(mpc_get_solution)
+#define mpc_get_reference MPC_API_(mpc_get_reference)
+#define mpc_get_params MPC_API_(mpc_get_params)
+#define mpc_get_info MPC_API_(mpc_get_info)
+#define mpc_horizon MPC_API_(mpc_horizon)
+#define mpc_runtime_size MPC_API_(mpc_runtime_size)
+#define mpc_info_size MPC_API_(mpc_info_size)
+#define mpc_gait_state_size MPC_API_(mpc_gait_state_size)
+#endif
 
 #define MPC_N MPC_M_(N)                      /**< horizon */
 #define MPC_NP MPC_M_(NP)                    /**< runtime parameters */
@@ -71,11 +118,18 @@ typedef struct mpc_info {
     int n_stance;           /**< stance feet over the horizon */
     int n_active;           /**< active constraints */
     int bad_param;          /**< offset of a rejected parameter, -1 */
-    double solve_time_us;   /**< whole update (reference, QP build, solve) on a monotonic clock */
+    double solve_time_us;   /**< whole update (reference, QP build, solve) on the clock of
+                                 mpc_set_clock(), in whole microseconds; 0 without a clock */
     double primal_residual; /**< [N] */
     double dual_residual;   /**< stationarity residual */
     double objective;       /**< reduced QP objective */
 } mpc_info;
+
+/**
+ * @brief A monotonic clock in microseconds (any origin). It may wrap around 2^32: the
+ *        runtime takes differences modulo 2^32, so one update may last up to ~71 minutes.
+ */
+typedef uint32_t (*mpc_clock_us_fn)(void);
 
 /** @brief Runtime state; declare one (static is fine). Fields are private. */
 typedef struct mpc_runtime {
@@ -93,15 +147,23 @@ typedef struct mpc_runtime {
     int solved_once;                /**< a previous solve exists (warm start) */
     long last_segment_tick;         /**< gait iteration at the last solve */
     mpc_info info;                  /**< of the last solve */
+    mpc_clock_us_fn clock_us;       /**< times mpc_solve, or NULL (no timing) */
 } mpc_runtime;
 
 /**
- * @brief Initialises @p m with MIT's Mini Cheetah defaults: mass 9, inertia
- *        diag(0.07, 0.26, 0.242), mu 0.4, f_max 120, MIT weights, alpha 4e-5,
- *        gravity 9.81, dt 0.026, standing gait with 13 ticks per MPC step, reference
- *        from the command (zero velocity, height 0.29). State and feet must be set.
+ * @brief Initialises @p m with the problem's own defaults, emitted into its header by the
+ *        generator (<NAME>_DEFAULT_MASS, _INERTIA, _MU, _F_MAX, _WEIGHTS, _ALPHA, _GRAVITY,
+ *        _DT, _STANDING_HEIGHT; a header without them gets MIT's Mini Cheetah values):
+ *        standing gait with 13 ticks per MPC step, reference from the command (zero
+ *        velocity, the standing height), no clock. State and feet must be set.
  */
 int mpc_init(mpc_runtime *m);
+
+/**
+ * @brief Clock that times mpc_solve (mpc_info.solve_time_us); NULL (the default after
+ *        mpc_init) turns timing off.
+ */
+int mpc_set_clock(mpc_runtime *m, mpc_clock_us_fn now_us);
 
 /** @brief Mass [kg] (> 0) and body inertia about the CoM (3 x 3, symmetric positive definite). */
 int mpc_set_robot(mpc_runtime *m, double mass, const double inertia[9]);
@@ -177,5 +239,9 @@ int mpc_get_info(const mpc_runtime *m, mpc_info *info);
 int mpc_horizon(void);
 /** @brief sizeof(mpc_runtime), for bindings that allocate it. */
 unsigned long mpc_runtime_size(void);
+/** @brief sizeof(mpc_info), for bindings that mirror it. */
+unsigned long mpc_info_size(void);
+/** @brief sizeof(mpc_gait_state), for bindings that mirror it. */
+unsigned long mpc_gait_state_size(void);
 
 #endif /* MPC_RUNTIME_H */
