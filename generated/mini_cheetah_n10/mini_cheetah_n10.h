@@ -52,14 +52,6 @@ extern "C" {
 #define MINI_CHEETAH_N10_MODEL_SZ_RES 7 /**< res pointers of mini_cheetah_n10_model */
 #define MINI_CHEETAH_N10_MODEL_SZ_IW 0 /**< int work of mini_cheetah_n10_model */
 #define MINI_CHEETAH_N10_MODEL_SZ_W 54 /**< real work of mini_cheetah_n10_model */
-#define MINI_CHEETAH_N10_QP_SZ_ARG 11 /**< arg pointers of mini_cheetah_n10_qp */
-#define MINI_CHEETAH_N10_QP_SZ_RES 12 /**< res pointers of mini_cheetah_n10_qp */
-#define MINI_CHEETAH_N10_QP_SZ_IW 0 /**< int work of mini_cheetah_n10_qp */
-#define MINI_CHEETAH_N10_QP_SZ_W 59860 /**< real work of mini_cheetah_n10_qp */
-#define MINI_CHEETAH_N10_SPARSE_QP_SZ_ARG 21 /**< arg pointers of mini_cheetah_n10_sparse_qp */
-#define MINI_CHEETAH_N10_SPARSE_QP_SZ_RES 12 /**< res pointers of mini_cheetah_n10_sparse_qp */
-#define MINI_CHEETAH_N10_SPARSE_QP_SZ_IW 251 /**< int work of mini_cheetah_n10_sparse_qp */
-#define MINI_CHEETAH_N10_SPARSE_QP_SZ_W 13943 /**< real work of mini_cheetah_n10_sparse_qp */
 
 /** Structurally non-zero entries of A_d (rows, then columns). */
 #define MINI_CHEETAH_N10_AD_NNZ 27
@@ -70,7 +62,7 @@ extern "C" {
 /** Non-zero rows of P2. */
 #define MINI_CHEETAH_N10_P2_ROWS {0, 1, 2, 3, 4, 5}
 
-/* ---- CasADi functions: model, condensed QP and sparse QP data ---- */
+/* ---- CasADi functions: model ---- */
 #ifndef casadi_real
 #define casadi_real double
 #endif
@@ -97,42 +89,6 @@ int mini_cheetah_n10_model_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define mini_cheetah_n10_model_SZ_RES 7
 #define mini_cheetah_n10_model_SZ_IW 0
 #define mini_cheetah_n10_model_SZ_W 0
-int mini_cheetah_n10_qp(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int mini_cheetah_n10_qp_checkout(void);
-void mini_cheetah_n10_qp_release(int mem);
-void mini_cheetah_n10_qp_incref(void);
-void mini_cheetah_n10_qp_decref(void);
-casadi_int mini_cheetah_n10_qp_n_in(void);
-casadi_int mini_cheetah_n10_qp_n_out(void);
-casadi_real mini_cheetah_n10_qp_default_in(casadi_int i);
-const char* mini_cheetah_n10_qp_name_in(casadi_int i);
-const char* mini_cheetah_n10_qp_name_out(casadi_int i);
-const casadi_int* mini_cheetah_n10_qp_sparsity_in(casadi_int i);
-const casadi_int* mini_cheetah_n10_qp_sparsity_out(casadi_int i);
-int mini_cheetah_n10_qp_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int mini_cheetah_n10_qp_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define mini_cheetah_n10_qp_SZ_ARG 11
-#define mini_cheetah_n10_qp_SZ_RES 12
-#define mini_cheetah_n10_qp_SZ_IW 0
-#define mini_cheetah_n10_qp_SZ_W 59646
-int mini_cheetah_n10_sparse_qp(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int mini_cheetah_n10_sparse_qp_checkout(void);
-void mini_cheetah_n10_sparse_qp_release(int mem);
-void mini_cheetah_n10_sparse_qp_incref(void);
-void mini_cheetah_n10_sparse_qp_decref(void);
-casadi_int mini_cheetah_n10_sparse_qp_n_in(void);
-casadi_int mini_cheetah_n10_sparse_qp_n_out(void);
-casadi_real mini_cheetah_n10_sparse_qp_default_in(casadi_int i);
-const char* mini_cheetah_n10_sparse_qp_name_in(casadi_int i);
-const char* mini_cheetah_n10_sparse_qp_name_out(casadi_int i);
-const casadi_int* mini_cheetah_n10_sparse_qp_sparsity_in(casadi_int i);
-const casadi_int* mini_cheetah_n10_sparse_qp_sparsity_out(casadi_int i);
-int mini_cheetah_n10_sparse_qp_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int mini_cheetah_n10_sparse_qp_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define mini_cheetah_n10_sparse_qp_SZ_ARG 21
-#define mini_cheetah_n10_sparse_qp_SZ_RES 12
-#define mini_cheetah_n10_sparse_qp_SZ_IW 251
-#define mini_cheetah_n10_sparse_qp_SZ_W 13729
 
 /* ---- config ---- */
 /**
@@ -472,22 +428,48 @@ void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n
 /** Most ids a warm-start guess holds (every row of every foot). */
 #define MINI_CHEETAH_N10_EXACT_NGUESS_MAX (MINI_CHEETAH_N10_EXACT_ROWS_PER_FOOT * MINI_CHEETAH_N10_EXACT_M_MAX)
 
+#ifdef MINI_CHEETAH_N10_USE_FLOAT
+#define MINI_CHEETAH_N10_EXACT_TOL_PRIMAL_DEFAULT ((mini_cheetah_n10_real)1e-3) /**< Default settings.tol_primal (N). */
+#else
+#define MINI_CHEETAH_N10_EXACT_TOL_PRIMAL_DEFAULT ((mini_cheetah_n10_real)1e-9) /**< Default settings.tol_primal (N). */
+#endif
+/**
+ * What ::MINI_CHEETAH_N10_EXACT_SOLVED guarantees: every row of every foot holds, at the returned z,
+ * to within this tolerance as a Euclidean distance, (b - n^T f) / |n| <= tol, with
+ * tol = 10 tol_primal + 100 eps max(1, max_k fmax_k) (N), and the residuals are finite
+ * (checked on the returned z before saying so; else ::MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR).
+ * Double, defaults: 1e-8 N + 2.2e-14 max(1, f_max); float: 1e-2 N + 1.2e-5 max(1, f_max).
+ */
+#define MINI_CHEETAH_N10_EXACT_TOL_SOLVED(tol_primal, fmax_max) \
+    ((mini_cheetah_n10_real)10 * (tol_primal) + (mini_cheetah_n10_real)100 * MINI_CHEETAH_N10_EPS * (fmax_max))
+/** Friction coefficients accepted by the solver: MINI_CHEETAH_N10_EXACT_MU_MIN <= mu <= MINI_CHEETAH_N10_EXACT_MU_MAX
+ *  (the pyramid normals carry c = 1/mu and |n| = sqrt(1 + c^2) must stay finite). */
+#define MINI_CHEETAH_N10_EXACT_MU_MIN ((mini_cheetah_n10_real)1e-6)
+/** See MINI_CHEETAH_N10_EXACT_MU_MIN. */
+#define MINI_CHEETAH_N10_EXACT_MU_MAX ((mini_cheetah_n10_real)1e6)
+
 /**
  * @brief Solver status, also the return value of mini_cheetah_n10_exact_solve()
  *        (0 = no error).
  */
 typedef enum mini_cheetah_n10_exact_status {
-    MINI_CHEETAH_N10_EXACT_SOLVED = 0,          /**< z is the minimiser (KKT within tolerance). */
+    MINI_CHEETAH_N10_EXACT_SOLVED = 0,          /**< z is the minimiser (KKT within tolerance): every
+                                         row holds within MINI_CHEETAH_N10_EXACT_TOL_SOLVED. */
     MINI_CHEETAH_N10_EXACT_MAX_ITER = 1,        /**< Iteration budget used up; z is the last
                                          iterate: optimal for the current active set,
                                          lambda >= 0, but some row still violated. */
     MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR = 2, /**< Cholesky of H failed (H not numerically
-                                         positive definite) or a step broke down;
-                                         z = 0 if H could not be factored, else the
-                                         last (finite) iterate. */
+                                         positive definite), a step broke down (no
+                                         finite step length, or no blocking row where
+                                         one is needed), or the final z misses a row by
+                                         more than MINI_CHEETAH_N10_EXACT_TOL_SOLVED; z = 0 if H
+                                         could not be factored or z was not finite,
+                                         else the last iterate. */
     MINI_CHEETAH_N10_EXACT_INVALID_INPUT = 3    /**< Bad argument (NULL pointer, m out of
                                          1..MINI_CHEETAH_N10_EXACT_M_MAX, non-finite H or g,
-                                         mu <= 0, fmax <= 0 or non-finite); z = 0
+                                         mu outside [MINI_CHEETAH_N10_EXACT_MU_MIN,
+                                         MINI_CHEETAH_N10_EXACT_MU_MAX], fmax <= 0 or non-finite);
+                                         z = 0
                                          (z is not written when m is out of range,
                                          as its length is then unknown). */
 } mini_cheetah_n10_exact_status;
@@ -594,7 +576,7 @@ void mini_cheetah_n10_exact_init(mini_cheetah_n10_exact_work *w);
  * @param m     Number of feet, 1 <= m <= MINI_CHEETAH_N10_EXACT_M_MAX; nv = 3 m.
  * @param H     nv x nv row-major, symmetric positive definite (upper triangle read).
  * @param g     nv.
- * @param mu    Friction coefficient, > 0.
+ * @param mu    Friction coefficient, in [MINI_CHEETAH_N10_EXACT_MU_MIN, MINI_CHEETAH_N10_EXACT_MU_MAX].
  * @param fmax  m, per-foot bound on fz, each > 0.
  * @param s     Settings, or NULL for the defaults.
  * @param z     Output, nv: the minimiser (never NaN; 0 on invalid input, not
@@ -672,7 +654,11 @@ const char *mini_cheetah_n10_exact_status_message(int status);
 
 /** @brief Outcome of an update (also the return value of mini_cheetah_n10_solve, 0 = solved). */
 typedef enum mini_cheetah_n10_status {
-    MINI_CHEETAH_N10_SOLVED = 0,          /**< u is the minimiser (exact) or within tolerance (admm). */
+    MINI_CHEETAH_N10_SOLVED = 0,          /**< u is the minimiser (exact) or within tolerance (admm), and
+                                   every constraint row holds within the solver's stated
+                                   tolerance (checked on the returned forces): exact,
+                                   MINI_CHEETAH_N10_EXACT_TOL_SOLVED as a distance (1e-8 N + 2.2e-14
+                                   max(1, f_max) in double); ADMM, eps_primal on its rows. */
     MINI_CHEETAH_N10_MAX_ITER = 1,        /**< iteration budget used up; u is the last iterate. */
     MINI_CHEETAH_N10_NUMERICAL_ERROR = 2, /**< factorisation failed or non-finite result; u = 0. */
     MINI_CHEETAH_N10_INVALID_INPUT = 3    /**< a parameter is non-finite or out of range; u = 0. */
@@ -738,10 +724,36 @@ void mini_cheetah_n10_default_settings(mini_cheetah_n10_settings *s);
 /** @brief Resets @p ws to the cold state (no warm start). Always returns 0. */
 int mini_cheetah_n10_init(mini_cheetah_n10_workspace *ws);
 
+/* Accepted parameter ranges (mini_cheetah_n10_check_params; anything outside is invalid input, u = 0).
+ * Physical plausibility with wide margins, and what keeps every QP the model builds
+ * finite and solvable in double: outside them (e.g. mu = 1e-200, states of 1e30) the
+ * problem is meaningless, not hard. */
+#define MINI_CHEETAH_N10_MASS_MIN 1e-2            /**< mass [kg]: 0.01 .. 1e4 */
+#define MINI_CHEETAH_N10_MASS_MAX 1e4             /**< see MINI_CHEETAH_N10_MASS_MIN */
+#define MINI_CHEETAH_N10_INERTIA_MIN 1e-6         /**< inertia diagonal [kg m^2]: 1e-6 .. 1e4 (and SPD) */
+#define MINI_CHEETAH_N10_INERTIA_MAX 1e4          /**< see MINI_CHEETAH_N10_INERTIA_MIN */
+#define MINI_CHEETAH_N10_MU_MIN 1e-3              /**< friction coefficient: 0.001 .. 100 */
+#define MINI_CHEETAH_N10_MU_MAX 1e2               /**< see MINI_CHEETAH_N10_MU_MIN */
+#define MINI_CHEETAH_N10_F_MAX_MIN 1e-3           /**< f_max [N]: 0.001 .. 1e6 */
+#define MINI_CHEETAH_N10_F_MAX_MAX 1e6            /**< see MINI_CHEETAH_N10_F_MAX_MIN */
+#define MINI_CHEETAH_N10_DT_MIN 1e-4              /**< dt [s]: 1e-4 .. 1 */
+#define MINI_CHEETAH_N10_DT_MAX 1.0               /**< see MINI_CHEETAH_N10_DT_MIN */
+#define MINI_CHEETAH_N10_ALPHA_MIN 1e-10          /**< force weight alpha: 1e-10 .. 100 */
+#define MINI_CHEETAH_N10_ALPHA_MAX 1e2            /**< see MINI_CHEETAH_N10_ALPHA_MIN */
+#define MINI_CHEETAH_N10_GRAVITY_MIN 0.1          /**< gravity [m/s^2]: 0.1 .. 100 */
+#define MINI_CHEETAH_N10_GRAVITY_MAX 1e2          /**< see MINI_CHEETAH_N10_GRAVITY_MIN */
+#define MINI_CHEETAH_N10_WEIGHT_MAX 1e6           /**< state weights: 0 .. 1e6 */
+#define MINI_CHEETAH_N10_POSITION_MAX 1e4         /**< |CoM position|, |reference position| [m] per axis */
+#define MINI_CHEETAH_N10_VELOCITY_MAX 1e2         /**< |CoM velocity|, |reference velocity| [m/s] per axis */
+#define MINI_CHEETAH_N10_ANGULAR_VELOCITY_MAX 1e3 /**< |angular velocity|, |reference| [rad/s] per axis */
+#define MINI_CHEETAH_N10_ANGLE_MAX 1e3            /**< |reference roll, pitch, yaw| [rad] (yaw may wind up) */
+#define MINI_CHEETAH_N10_FOOT_MAX 10.0            /**< |foot - CoM| [m] per axis */
+
 /**
  * @brief Checks a parameter vector: every entry finite; mass, mu, f_max, dt, alpha,
- *        gravity > 0; weights >= 0; inertia symmetric positive definite; quaternion
- *        norm within 1e-2 of 1; contacts 0 or 1.
+ *        gravity > 0; weights >= 0; every entry within the ranges above (MINI_CHEETAH_N10_*_MIN,
+ *        MINI_CHEETAH_N10_*_MAX); inertia symmetric positive definite; quaternion norm within
+ *        1e-2 of 1; contacts 0 or 1.
  * @return -1 if valid, else the offset of the first bad entry.
  */
 int mini_cheetah_n10_check_params(const double *p);

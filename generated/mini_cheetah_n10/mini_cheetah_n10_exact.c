@@ -38,11 +38,6 @@
 #endif
 #define MINI_CHEETAH_N10_EXACT_ROWS MINI_CHEETAH_N10_EXACT_ROWS_PER_FOOT
 
-#ifdef MINI_CHEETAH_N10_USE_FLOAT
-#define MINI_CHEETAH_N10_EXACT_TOL_PRIMAL_DEFAULT ((mini_cheetah_n10_real)1e-3)
-#else
-#define MINI_CHEETAH_N10_EXACT_TOL_PRIMAL_DEFAULT ((mini_cheetah_n10_real)1e-9)
-#endif
 /** A structurally independent row whose new pivot d^2 of S falls below this
  *  fraction of S_pp is treated as numerically dependent. */
 #define MINI_CHEETAH_N10_EXACT_TOL_PIVOT ((mini_cheetah_n10_real)1000 * MINI_CHEETAH_N10_EPS)
@@ -207,12 +202,15 @@ static void exact_r_solve(const mini_cheetah_n10_exact_work *w, int q, mini_chee
  * Appends row @p id at position q = w->n_active: R gets the column [y; d],
  * `wa` row q must already hold H^-1 n_id.
  */
-static void exact_push(mini_cheetah_n10_exact_work *w, int id, mini_cheetah_n10_real lam, const mini_cheetah_n10_real *y,
-                       mini_cheetah_n10_real d)
+static int exact_push(mini_cheetah_n10_exact_work *w, int id, mini_cheetah_n10_real lam, const mini_cheetah_n10_real *y,
+                      mini_cheetah_n10_real d)
 {
     const int q = w->n_active;
     mini_cheetah_n10_real *col = w->r + MINI_CHEETAH_N10_EXACT_COL(q);
     int i;
+    if (q < 0 || q >= MINI_CHEETAH_N10_EXACT_NACT_MAX) {
+        return -1; /* cannot happen (at most 3 independent rows per foot): refuse, never overrun */
+    }
     for (i = 0; i < q; ++i) {
         col[i] = y[i];
     }
@@ -221,20 +219,25 @@ static void exact_push(mini_cheetah_n10_exact_work *w, int id, mini_cheetah_n10_
     w->lam[q] = lam;
     w->amask[id / MINI_CHEETAH_N10_EXACT_ROWS] |= 1 << (id % MINI_CHEETAH_N10_EXACT_ROWS);
     w->n_active = q + 1;
+    return 0;
 }
 
 /**
  * Removes the active row at position @p kd: shifts ids, multipliers and the
  * rows of `wa`, and re-triangularises R with Givens rotations (O(q^2)).
+ * Returns -1 (and changes nothing) unless 0 <= kd < q.
  */
-static void exact_drop(mini_cheetah_n10_exact_work *w, const exact_prob *p, int kd)
+static int exact_drop(mini_cheetah_n10_exact_work *w, const exact_prob *p, int kd)
 {
     const int q = w->n_active;
     const int nv = p->nv;
-    const int id = w->active[kd];
-    int j, l, i;
+    int id, j, l, i;
     mini_cheetah_n10_real *col = w->col;
 
+    if (kd < 0 || kd >= q) {
+        return -1;
+    }
+    id = w->active[kd];
     w->amask[id / MINI_CHEETAH_N10_EXACT_ROWS] &= ~(1 << (id % MINI_CHEETAH_N10_EXACT_ROWS));
     for (j = kd + 1; j < q; ++j) {
         /* Old column j becomes column c = j - 1 (j + 1 entries, one below the
@@ -272,6 +275,7 @@ static void exact_drop(mini_cheetah_n10_exact_work *w, const exact_prob *p, int 
         exact_copy(w->wa + c * nv, w->wa + j * nv, nv);
     }
     w->n_active = q - 1;
+    return 0;
 }
 
 /**
@@ -530,7 +534,9 @@ static int exact_warm_start(mini_cheetah_n10_exact_work *w, const exact_prob *p,
         if (!(d2 > MINI_CHEETAH_N10_EXACT_TOL_PIVOT * spp)) {
             continue; /* numerically dependent: leave it out */
         }
-        exact_push(w, id, (mini_cheetah_n10_real)0, w->y, MINI_CHEETAH_N10_EXACT_SQRT(d2));
+        if (exact_push(w, id, (mini_cheetah_n10_real)0, w->y, MINI_CHEETAH_N10_EXACT_SQRT(d2)) != 0) {
+            break;
+        }
     }
     if (w->n_active == 0) { /* nothing of the guess was kept: a cold start */
         for (i = 0; i < nv; ++i) {
@@ -571,7 +577,7 @@ static int exact_warm_start(mini_cheetah_n10_exact_work *w, const exact_prob *p,
             }
             break;
         }
-        exact_drop(w, p, kmin);
+        (void)exact_drop(w, p, kmin); /* 0 <= kmin < q */
         ++iters;
         if (w->n_active == 0) {
             break;
@@ -645,6 +651,105 @@ static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr, cons
                       const mini_cheetah_n10_real *g, const mini_cheetah_n10_exact_settings *sp, mini_cheetah_n10_real *z,
                       mini_cheetah_n10_exact_info *info);
 
+/** Max over rows of max(0, b - n^T f) (info.primal_residual, N) into *raw, and the same
+ *  as a Euclidean distance, (b - n^T f) / |n|, into *dist. */
+static void exact_residuals(const exact_prob *p, const mini_cheetah_n10_real *z, mini_cheetah_n10_real *raw,
+                            mini_cheetah_n10_real *dist)
+{
+    mini_cheetah_n10_real pres = 0, pdist = 0;
+    int k, r;
+    for (k = 0; k < p->m; ++k) {
+        const mini_cheetah_n10_real *f = z + 3 * k;
+        for (r = 0; r < MINI_CHEETAH_N10_EXACT_ROWS; ++r) {
+            const mini_cheetah_n10_real v = exact_rhs(p, MINI_CHEETAH_N10_EXACT_ROWS * k + r) - exact_row_dot(r, p->c, f);
+            const mini_cheetah_n10_real d = (r < 4) ? v * p->pscale : v;
+            if (v > pres) {
+                pres = v;
+            }
+            if (!(d <= pdist)) { /* NaN counts as the worst */
+                pdist = d;
+            }
+        }
+    }
+    *raw = pres;
+    *dist = pdist;
+}
+
+/** 1 if z may be reported as solved: finite residuals and every row within
+ *  MINI_CHEETAH_N10_EXACT_TOL_SOLVED (see mini_cheetah_n10_exact.h) as a distance. */
+static int exact_accept(const exact_prob *p, const mini_cheetah_n10_real *z, mini_cheetah_n10_real tol_primal)
+{
+    mini_cheetah_n10_real raw, dist, fmax = 1;
+    int k;
+    for (k = 0; k < p->m; ++k) {
+        fmax = (p->fmax[k] > fmax) ? p->fmax[k] : fmax;
+    }
+    exact_residuals(p, z, &raw, &dist);
+    return exact_is_finite(raw) && dist <= MINI_CHEETAH_N10_EXACT_TOL_SOLVED(tol_primal, fmax);
+}
+
+/** Fills info's residuals and objective for the returned z (rows of the active set, and
+ *  the row being added when the budget ran out, pend_id >= 0, with its multiplier). */
+static void exact_report(mini_cheetah_n10_exact_work *w, const exact_prob *pr, int compute_residuals,
+                         const mini_cheetah_n10_real *H, const mini_cheetah_n10_real *g, const mini_cheetah_n10_real *z,
+                         int pend_id, mini_cheetah_n10_real pend_lam, mini_cheetah_n10_exact_info *info)
+{
+    const exact_prob prob = *pr;
+    const int nv = prob.nv;
+    int i, j;
+    mini_cheetah_n10_real pres, pdist;
+    exact_residuals(&prob, z, &pres, &pdist);
+    info->n_active = w->n_active;
+    info->primal_residual = pres;
+    if (compute_residuals) {
+        /* step <- H z; wp <- H z + g - N^T lambda. */
+        mini_cheetah_n10_real dres = 0, obj = 0;
+#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
+        (void)H;
+        mini_cheetah_n10_ric_multiply(prob.ric, z, w->step);
+#else
+        mini_cheetah_n10_symv_upper(H, nv, z, w->step);
+#endif
+        for (i = 0; i < nv; ++i) {
+            obj += z[i] * ((mini_cheetah_n10_real)0.5 * w->step[i] + g[i]);
+            w->wp[i] = w->step[i] + g[i];
+        }
+        for (j = 0; j < w->n_active; ++j) {
+            const int id = w->active[j];
+            exact_row_axpy(id % MINI_CHEETAH_N10_EXACT_ROWS, prob.c, -w->lam[j],
+                           w->wp + 3 * (id / MINI_CHEETAH_N10_EXACT_ROWS));
+        }
+        if (pend_id >= 0) {
+            exact_row_axpy(pend_id % MINI_CHEETAH_N10_EXACT_ROWS, prob.c, -pend_lam,
+                           w->wp + 3 * (pend_id / MINI_CHEETAH_N10_EXACT_ROWS));
+        }
+        for (i = 0; i < nv; ++i) {
+            const mini_cheetah_n10_real a = MINI_CHEETAH_N10_EXACT_FABS(w->wp[i]);
+            if (a > dres) {
+                dres = a;
+            }
+        }
+        info->dual_residual = dres;
+        info->objective = obj;
+    } else {
+        /* f(z) = f(z0) + 1/2 (z - z0)^T H (z - z0), H (z - z0) = N^T lambda. */
+        mini_cheetah_n10_real obj = 0;
+        for (i = 0; i < nv; ++i) {
+            obj += g[i] * w->z0[i];
+        }
+        for (j = 0; j < w->n_active; ++j) {
+            const int id = w->active[j];
+            obj += w->lam[j] * (exact_cdot(&prob, id, z) - exact_cdot(&prob, id, w->z0));
+        }
+        if (pend_id >= 0) {
+            obj += pend_lam
+                   * (exact_cdot(&prob, pend_id, z) - exact_cdot(&prob, pend_id, w->z0));
+        }
+        info->dual_residual = -1;
+        info->objective = (mini_cheetah_n10_real)0.5 * obj;
+    }
+}
+
 /* Checks the arguments both entry points share and fills prob and set; returns -1 if
  * they are valid, else the status already reported through exact_fail. */
 static int exact_setup(mini_cheetah_n10_exact_work *w, int m, const void *h, const mini_cheetah_n10_real *g,
@@ -665,7 +770,7 @@ static int exact_setup(mini_cheetah_n10_exact_work *w, int m, const void *h, con
     if (w == 0 || h == 0 || g == 0 || fmax == 0 || z == 0) {
         return exact_fail(MINI_CHEETAH_N10_EXACT_INVALID_INPUT, nv, z, info);
     }
-    if (!(mu > (mini_cheetah_n10_real)0) || !exact_is_finite(mu)) {
+    if (!(mu >= MINI_CHEETAH_N10_EXACT_MU_MIN && mu <= MINI_CHEETAH_N10_EXACT_MU_MAX)) {
         return exact_fail(MINI_CHEETAH_N10_EXACT_INVALID_INPUT, nv, z, info);
     }
     for (k = 0; k < m; ++k) {
@@ -760,7 +865,7 @@ static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr, cons
     const exact_prob prob = *pr;
     const mini_cheetah_n10_exact_settings set = *sp;
     const int m = prob.m, nv = prob.nv;
-    int i, j, k, iter = 0, status = MINI_CHEETAH_N10_EXACT_SOLVED;
+    int i, k, iter = 0, status = MINI_CHEETAH_N10_EXACT_SOLVED;
     int pend_id = -1;          /* row being added when the budget ran out */
     mini_cheetah_n10_real pend_lam = 0;
 
@@ -847,7 +952,10 @@ static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr, cons
                 }
                 exact_dual_update(w, q, t1, kd);
                 lam_p += t1;
-                exact_drop(w, &prob, kd);
+                if (exact_drop(w, &prob, kd) != 0) {
+                    status = MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR;
+                    break;
+                }
                 continue;
             }
             /* Primal step direction: step = H^-1 (n_p - N_A rdir) = wp - W^T rdir. */
@@ -863,24 +971,31 @@ static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr, cons
             if (t2 < (mini_cheetah_n10_real)0) {
                 t2 = 0;
             }
-            if (t2 <= t1) {
-                /* Full step: p becomes active. */
+            if (!exact_is_finite(t2)) {
+                status = MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR; /* step length overflowed */
+                break;
+            }
+            if (kd < 0 || t2 <= t1) {
+                /* Full step: p becomes active (also when no multiplier blocks, however
+                 * long the step: t1 = big then only marks "no blocking row"). */
                 for (i = 0; i < nv; ++i) {
                     z[i] += t2 * w->step[i];
                 }
                 exact_dual_update(w, q, t2, -1);
                 lam_p += t2;
                 exact_copy(w->wa + q * nv, w->wp, nv);
-                exact_push(w, p, lam_p, w->y, MINI_CHEETAH_N10_EXACT_SQRT(d2));
+                if (exact_push(w, p, lam_p, w->y, MINI_CHEETAH_N10_EXACT_SQRT(d2)) != 0) {
+                    status = MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR;
+                }
                 break;
             }
-            /* Partial step: row kd leaves the active set. */
+            /* Partial step: row kd (0 <= kd < q) leaves the active set. */
             for (i = 0; i < nv; ++i) {
                 z[i] += t1 * w->step[i];
             }
             exact_dual_update(w, q, t1, kd);
             lam_p += t1;
-            exact_drop(w, &prob, kd);
+            (void)exact_drop(w, &prob, kd);
         }
         if (status != MINI_CHEETAH_N10_EXACT_SOLVED) {
             break;
@@ -906,6 +1021,9 @@ static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr, cons
             }
         }
     }
+    if (status == MINI_CHEETAH_N10_EXACT_SOLVED && !exact_accept(&prob, z, set.tol_primal)) {
+        status = MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR; /* the answer does not satisfy every row */
+    }
     /* Keep the active set for the next warm start. */
     if (status == MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR) {
         w->n_guess = 0;
@@ -915,70 +1033,10 @@ static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr, cons
         }
         w->n_guess = w->n_active;
     }
-
     if (info != 0) {
-        mini_cheetah_n10_real pres = 0;
-        for (k = 0; k < m; ++k) {
-            const mini_cheetah_n10_real *f = z + 3 * k;
-            int r;
-            for (r = 0; r < MINI_CHEETAH_N10_EXACT_ROWS; ++r) {
-                const mini_cheetah_n10_real v = exact_rhs(&prob, MINI_CHEETAH_N10_EXACT_ROWS * k + r)
-                                    - exact_row_dot(r, prob.c, f);
-                if (v > pres) {
-                    pres = v;
-                }
-            }
-        }
+        exact_report(w, &prob, set.compute_residuals, H, g, z, pend_id, pend_lam, info);
         info->status = status;
         info->iterations = iter;
-        info->n_active = w->n_active;
-        info->primal_residual = pres;
-        if (set.compute_residuals) {
-            /* step <- H z; wp <- H z + g - N^T lambda. */
-            mini_cheetah_n10_real dres = 0, obj = 0;
-#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
-            mini_cheetah_n10_ric_multiply(prob.ric, z, w->step);
-#else
-            mini_cheetah_n10_symv_upper(H, nv, z, w->step);
-#endif
-            for (i = 0; i < nv; ++i) {
-                obj += z[i] * ((mini_cheetah_n10_real)0.5 * w->step[i] + g[i]);
-                w->wp[i] = w->step[i] + g[i];
-            }
-            for (j = 0; j < w->n_active; ++j) {
-                const int id = w->active[j];
-                exact_row_axpy(id % MINI_CHEETAH_N10_EXACT_ROWS, prob.c, -w->lam[j],
-                               w->wp + 3 * (id / MINI_CHEETAH_N10_EXACT_ROWS));
-            }
-            if (pend_id >= 0) {
-                exact_row_axpy(pend_id % MINI_CHEETAH_N10_EXACT_ROWS, prob.c, -pend_lam,
-                               w->wp + 3 * (pend_id / MINI_CHEETAH_N10_EXACT_ROWS));
-            }
-            for (i = 0; i < nv; ++i) {
-                const mini_cheetah_n10_real a = MINI_CHEETAH_N10_EXACT_FABS(w->wp[i]);
-                if (a > dres) {
-                    dres = a;
-                }
-            }
-            info->dual_residual = dres;
-            info->objective = obj;
-        } else {
-            /* f(z) = f(z0) + 1/2 (z - z0)^T H (z - z0), H (z - z0) = N^T lambda. */
-            mini_cheetah_n10_real obj = 0;
-            for (i = 0; i < nv; ++i) {
-                obj += g[i] * w->z0[i];
-            }
-            for (j = 0; j < w->n_active; ++j) {
-                const int id = w->active[j];
-                obj += w->lam[j] * (exact_cdot(&prob, id, z) - exact_cdot(&prob, id, w->z0));
-            }
-            if (pend_id >= 0) {
-                obj += pend_lam
-                       * (exact_cdot(&prob, pend_id, z) - exact_cdot(&prob, pend_id, w->z0));
-            }
-            info->dual_residual = -1;
-            info->objective = (mini_cheetah_n10_real)0.5 * obj;
-        }
     }
     return status;
 }

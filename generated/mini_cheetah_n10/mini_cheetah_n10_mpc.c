@@ -25,9 +25,47 @@ int mini_cheetah_n10_init(mini_cheetah_n10_workspace *ws)
     return 0;
 }
 
-static int positive(const double *p, int off)
+/* First offset in [off, off + n) whose |value| is outside [lo, hi] (every value finite,
+ * lo = 0 means no lower bound on |value|), or -1. */
+static int out_of_range(const double *p, int off, int n, double lo, double hi)
 {
-    return p[off] > 0.0;
+    int i;
+    for (i = off; i < off + n; ++i) {
+        if (!(fabs(p[i]) >= lo && fabs(p[i]) <= hi)) return i;
+    }
+    return -1;
+}
+
+/* Ranges of mini_cheetah_n10_check_params() (see mini_cheetah_n10_mpc.h), in the order they are checked. */
+static int check_ranges(const double *p)
+{
+    static const struct { int off, n, stride, len; double lo, hi; } r[] = {
+        {MINI_CHEETAH_N10_P_MASS, 1, 1, 1, MINI_CHEETAH_N10_MASS_MIN, MINI_CHEETAH_N10_MASS_MAX},
+        {MINI_CHEETAH_N10_P_MU, 1, 1, 1, MINI_CHEETAH_N10_MU_MIN, MINI_CHEETAH_N10_MU_MAX},
+        {MINI_CHEETAH_N10_P_F_MAX, 1, 1, 1, MINI_CHEETAH_N10_F_MAX_MIN, MINI_CHEETAH_N10_F_MAX_MAX},
+        {MINI_CHEETAH_N10_P_DT, 1, 1, 1, MINI_CHEETAH_N10_DT_MIN, MINI_CHEETAH_N10_DT_MAX},
+        {MINI_CHEETAH_N10_P_ALPHA, 1, 1, 1, MINI_CHEETAH_N10_ALPHA_MIN, MINI_CHEETAH_N10_ALPHA_MAX},
+        {MINI_CHEETAH_N10_P_GRAVITY, 1, 1, 1, MINI_CHEETAH_N10_GRAVITY_MIN, MINI_CHEETAH_N10_GRAVITY_MAX},
+        {MINI_CHEETAH_N10_P_WEIGHTS, 1, 1, 12, 0.0, MINI_CHEETAH_N10_WEIGHT_MAX},
+        {MINI_CHEETAH_N10_P_INERTIA, 3, 4, 1, MINI_CHEETAH_N10_INERTIA_MIN, MINI_CHEETAH_N10_INERTIA_MAX},
+        {MINI_CHEETAH_N10_P_POSITION, 1, 1, 3, 0.0, MINI_CHEETAH_N10_POSITION_MAX},
+        {MINI_CHEETAH_N10_P_VELOCITY, 1, 1, 3, 0.0, MINI_CHEETAH_N10_VELOCITY_MAX},
+        {MINI_CHEETAH_N10_P_ANGULAR_VELOCITY, 1, 1, 3, 0.0, MINI_CHEETAH_N10_ANGULAR_VELOCITY_MAX},
+        {MINI_CHEETAH_N10_P_FEET, 12 * MINI_CHEETAH_N10_N_FEET_SETS, 1, 1, 0.0, MINI_CHEETAH_N10_FOOT_MAX},
+        {MINI_CHEETAH_N10_P_REFERENCE, MINI_CHEETAH_N10_N, 12, 3, 0.0, MINI_CHEETAH_N10_ANGLE_MAX},
+        {MINI_CHEETAH_N10_P_REFERENCE + 3, MINI_CHEETAH_N10_N, 12, 3, 0.0, MINI_CHEETAH_N10_POSITION_MAX},
+        {MINI_CHEETAH_N10_P_REFERENCE + 6, MINI_CHEETAH_N10_N, 12, 3, 0.0, MINI_CHEETAH_N10_ANGULAR_VELOCITY_MAX},
+        {MINI_CHEETAH_N10_P_REFERENCE + 9, MINI_CHEETAH_N10_N, 12, 3, 0.0, MINI_CHEETAH_N10_VELOCITY_MAX},
+    };
+    unsigned k;
+    int j, bad;
+    for (k = 0; k < sizeof r / sizeof r[0]; ++k) {
+        for (j = 0; j < r[k].n; ++j) {
+            bad = out_of_range(p, r[k].off + j * r[k].stride, r[k].len, r[k].lo, r[k].hi);
+            if (bad >= 0) return bad;
+        }
+    }
+    return -1;
 }
 
 int mini_cheetah_n10_check_params(const double *p)
@@ -38,15 +76,17 @@ int mini_cheetah_n10_check_params(const double *p)
             return i;
         }
     }
-    if (!positive(p, MINI_CHEETAH_N10_P_MASS)) return MINI_CHEETAH_N10_P_MASS;
-    if (!positive(p, MINI_CHEETAH_N10_P_MU)) return MINI_CHEETAH_N10_P_MU;
-    if (!positive(p, MINI_CHEETAH_N10_P_F_MAX)) return MINI_CHEETAH_N10_P_F_MAX;
-    if (!positive(p, MINI_CHEETAH_N10_P_DT)) return MINI_CHEETAH_N10_P_DT;
-    if (!positive(p, MINI_CHEETAH_N10_P_ALPHA)) return MINI_CHEETAH_N10_P_ALPHA;
-    if (!positive(p, MINI_CHEETAH_N10_P_GRAVITY)) return MINI_CHEETAH_N10_P_GRAVITY;
+    if (!(p[MINI_CHEETAH_N10_P_MASS] > 0.0)) return MINI_CHEETAH_N10_P_MASS; /* signs first: |value| is checked below */
+    if (!(p[MINI_CHEETAH_N10_P_MU] > 0.0)) return MINI_CHEETAH_N10_P_MU;
+    if (!(p[MINI_CHEETAH_N10_P_F_MAX] > 0.0)) return MINI_CHEETAH_N10_P_F_MAX;
+    if (!(p[MINI_CHEETAH_N10_P_DT] > 0.0)) return MINI_CHEETAH_N10_P_DT;
+    if (!(p[MINI_CHEETAH_N10_P_ALPHA] > 0.0)) return MINI_CHEETAH_N10_P_ALPHA;
+    if (!(p[MINI_CHEETAH_N10_P_GRAVITY] > 0.0)) return MINI_CHEETAH_N10_P_GRAVITY;
     for (i = 0; i < 12; ++i) {
         if (p[MINI_CHEETAH_N10_P_WEIGHTS + i] < 0.0) return MINI_CHEETAH_N10_P_WEIGHTS + i;
     }
+    i = check_ranges(p);
+    if (i >= 0) return i;
     {
         const double *I = p + MINI_CHEETAH_N10_P_INERTIA;
         const double scale = fabs(I[0]) + fabs(I[4]) + fabs(I[8]);

@@ -715,8 +715,8 @@ static int input_valid(int m, const mpcg_real *H, const mpcg_real *g, mpcg_real 
     if (m < 1 || m > MPCG_ADMM_M_MAX || H == 0 || g == 0 || fmax == 0) {
         return 0;
     }
-    if (!r_finite(mu) || !(mu > (mpcg_real)0)) {
-        return 0;
+    if (!(mu >= MPCG_ADMM_MU_MIN && mu <= MPCG_ADMM_MU_MAX)) {
+        return 0; /* also NaN; c = 1/mu and c^2 must stay finite */
     }
     n = 3 * m;
     for (i = 0; i < m; ++i) {

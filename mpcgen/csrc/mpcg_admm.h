@@ -91,6 +91,11 @@
 #define MPCG_ADMM_M_MAX (MPCG_NV_MAX / 3)
 /** Most constraint rows (5 per foot). */
 #define MPCG_ADMM_NC_MAX (MPCG_ADMM_ROWS_PER_FOOT * MPCG_ADMM_M_MAX)
+/** Friction coefficients accepted: MPCG_ADMM_MU_MIN <= mu <= MPCG_ADMM_MU_MAX (the rows
+ *  carry c = 1/mu; outside, c or c^2 overflows and the problem is meaningless). */
+#define MPCG_ADMM_MU_MIN ((mpcg_real)1e-6)
+/** See MPCG_ADMM_MU_MIN. */
+#define MPCG_ADMM_MU_MAX ((mpcg_real)1e6)
 
 /**
  * @brief Solver status, also the return value of mpcg_admm_solve()
@@ -106,8 +111,9 @@ typedef enum mpcg_admm_status {
                                         numerically positive definite) or an
                                         iterate became non-finite; z = 0. */
     MPCG_ADMM_INVALID_INPUT = 3    /**< Bad argument: NULL pointer, m out of
-                                        1..MPCG_ADMM_M_MAX, non-finite H or g, mu <= 0
-                                        or non-finite, fmax <= 0 or non-finite, or a
+                                        1..MPCG_ADMM_M_MAX, non-finite H or g, mu
+                                        outside [MPCG_ADMM_MU_MIN, MPCG_ADMM_MU_MAX],
+                                        fmax <= 0 or non-finite, or a
                                         setting out of its range; z = 0. */
 } mpcg_admm_status;
 

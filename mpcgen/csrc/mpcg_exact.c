@@ -39,11 +39,6 @@
 #endif
 #define MPCG_EXACT_ROWS MPCG_EXACT_ROWS_PER_FOOT
 
-#ifdef MPCG_USE_FLOAT
-#define MPCG_EXACT_TOL_PRIMAL_DEFAULT ((mpcg_real)1e-3)
-#else
-#define MPCG_EXACT_TOL_PRIMAL_DEFAULT ((mpcg_real)1e-9)
-#endif
 /** A structurally independent row whose new pivot d^2 of S falls below this
  *  fraction of S_pp is treated as numerically dependent. */
 #define MPCG_EXACT_TOL_PIVOT ((mpcg_real)1000 * MPCG_EPS)
@@ -208,12 +203,15 @@ static void exact_r_solve(const mpcg_exact_work *w, int q, mpcg_real *b)
  * Appends row @p id at position q = w->n_active: R gets the column [y; d],
  * `wa` row q must already hold H^-1 n_id.
  */
-static void exact_push(mpcg_exact_work *w, int id, mpcg_real lam, const mpcg_real *y,
-                       mpcg_real d)
+static int exact_push(mpcg_exact_work *w, int id, mpcg_real lam, const mpcg_real *y,
+                      mpcg_real d)
 {
     const int q = w->n_active;
     mpcg_real *col = w->r + MPCG_EXACT_COL(q);
     int i;
+    if (q < 0 || q >= MPCG_EXACT_NACT_MAX) {
+        return -1; /* cannot happen (at most 3 independent rows per foot): refuse, never overrun */
+    }
     for (i = 0; i < q; ++i) {
         col[i] = y[i];
     }
@@ -222,20 +220,25 @@ static void exact_push(mpcg_exact_work *w, int id, mpcg_real lam, const mpcg_rea
     w->lam[q] = lam;
     w->amask[id / MPCG_EXACT_ROWS] |= 1 << (id % MPCG_EXACT_ROWS);
     w->n_active = q + 1;
+    return 0;
 }
 
 /**
  * Removes the active row at position @p kd: shifts ids, multipliers and the
  * rows of `wa`, and re-triangularises R with Givens rotations (O(q^2)).
+ * Returns -1 (and changes nothing) unless 0 <= kd < q.
  */
-static void exact_drop(mpcg_exact_work *w, const exact_prob *p, int kd)
+static int exact_drop(mpcg_exact_work *w, const exact_prob *p, int kd)
 {
     const int q = w->n_active;
     const int nv = p->nv;
-    const int id = w->active[kd];
-    int j, l, i;
+    int id, j, l, i;
     mpcg_real *col = w->col;
 
+    if (kd < 0 || kd >= q) {
+        return -1;
+    }
+    id = w->active[kd];
     w->amask[id / MPCG_EXACT_ROWS] &= ~(1 << (id % MPCG_EXACT_ROWS));
     for (j = kd + 1; j < q; ++j) {
         /* Old column j becomes column c = j - 1 (j + 1 entries, one below the
@@ -273,6 +276,7 @@ static void exact_drop(mpcg_exact_work *w, const exact_prob *p, int kd)
         exact_copy(w->wa + c * nv, w->wa + j * nv, nv);
     }
     w->n_active = q - 1;
+    return 0;
 }
 
 /**
@@ -531,7 +535,9 @@ static int exact_warm_start(mpcg_exact_work *w, const exact_prob *p, mpcg_real *
         if (!(d2 > MPCG_EXACT_TOL_PIVOT * spp)) {
             continue; /* numerically dependent: leave it out */
         }
-        exact_push(w, id, (mpcg_real)0, w->y, MPCG_EXACT_SQRT(d2));
+        if (exact_push(w, id, (mpcg_real)0, w->y, MPCG_EXACT_SQRT(d2)) != 0) {
+            break;
+        }
     }
     if (w->n_active == 0) { /* nothing of the guess was kept: a cold start */
         for (i = 0; i < nv; ++i) {
@@ -572,7 +578,7 @@ static int exact_warm_start(mpcg_exact_work *w, const exact_prob *p, mpcg_real *
             }
             break;
         }
-        exact_drop(w, p, kmin);
+        (void)exact_drop(w, p, kmin); /* 0 <= kmin < q */
         ++iters;
         if (w->n_active == 0) {
             break;
@@ -646,6 +652,105 @@ static int exact_core(mpcg_exact_work *w, const exact_prob *pr, const mpcg_real 
                       const mpcg_real *g, const mpcg_exact_settings *sp, mpcg_real *z,
                       mpcg_exact_info *info);
 
+/** Max over rows of max(0, b - n^T f) (info.primal_residual, N) into *raw, and the same
+ *  as a Euclidean distance, (b - n^T f) / |n|, into *dist. */
+static void exact_residuals(const exact_prob *p, const mpcg_real *z, mpcg_real *raw,
+                            mpcg_real *dist)
+{
+    mpcg_real pres = 0, pdist = 0;
+    int k, r;
+    for (k = 0; k < p->m; ++k) {
+        const mpcg_real *f = z + 3 * k;
+        for (r = 0; r < MPCG_EXACT_ROWS; ++r) {
+            const mpcg_real v = exact_rhs(p, MPCG_EXACT_ROWS * k + r) - exact_row_dot(r, p->c, f);
+            const mpcg_real d = (r < 4) ? v * p->pscale : v;
+            if (v > pres) {
+                pres = v;
+            }
+            if (!(d <= pdist)) { /* NaN counts as the worst */
+                pdist = d;
+            }
+        }
+    }
+    *raw = pres;
+    *dist = pdist;
+}
+
+/** 1 if z may be reported as solved: finite residuals and every row within
+ *  MPCG_EXACT_TOL_SOLVED (see mpcg_exact.h) as a distance. */
+static int exact_accept(const exact_prob *p, const mpcg_real *z, mpcg_real tol_primal)
+{
+    mpcg_real raw, dist, fmax = 1;
+    int k;
+    for (k = 0; k < p->m; ++k) {
+        fmax = (p->fmax[k] > fmax) ? p->fmax[k] : fmax;
+    }
+    exact_residuals(p, z, &raw, &dist);
+    return exact_is_finite(raw) && dist <= MPCG_EXACT_TOL_SOLVED(tol_primal, fmax);
+}
+
+/** Fills info's residuals and objective for the returned z (rows of the active set, and
+ *  the row being added when the budget ran out, pend_id >= 0, with its multiplier). */
+static void exact_report(mpcg_exact_work *w, const exact_prob *pr, int compute_residuals,
+                         const mpcg_real *H, const mpcg_real *g, const mpcg_real *z,
+                         int pend_id, mpcg_real pend_lam, mpcg_exact_info *info)
+{
+    const exact_prob prob = *pr;
+    const int nv = prob.nv;
+    int i, j;
+    mpcg_real pres, pdist;
+    exact_residuals(&prob, z, &pres, &pdist);
+    info->n_active = w->n_active;
+    info->primal_residual = pres;
+    if (compute_residuals) {
+        /* step <- H z; wp <- H z + g - N^T lambda. */
+        mpcg_real dres = 0, obj = 0;
+#ifdef MPCG_EXACT_RICCATI
+        (void)H;
+        mpcg_ric_multiply(prob.ric, z, w->step);
+#else
+        mpcg_symv_upper(H, nv, z, w->step);
+#endif
+        for (i = 0; i < nv; ++i) {
+            obj += z[i] * ((mpcg_real)0.5 * w->step[i] + g[i]);
+            w->wp[i] = w->step[i] + g[i];
+        }
+        for (j = 0; j < w->n_active; ++j) {
+            const int id = w->active[j];
+            exact_row_axpy(id % MPCG_EXACT_ROWS, prob.c, -w->lam[j],
+                           w->wp + 3 * (id / MPCG_EXACT_ROWS));
+        }
+        if (pend_id >= 0) {
+            exact_row_axpy(pend_id % MPCG_EXACT_ROWS, prob.c, -pend_lam,
+                           w->wp + 3 * (pend_id / MPCG_EXACT_ROWS));
+        }
+        for (i = 0; i < nv; ++i) {
+            const mpcg_real a = MPCG_EXACT_FABS(w->wp[i]);
+            if (a > dres) {
+                dres = a;
+            }
+        }
+        info->dual_residual = dres;
+        info->objective = obj;
+    } else {
+        /* f(z) = f(z0) + 1/2 (z - z0)^T H (z - z0), H (z - z0) = N^T lambda. */
+        mpcg_real obj = 0;
+        for (i = 0; i < nv; ++i) {
+            obj += g[i] * w->z0[i];
+        }
+        for (j = 0; j < w->n_active; ++j) {
+            const int id = w->active[j];
+            obj += w->lam[j] * (exact_cdot(&prob, id, z) - exact_cdot(&prob, id, w->z0));
+        }
+        if (pend_id >= 0) {
+            obj += pend_lam
+                   * (exact_cdot(&prob, pend_id, z) - exact_cdot(&prob, pend_id, w->z0));
+        }
+        info->dual_residual = -1;
+        info->objective = (mpcg_real)0.5 * obj;
+    }
+}
+
 /* Checks the arguments both entry points share and fills prob and set; returns -1 if
  * they are valid, else the status already reported through exact_fail. */
 static int exact_setup(mpcg_exact_work *w, int m, const void *h, const mpcg_real *g,
@@ -666,7 +771,7 @@ static int exact_setup(mpcg_exact_work *w, int m, const void *h, const mpcg_real
     if (w == 0 || h == 0 || g == 0 || fmax == 0 || z == 0) {
         return exact_fail(MPCG_EXACT_INVALID_INPUT, nv, z, info);
     }
-    if (!(mu > (mpcg_real)0) || !exact_is_finite(mu)) {
+    if (!(mu >= MPCG_EXACT_MU_MIN && mu <= MPCG_EXACT_MU_MAX)) {
         return exact_fail(MPCG_EXACT_INVALID_INPUT, nv, z, info);
     }
     for (k = 0; k < m; ++k) {
@@ -761,7 +866,7 @@ static int exact_core(mpcg_exact_work *w, const exact_prob *pr, const mpcg_real 
     const exact_prob prob = *pr;
     const mpcg_exact_settings set = *sp;
     const int m = prob.m, nv = prob.nv;
-    int i, j, k, iter = 0, status = MPCG_EXACT_SOLVED;
+    int i, k, iter = 0, status = MPCG_EXACT_SOLVED;
     int pend_id = -1;          /* row being added when the budget ran out */
     mpcg_real pend_lam = 0;
 
@@ -848,7 +953,10 @@ static int exact_core(mpcg_exact_work *w, const exact_prob *pr, const mpcg_real 
                 }
                 exact_dual_update(w, q, t1, kd);
                 lam_p += t1;
-                exact_drop(w, &prob, kd);
+                if (exact_drop(w, &prob, kd) != 0) {
+                    status = MPCG_EXACT_NUMERICAL_ERROR;
+                    break;
+                }
                 continue;
             }
             /* Primal step direction: step = H^-1 (n_p - N_A rdir) = wp - W^T rdir. */
@@ -864,24 +972,31 @@ static int exact_core(mpcg_exact_work *w, const exact_prob *pr, const mpcg_real 
             if (t2 < (mpcg_real)0) {
                 t2 = 0;
             }
-            if (t2 <= t1) {
-                /* Full step: p becomes active. */
+            if (!exact_is_finite(t2)) {
+                status = MPCG_EXACT_NUMERICAL_ERROR; /* step length overflowed */
+                break;
+            }
+            if (kd < 0 || t2 <= t1) {
+                /* Full step: p becomes active (also when no multiplier blocks, however
+                 * long the step: t1 = big then only marks "no blocking row"). */
                 for (i = 0; i < nv; ++i) {
                     z[i] += t2 * w->step[i];
                 }
                 exact_dual_update(w, q, t2, -1);
                 lam_p += t2;
                 exact_copy(w->wa + q * nv, w->wp, nv);
-                exact_push(w, p, lam_p, w->y, MPCG_EXACT_SQRT(d2));
+                if (exact_push(w, p, lam_p, w->y, MPCG_EXACT_SQRT(d2)) != 0) {
+                    status = MPCG_EXACT_NUMERICAL_ERROR;
+                }
                 break;
             }
-            /* Partial step: row kd leaves the active set. */
+            /* Partial step: row kd (0 <= kd < q) leaves the active set. */
             for (i = 0; i < nv; ++i) {
                 z[i] += t1 * w->step[i];
             }
             exact_dual_update(w, q, t1, kd);
             lam_p += t1;
-            exact_drop(w, &prob, kd);
+            (void)exact_drop(w, &prob, kd);
         }
         if (status != MPCG_EXACT_SOLVED) {
             break;
@@ -907,6 +1022,9 @@ static int exact_core(mpcg_exact_work *w, const exact_prob *pr, const mpcg_real 
             }
         }
     }
+    if (status == MPCG_EXACT_SOLVED && !exact_accept(&prob, z, set.tol_primal)) {
+        status = MPCG_EXACT_NUMERICAL_ERROR; /* the answer does not satisfy every row */
+    }
     /* Keep the active set for the next warm start. */
     if (status == MPCG_EXACT_NUMERICAL_ERROR) {
         w->n_guess = 0;
@@ -916,70 +1034,10 @@ static int exact_core(mpcg_exact_work *w, const exact_prob *pr, const mpcg_real 
         }
         w->n_guess = w->n_active;
     }
-
     if (info != 0) {
-        mpcg_real pres = 0;
-        for (k = 0; k < m; ++k) {
-            const mpcg_real *f = z + 3 * k;
-            int r;
-            for (r = 0; r < MPCG_EXACT_ROWS; ++r) {
-                const mpcg_real v = exact_rhs(&prob, MPCG_EXACT_ROWS * k + r)
-                                    - exact_row_dot(r, prob.c, f);
-                if (v > pres) {
-                    pres = v;
-                }
-            }
-        }
+        exact_report(w, &prob, set.compute_residuals, H, g, z, pend_id, pend_lam, info);
         info->status = status;
         info->iterations = iter;
-        info->n_active = w->n_active;
-        info->primal_residual = pres;
-        if (set.compute_residuals) {
-            /* step <- H z; wp <- H z + g - N^T lambda. */
-            mpcg_real dres = 0, obj = 0;
-#ifdef MPCG_EXACT_RICCATI
-            mpcg_ric_multiply(prob.ric, z, w->step);
-#else
-            mpcg_symv_upper(H, nv, z, w->step);
-#endif
-            for (i = 0; i < nv; ++i) {
-                obj += z[i] * ((mpcg_real)0.5 * w->step[i] + g[i]);
-                w->wp[i] = w->step[i] + g[i];
-            }
-            for (j = 0; j < w->n_active; ++j) {
-                const int id = w->active[j];
-                exact_row_axpy(id % MPCG_EXACT_ROWS, prob.c, -w->lam[j],
-                               w->wp + 3 * (id / MPCG_EXACT_ROWS));
-            }
-            if (pend_id >= 0) {
-                exact_row_axpy(pend_id % MPCG_EXACT_ROWS, prob.c, -pend_lam,
-                               w->wp + 3 * (pend_id / MPCG_EXACT_ROWS));
-            }
-            for (i = 0; i < nv; ++i) {
-                const mpcg_real a = MPCG_EXACT_FABS(w->wp[i]);
-                if (a > dres) {
-                    dres = a;
-                }
-            }
-            info->dual_residual = dres;
-            info->objective = obj;
-        } else {
-            /* f(z) = f(z0) + 1/2 (z - z0)^T H (z - z0), H (z - z0) = N^T lambda. */
-            mpcg_real obj = 0;
-            for (i = 0; i < nv; ++i) {
-                obj += g[i] * w->z0[i];
-            }
-            for (j = 0; j < w->n_active; ++j) {
-                const int id = w->active[j];
-                obj += w->lam[j] * (exact_cdot(&prob, id, z) - exact_cdot(&prob, id, w->z0));
-            }
-            if (pend_id >= 0) {
-                obj += pend_lam
-                       * (exact_cdot(&prob, pend_id, z) - exact_cdot(&prob, pend_id, w->z0));
-            }
-            info->dual_residual = -1;
-            info->objective = (mpcg_real)0.5 * obj;
-        }
     }
     return status;
 }

@@ -56,22 +56,48 @@
 /** Most ids a warm-start guess holds (every row of every foot). */
 #define MPCG_EXACT_NGUESS_MAX (MPCG_EXACT_ROWS_PER_FOOT * MPCG_EXACT_M_MAX)
 
+#ifdef MPCG_USE_FLOAT
+#define MPCG_EXACT_TOL_PRIMAL_DEFAULT ((mpcg_real)1e-3) /**< Default settings.tol_primal (N). */
+#else
+#define MPCG_EXACT_TOL_PRIMAL_DEFAULT ((mpcg_real)1e-9) /**< Default settings.tol_primal (N). */
+#endif
+/**
+ * What ::MPCG_EXACT_SOLVED guarantees: every row of every foot holds, at the returned z,
+ * to within this tolerance as a Euclidean distance, (b - n^T f) / |n| <= tol, with
+ * tol = 10 tol_primal + 100 eps max(1, max_k fmax_k) (N), and the residuals are finite
+ * (checked on the returned z before saying so; else ::MPCG_EXACT_NUMERICAL_ERROR).
+ * Double, defaults: 1e-8 N + 2.2e-14 max(1, f_max); float: 1e-2 N + 1.2e-5 max(1, f_max).
+ */
+#define MPCG_EXACT_TOL_SOLVED(tol_primal, fmax_max) \
+    ((mpcg_real)10 * (tol_primal) + (mpcg_real)100 * MPCG_EPS * (fmax_max))
+/** Friction coefficients accepted by the solver: MPCG_EXACT_MU_MIN <= mu <= MPCG_EXACT_MU_MAX
+ *  (the pyramid normals carry c = 1/mu and |n| = sqrt(1 + c^2) must stay finite). */
+#define MPCG_EXACT_MU_MIN ((mpcg_real)1e-6)
+/** See MPCG_EXACT_MU_MIN. */
+#define MPCG_EXACT_MU_MAX ((mpcg_real)1e6)
+
 /**
  * @brief Solver status, also the return value of mpcg_exact_solve()
  *        (0 = no error).
  */
 typedef enum mpcg_exact_status {
-    MPCG_EXACT_SOLVED = 0,          /**< z is the minimiser (KKT within tolerance). */
+    MPCG_EXACT_SOLVED = 0,          /**< z is the minimiser (KKT within tolerance): every
+                                         row holds within MPCG_EXACT_TOL_SOLVED. */
     MPCG_EXACT_MAX_ITER = 1,        /**< Iteration budget used up; z is the last
                                          iterate: optimal for the current active set,
                                          lambda >= 0, but some row still violated. */
     MPCG_EXACT_NUMERICAL_ERROR = 2, /**< Cholesky of H failed (H not numerically
-                                         positive definite) or a step broke down;
-                                         z = 0 if H could not be factored, else the
-                                         last (finite) iterate. */
+                                         positive definite), a step broke down (no
+                                         finite step length, or no blocking row where
+                                         one is needed), or the final z misses a row by
+                                         more than MPCG_EXACT_TOL_SOLVED; z = 0 if H
+                                         could not be factored or z was not finite,
+                                         else the last iterate. */
     MPCG_EXACT_INVALID_INPUT = 3    /**< Bad argument (NULL pointer, m out of
                                          1..MPCG_EXACT_M_MAX, non-finite H or g,
-                                         mu <= 0, fmax <= 0 or non-finite); z = 0
+                                         mu outside [MPCG_EXACT_MU_MIN,
+                                         MPCG_EXACT_MU_MAX], fmax <= 0 or non-finite);
+                                         z = 0
                                          (z is not written when m is out of range,
                                          as its length is then unknown). */
 } mpcg_exact_status;
@@ -178,7 +204,7 @@ void mpcg_exact_init(mpcg_exact_work *w);
  * @param m     Number of feet, 1 <= m <= MPCG_EXACT_M_MAX; nv = 3 m.
  * @param H     nv x nv row-major, symmetric positive definite (upper triangle read).
  * @param g     nv.
- * @param mu    Friction coefficient, > 0.
+ * @param mu    Friction coefficient, in [MPCG_EXACT_MU_MIN, MPCG_EXACT_MU_MAX].
  * @param fmax  m, per-foot bound on fz, each > 0.
  * @param s     Settings, or NULL for the defaults.
  * @param z     Output, nv: the minimiser (never NaN; 0 on invalid input, not

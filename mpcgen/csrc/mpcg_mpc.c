@@ -25,9 +25,47 @@ int mpcg_init(mpcg_workspace *ws)
     return 0;
 }
 
-static int positive(const double *p, int off)
+/* First offset in [off, off + n) whose |value| is outside [lo, hi] (every value finite,
+ * lo = 0 means no lower bound on |value|), or -1. */
+static int out_of_range(const double *p, int off, int n, double lo, double hi)
 {
-    return p[off] > 0.0;
+    int i;
+    for (i = off; i < off + n; ++i) {
+        if (!(fabs(p[i]) >= lo && fabs(p[i]) <= hi)) return i;
+    }
+    return -1;
+}
+
+/* Ranges of mpcg_check_params() (see mpcg_mpc.h), in the order they are checked. */
+static int check_ranges(const double *p)
+{
+    static const struct { int off, n, stride, len; double lo, hi; } r[] = {
+        {MPCG_P_MASS, 1, 1, 1, MPCG_MASS_MIN, MPCG_MASS_MAX},
+        {MPCG_P_MU, 1, 1, 1, MPCG_MU_MIN, MPCG_MU_MAX},
+        {MPCG_P_F_MAX, 1, 1, 1, MPCG_F_MAX_MIN, MPCG_F_MAX_MAX},
+        {MPCG_P_DT, 1, 1, 1, MPCG_DT_MIN, MPCG_DT_MAX},
+        {MPCG_P_ALPHA, 1, 1, 1, MPCG_ALPHA_MIN, MPCG_ALPHA_MAX},
+        {MPCG_P_GRAVITY, 1, 1, 1, MPCG_GRAVITY_MIN, MPCG_GRAVITY_MAX},
+        {MPCG_P_WEIGHTS, 1, 1, 12, 0.0, MPCG_WEIGHT_MAX},
+        {MPCG_P_INERTIA, 3, 4, 1, MPCG_INERTIA_MIN, MPCG_INERTIA_MAX},
+        {MPCG_P_POSITION, 1, 1, 3, 0.0, MPCG_POSITION_MAX},
+        {MPCG_P_VELOCITY, 1, 1, 3, 0.0, MPCG_VELOCITY_MAX},
+        {MPCG_P_ANGULAR_VELOCITY, 1, 1, 3, 0.0, MPCG_ANGULAR_VELOCITY_MAX},
+        {MPCG_P_FEET, 12 * MPCG_N_FEET_SETS, 1, 1, 0.0, MPCG_FOOT_MAX},
+        {MPCG_P_REFERENCE, MPCG_N, 12, 3, 0.0, MPCG_ANGLE_MAX},
+        {MPCG_P_REFERENCE + 3, MPCG_N, 12, 3, 0.0, MPCG_POSITION_MAX},
+        {MPCG_P_REFERENCE + 6, MPCG_N, 12, 3, 0.0, MPCG_ANGULAR_VELOCITY_MAX},
+        {MPCG_P_REFERENCE + 9, MPCG_N, 12, 3, 0.0, MPCG_VELOCITY_MAX},
+    };
+    unsigned k;
+    int j, bad;
+    for (k = 0; k < sizeof r / sizeof r[0]; ++k) {
+        for (j = 0; j < r[k].n; ++j) {
+            bad = out_of_range(p, r[k].off + j * r[k].stride, r[k].len, r[k].lo, r[k].hi);
+            if (bad >= 0) return bad;
+        }
+    }
+    return -1;
 }
 
 int mpcg_check_params(const double *p)
@@ -38,15 +76,17 @@ int mpcg_check_params(const double *p)
             return i;
         }
     }
-    if (!positive(p, MPCG_P_MASS)) return MPCG_P_MASS;
-    if (!positive(p, MPCG_P_MU)) return MPCG_P_MU;
-    if (!positive(p, MPCG_P_F_MAX)) return MPCG_P_F_MAX;
-    if (!positive(p, MPCG_P_DT)) return MPCG_P_DT;
-    if (!positive(p, MPCG_P_ALPHA)) return MPCG_P_ALPHA;
-    if (!positive(p, MPCG_P_GRAVITY)) return MPCG_P_GRAVITY;
+    if (!(p[MPCG_P_MASS] > 0.0)) return MPCG_P_MASS; /* signs first: |value| is checked below */
+    if (!(p[MPCG_P_MU] > 0.0)) return MPCG_P_MU;
+    if (!(p[MPCG_P_F_MAX] > 0.0)) return MPCG_P_F_MAX;
+    if (!(p[MPCG_P_DT] > 0.0)) return MPCG_P_DT;
+    if (!(p[MPCG_P_ALPHA] > 0.0)) return MPCG_P_ALPHA;
+    if (!(p[MPCG_P_GRAVITY] > 0.0)) return MPCG_P_GRAVITY;
     for (i = 0; i < 12; ++i) {
         if (p[MPCG_P_WEIGHTS + i] < 0.0) return MPCG_P_WEIGHTS + i;
     }
+    i = check_ranges(p);
+    if (i >= 0) return i;
     {
         const double *I = p + MPCG_P_INERTIA;
         const double scale = fabs(I[0]) + fabs(I[4]) + fabs(I[8]);

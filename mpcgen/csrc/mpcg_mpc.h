@@ -17,7 +17,11 @@
 
 /** @brief Outcome of an update (also the return value of mpcg_solve, 0 = solved). */
 typedef enum mpcg_status {
-    MPCG_SOLVED = 0,          /**< u is the minimiser (exact) or within tolerance (admm). */
+    MPCG_SOLVED = 0,          /**< u is the minimiser (exact) or within tolerance (admm), and
+                                   every constraint row holds within the solver's stated
+                                   tolerance (checked on the returned forces): exact,
+                                   MPCG_EXACT_TOL_SOLVED as a distance (1e-8 N + 2.2e-14
+                                   max(1, f_max) in double); ADMM, eps_primal on its rows. */
     MPCG_MAX_ITER = 1,        /**< iteration budget used up; u is the last iterate. */
     MPCG_NUMERICAL_ERROR = 2, /**< factorisation failed or non-finite result; u = 0. */
     MPCG_INVALID_INPUT = 3    /**< a parameter is non-finite or out of range; u = 0. */
@@ -83,10 +87,36 @@ void mpcg_default_settings(mpcg_settings *s);
 /** @brief Resets @p ws to the cold state (no warm start). Always returns 0. */
 int mpcg_init(mpcg_workspace *ws);
 
+/* Accepted parameter ranges (mpcg_check_params; anything outside is invalid input, u = 0).
+ * Physical plausibility with wide margins, and what keeps every QP the model builds
+ * finite and solvable in double: outside them (e.g. mu = 1e-200, states of 1e30) the
+ * problem is meaningless, not hard. */
+#define MPCG_MASS_MIN 1e-2            /**< mass [kg]: 0.01 .. 1e4 */
+#define MPCG_MASS_MAX 1e4             /**< see MPCG_MASS_MIN */
+#define MPCG_INERTIA_MIN 1e-6         /**< inertia diagonal [kg m^2]: 1e-6 .. 1e4 (and SPD) */
+#define MPCG_INERTIA_MAX 1e4          /**< see MPCG_INERTIA_MIN */
+#define MPCG_MU_MIN 1e-3              /**< friction coefficient: 0.001 .. 100 */
+#define MPCG_MU_MAX 1e2               /**< see MPCG_MU_MIN */
+#define MPCG_F_MAX_MIN 1e-3           /**< f_max [N]: 0.001 .. 1e6 */
+#define MPCG_F_MAX_MAX 1e6            /**< see MPCG_F_MAX_MIN */
+#define MPCG_DT_MIN 1e-4              /**< dt [s]: 1e-4 .. 1 */
+#define MPCG_DT_MAX 1.0               /**< see MPCG_DT_MIN */
+#define MPCG_ALPHA_MIN 1e-10          /**< force weight alpha: 1e-10 .. 100 */
+#define MPCG_ALPHA_MAX 1e2            /**< see MPCG_ALPHA_MIN */
+#define MPCG_GRAVITY_MIN 0.1          /**< gravity [m/s^2]: 0.1 .. 100 */
+#define MPCG_GRAVITY_MAX 1e2          /**< see MPCG_GRAVITY_MIN */
+#define MPCG_WEIGHT_MAX 1e6           /**< state weights: 0 .. 1e6 */
+#define MPCG_POSITION_MAX 1e4         /**< |CoM position|, |reference position| [m] per axis */
+#define MPCG_VELOCITY_MAX 1e2         /**< |CoM velocity|, |reference velocity| [m/s] per axis */
+#define MPCG_ANGULAR_VELOCITY_MAX 1e3 /**< |angular velocity|, |reference| [rad/s] per axis */
+#define MPCG_ANGLE_MAX 1e3            /**< |reference roll, pitch, yaw| [rad] (yaw may wind up) */
+#define MPCG_FOOT_MAX 10.0            /**< |foot - CoM| [m] per axis */
+
 /**
  * @brief Checks a parameter vector: every entry finite; mass, mu, f_max, dt, alpha,
- *        gravity > 0; weights >= 0; inertia symmetric positive definite; quaternion
- *        norm within 1e-2 of 1; contacts 0 or 1.
+ *        gravity > 0; weights >= 0; every entry within the ranges above (MPCG_*_MIN,
+ *        MPCG_*_MAX); inertia symmetric positive definite; quaternion norm within
+ *        1e-2 of 1; contacts 0 or 1.
  * @return -1 if valid, else the offset of the first bad entry.
  */
 int mpcg_check_params(const double *p);

@@ -524,6 +524,66 @@ static void test_invalid(void)
     for (i = 0; i < p.nv; ++i) CHECK(g_z[i] == 0, "z not zeroed");
 }
 
+/* Worst row violation of z as a distance (b - n^T f) / |n|, written without c = 1/mu. */
+static double row_violation(const mpcg_real *z, int m, double mu, const mpcg_real *fmax)
+{
+    double worst = 0.0;
+    int k;
+    for (k = 0; k < m; ++k) {
+        const double fx = (double)z[3 * k], fy = (double)z[3 * k + 1], fz = (double)z[3 * k + 2];
+        const double s = 1.0 / sqrt(1.0 + mu * mu);
+        const double v[6] = {-(mu * fz + fx) * s, -(mu * fz - fx) * s, -(mu * fz + fy) * s,
+                             -(mu * fz - fy) * s, -fz, fz - (double)fmax[k]};
+        int r;
+        for (r = 0; r < 6; ++r) {
+            if (!(v[r] <= worst)) worst = v[r];
+        }
+    }
+    return worst;
+}
+
+/* Issue 10, finding 1: a huge but finite g (a state of 1e31..1e50 upstream) made the step
+ * search keep t1 = big with no blocking row and drop row -1 (out of bounds). Every status
+ * must be a documented one, the active set within 0..nv, z finite, and "solved" must hold
+ * every row within MPCG_EXACT_TOL_SOLVED; mu too small for 1/mu^2 is invalid input. */
+static void test_huge(void)
+{
+    static qp p;
+    static const double scales[] = {1e20, 1e28, 1e31, 1e33, 1e35, 1e40, 1e45, 1e50, -1e34, -1e50};
+    mpcg_exact_info info;
+    mpcg_exact_settings s;
+    unsigned k;
+    int st, i, rep, dir;
+    mpcg_exact_default_settings(&s);
+    for (dir = 0; dir < 3; ++dir) {
+        build_mpc(&p, 2, dir == 2, 1.0);
+        for (k = 0; k < sizeof scales / sizeof scales[0]; ++k) {
+            mpcg_exact_init(&g_work);
+            for (rep = 0; rep < 10; ++rep) { /* warm starts from the previous answer */
+                to_real(&p);
+                for (i = 0; i < p.nv; ++i) {
+                    const double gi = (dir == 1 && i % 3 != 2) ? 0.0 : p.g[i];
+                    g_g[i] = (mpcg_real)(gi * scales[k] + (double)(i % 3 == 2) * scales[k]);
+                }
+                st = mpcg_exact_solve(&g_work, p.m, g_H, g_g, (mpcg_real)p.mu, g_fmax, &s, g_z, &info);
+                CHECK(st >= 0 && st <= 3 && st == info.status, "status %d", st);
+                CHECK(info.n_active >= 0 && info.n_active <= p.nv, "n_active %d", info.n_active);
+                for (i = 0; i < p.nv; ++i) CHECK(isfinite((double)g_z[i]), "z[%d] = %g", i, (double)g_z[i]);
+                if (st == MPCG_EXACT_SOLVED) {
+                    const double v = row_violation(g_z, p.m, p.mu, g_fmax);
+                    CHECK(v <= (double)MPCG_EXACT_TOL_SOLVED(s.tol_primal, (mpcg_real)p.fmax[0]),
+                          "solved with violation %g (g scale %g)", v, scales[k]);
+                }
+            }
+        }
+    }
+    to_real(&p);
+    st = mpcg_exact_solve(&g_work, p.m, g_H, g_g, (mpcg_real)1e-200, g_fmax, &s, g_z, &info);
+    CHECK(st == MPCG_EXACT_INVALID_INPUT, "mu = 1e-200: %d", st);
+    st = mpcg_exact_solve(&g_work, p.m, g_H, g_g, (mpcg_real)1e7, g_fmax, &s, g_z, &info);
+    CHECK(st == MPCG_EXACT_INVALID_INPUT, "mu = 1e7: %d", st);
+}
+
 /* ---- timing ---- */
 
 static double now_us(void)
@@ -661,6 +721,7 @@ int main(int argc, char **argv)
     printf("sizeof(mpcg_exact_work) = %lu bytes (MPCG_NV_MAX = %d)\n",
            (unsigned long)sizeof(mpcg_exact_work), MPCG_NV_MAX);
     test_invalid();
+    test_huge();
     test_unconstrained_is_z0();
     test_vertex();
     test_random();
