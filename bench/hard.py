@@ -306,18 +306,17 @@ def evaluate(hard: dict) -> list[dict]:
 
 
 def closed_loop_text(cl: dict) -> str:
-    """The closed-loop timing check in words: how much of the gap between the loop's
-    median and the hot harness the cold caches explain."""
+    """The closed-loop timing check in words: where the loop's median lies between the
+    hot and the cache-evicted harness figures on the same problems."""
     loop, hot, ev = cl["in_loop"]["median_us"], cl["hot_warm"]["median_us"], cl["evict_warm"]["median_us"]
-    gap = loop - hot
-    share = (ev - hot) / gap * 100 if gap > 0 else float("nan")
+    frac = (loop - hot) / (ev - hot) * 100 if ev > hot else float("nan")
     return (f"in the MuJoCo loop {loop:.1f} us median (p99 {cl['in_loop']['p99_us']:.1f}); the same "
             f"{cl['n_problems']} problems in the harness: hot {hot:.1f} us warm / {cl['hot_cold']['median_us']:.1f} us "
             f"cold, after evicting the caches {ev:.1f} us warm / {cl['evict_cold']['median_us']:.1f} us cold "
             f"(max iterations {cl['hot_warm']['iterations_max']}: nothing binds, so binding is not the cause). "
-            f"Evicting the caches accounts for {share:.0f} % of the {gap:.1f} us gap; the remainder is not "
-            "separated here (inside the loop's timer there is also the reference and gait table, `mpc_runtime.c`, "
-            "and the simulation loads a -fPIC shared-library build)")
+            f"The loop's median lies {frac:.0f} % of the way from the hot to the fully evicted figure (warm): the "
+            "loop runs with partly cold caches; what the loop adds inside its timer (reference and gait table, "
+            "`mpc_runtime.c`; a -fPIC shared-library build) is at most the loop-minus-hot difference")
 
 
 # ------------------------------------------------------------------ README
@@ -343,7 +342,12 @@ def render(hard: dict) -> list[str]:
              "median / p99 / max over problems. *CPU clock*: the same hot updates on the thread's CPU clock "
              "(`CLOCK_THREAD_CPUTIME_ID`: preemption by the machine's other processes not counted; native anchors "
              "too, in their cells). "
-             f"Iterations: total over the set. Anchor tolerances: {tol}.", ""]
+             f"Iterations: total over the set. Anchor tolerances: {tol}. Caution: ours is the median of "
+             f"{hard['config']['reps']} calls per problem, the Python-timed anchors of at most "
+             f"{hard['config']['anchor_repeats']} (one once their budget is spent), the native anchors of "
+             f"{hard['config']['native_reps']}; on a loaded machine a wall-clock p99 of few samples includes "
+             "preemption by other processes, so the p99 ratios flatter ours; the CPU-clock figures (ours, native "
+             "DAQP and HPIPM) do not have that bias.", ""]
     for n, sets in sorted(hard.get("horizons", {}).items(), key=lambda kv: int(kv[0])):
         lines += [f"### N = {n}", "",
                   "| set | problems | active | sizes | ours warm hot med / p99 / max | ours cold hot med / p99 / max | "
