@@ -35,7 +35,7 @@ endif
 
 STRICT := -std=c99 -Wall -Wextra -Werror -pedantic -Wconversion
 CFLAGS := $(STRICT) $(OPT) -g -mthumb $(CPU) -ffunction-sections -fdata-sections \
-          -DMPC_NO_CLOCK -DMPC_PROBLEM=$(PROBLEM) -DMPC_PROBLEM_UPPER=$(PROBLEM_UPPER) \
+          -DMPC_PROBLEM=$(PROBLEM) -DMPC_PROBLEM_UPPER=$(PROBLEM_UPPER) \
           -I$(abspath $(PROBLEM_DIR)) -I$(RUNTIME) -I$(HERE) $(EXTRA_CFLAGS)
 LDFLAGS := -mthumb $(CPU) -nostartfiles --specs=nano.specs -Wl,--gc-sections \
            -L$(HERE) -T$(LDSCRIPT_$(TARGET)) -Wl,-Map=$(OUT)/harness.map

@@ -15,6 +15,11 @@
 #define TIMER_RELOAD (*(volatile uint32_t *)(TIMER0_BASE + 0x08u))
 
 #define STACK_PAINT 0xA5A5A5A5u
+#define TICKS_PER_US 25u /* the MPS2 board clock, 25 MHz */
+
+static uint32_t g_clock_last = 0xFFFFFFFFu; /* timer value at the last board_clock_us */
+static uint32_t g_clock_rem;                /* ticks not yet counted as a whole microsecond */
+static uint32_t g_clock_us;                 /* microseconds so far, modulo 2^32 */
 
 extern uint32_t __stack_bottom; /* linker script: lowest stack word */
 extern uint32_t __stack_top;    /* linker script: initial stack pointer */
@@ -42,9 +47,22 @@ void board_timer_start(void)
     TIMER_RELOAD = 0xFFFFFFFFu;
     TIMER_VALUE = 0xFFFFFFFFu;
     TIMER_CTRL = 1u; /* enable, board clock, no interrupt */
+    g_clock_last = 0xFFFFFFFFu;
+    g_clock_rem = g_clock_us = 0u;
 }
 
 uint32_t board_timer_now(void) { return TIMER_VALUE; }
+
+uint32_t board_clock_us(void)
+{
+    const uint32_t now = TIMER_VALUE;
+    const uint32_t ticks = g_clock_last - now; /* down counter; right across one reload */
+    g_clock_last = now;
+    g_clock_rem += ticks % TICKS_PER_US;
+    g_clock_us += ticks / TICKS_PER_US + g_clock_rem / TICKS_PER_US;
+    g_clock_rem %= TICKS_PER_US;
+    return g_clock_us;
+}
 
 void board_spin(uint32_t n)
 {

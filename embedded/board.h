@@ -24,6 +24,13 @@ void board_timer_start(void);
 /** @brief Current value of timer 0 (counts down; elapsed ticks = earlier - later). */
 uint32_t board_timer_now(void);
 
+/**
+ * @brief Microseconds since board_timer_start() from timer 0, modulo 2^32: the runtime's
+ *        clock hook (mpc_set_clock, ::mpc_clock_us_fn). Call it at least once every 2^32
+ *        ticks (171 s at 25 MHz) so that no timer wrap is missed.
+ */
+uint32_t board_clock_us(void);
+
 /** @brief Runs a loop of exactly 2 n + 1 Thumb instructions (n >= 1): calibrates the timer. */
 void board_spin(uint32_t n);
 

@@ -45,6 +45,7 @@ HARNESS_FILES = ("startup.c", "board.c", "harness.c", "board.h", "emb_cases.h", 
 RUNTIME_FILES = ("mpc_runtime.c", "mpc_runtime.h", "mpc_gait.c", "mpc_gait.h", "mpc_reference.c",
                  "mpc_reference.h")
 INSTRUCTIONS_PER_TICK = 40  # 1 ns per instruction (-icount shift=0), 25 MHz timer
+TICKS_PER_US = 25  # the 25 MHz board clock: board_clock_us, the runtime's clock on the board
 SIZE_SECTIONS = (".text", ".rodata", ".data", ".bss")
 
 # x86 double vs emulator: the acceptance tolerances of issue #13.
@@ -256,6 +257,7 @@ class CaseResult:
     params_equal: bool
     build_ticks: int    # <problem>_build_qp alone (the model, condensing, QP build)
     forces: np.ndarray  # (12,)
+    solve_us: int       # mpc_info.solve_time_us: the runtime's own timing through its clock hook
 
     @property
     def instructions(self) -> int:
@@ -320,7 +322,8 @@ def parse_output(text: str) -> Run:
             status = STATUS_NAMES.get(v[1], f"unknown({v[1]})")
             results.append(CaseResult(setter_error=err, status=status, iterations=v[2], n_active=v[3], ticks=v[4],
                                       params_equal=bool(v[5]), build_ticks=v[6],
-                                      forces=np.array([_hex_double(x) for x in f[9:21]])))
+                                      forces=np.array([_hex_double(x) for x in f[9:21]]),
+                                      solve_us=int(f[21], 16)))
         elif f[0] == "S":
             stack = (int(f[1], 16), int(f[2], 16))
         elif f[0] == "E":

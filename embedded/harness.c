@@ -8,7 +8,8 @@
  *   K <timer ticks of a 2 n + 1 instruction loop> <n>
  *   C <case> <setter error> <status> <iterations> <n_active> <ticks> <params equal> <build ticks>
  *     <12 forces>   (build ticks: <problem>_build_qp alone on the same parameters, run after
- *     the update: the model, condensing and QP build share of an update)
+ *     the update: the model, condensing and QP build share of an update) <solve us>
+ *     (mpc_info.solve_time_us: the runtime timing itself through its clock hook, board_clock_us)
  *   S <stack bytes used> <stack bytes reserved>
  *   E
  */
@@ -80,6 +81,7 @@ static void solve_case(int k)
     int i, err, status = -1;
     char *out = line;
     (void)mpc_init(&mpc);
+    (void)mpc_set_clock(&mpc, board_clock_us);
     err = load_case(p);
     t0 = board_timer_now();
     if (!err) status = mpc_solve(&mpc);
@@ -101,6 +103,7 @@ static void solve_case(int k)
     out = put_u32(out, memcmp(params_back, p, sizeof params_back) == 0 ? 1u : 0u);
     out = put_u32(out, t2 - t3);
     for (i = 0; i < 12; ++i) out = put_double(out, forces[i]);
+    out = put_u32(out, (uint32_t)info.solve_time_us);
     end_line(out);
 }
 

@@ -43,6 +43,10 @@ def _check(target: emb.Target, run: emb.Run, statuses: list[str], ref: np.ndarra
     assert all(c.setter_error == 0 and c.params_equal for c in run.cases)
     assert [c.status for c in run.cases] == statuses
     assert all(c.instructions > 0 for c in run.cases)
+    # the runtime times itself through its clock hook (the board's timer): whole microseconds of
+    # the update, within 2 us of the harness's own reading around mpc_solve
+    assert all(c.solve_us > 0 for c in run.cases if c.setter_error == 0)
+    assert max(abs(c.solve_us - c.ticks / emb.TICKS_PER_US) for c in run.cases) <= 2.0
     if target is emb.Target.M7:
         worst = float(np.max(np.abs(run.forces - ref)))
         assert worst <= emb.DOUBLE_ATOL
