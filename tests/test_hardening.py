@@ -181,3 +181,29 @@ def test_hard_set_solved_means_feasible(problem_builder, solver):
             worst, tol = max_violation(r.u, p, spec, solver)
             assert worst <= tol, (worst, tol)
     assert counts.get("solved", 0) >= 600, counts  # the set is hard, not invalid
+
+
+@pytest.mark.parametrize("solver", [SolverKind.EXACT, SolverKind.ADMM], ids=["exact", "admm"])
+def test_budget_used_up_still_feasible(problem_builder, solver):
+    """#12 item 5: with max_iter 1, 2, 3 on hard cases, max_iter answers satisfy every
+    friction-pyramid and force-limit row to 1e-9 N (the last iterate projected foot by foot)."""
+    spec = std_spec(10, solver=solver)
+    _, lib = problem_builder(spec)
+    s = Solver(lib, spec)
+    rng = np.random.default_rng(5)
+    seen = 0
+    for _ in range(300):
+        p = _hard_case(rng, spec)
+        vals = spec.layout.unpack(p)
+        mu, fmax = float(vals["mu"][0]), float(vals["f_max"][0])
+        for budget in (1, 2, 3):
+            r = s.solve(p, warm_start=False, max_iter=budget)
+            if r.status != "max_iter":
+                continue
+            seen += 1
+            f = r.u[vals["contacts"].astype(bool)]
+            assert np.all(r.u[~vals["contacts"].astype(bool)] == 0.0)
+            assert np.all(f[:, 2] >= -1e-9) and np.all(f[:, 2] <= fmax + 1e-9)
+            assert np.all(np.abs(f[:, 0]) <= mu * f[:, 2] + 1e-9)
+            assert np.all(np.abs(f[:, 1]) <= mu * f[:, 2] + 1e-9)
+    assert seen >= 100  # budgets this small do run out on this set

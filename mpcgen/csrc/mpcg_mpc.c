@@ -174,6 +174,22 @@ static void seed_active(mpcg_workspace *ws, int shift)
 }
 #endif
 
+/* Budget used up: make every foot's force of the last iterate satisfy its rows exactly
+ * (fz clamped to [0, fmax], then fx, fy to [-mu fz, mu fz]; a force exactly on a face
+ * stays there), so a robot is never handed forces outside its friction pyramid. */
+static void project_feet(mpcg_real *z, int m, mpcg_real mu, const mpcg_real *fmax)
+{
+    int k;
+    for (k = 0; k < m; ++k) {
+        mpcg_real *f = z + 3 * k;
+        mpcg_real lim;
+        f[2] = f[2] < (mpcg_real)0 ? (mpcg_real)0 : (f[2] > fmax[k] ? fmax[k] : f[2]);
+        lim = mu * f[2];
+        f[0] = f[0] < -lim ? -lim : (f[0] > lim ? lim : f[0]);
+        f[1] = f[1] < -lim ? -lim : (f[1] > lim ? lim : f[1]);
+    }
+}
+
 static int build(mpcg_workspace *ws, const double *p, int *bad)
 {
     mpcg_condense_input in;
@@ -356,6 +372,9 @@ int mpcg_solve(mpcg_workspace *ws, const double *p, const mpcg_settings *s, doub
             ws->prev_m = 0;
             return finish(info, &loc, MPCG_NUMERICAL_ERROR);
         }
+    }
+    if (st == MPCG_MAX_ITER) {
+        project_feet(ws->z, m, mu, ws->qp.fmax);
     }
     for (i = 0; i < m; ++i) {
         const int k = ws->qp.foot[i];

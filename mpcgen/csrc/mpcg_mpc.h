@@ -22,7 +22,10 @@ typedef enum mpcg_status {
                                    tolerance (checked on the returned forces): exact,
                                    MPCG_EXACT_TOL_SOLVED as a distance (1e-8 N + 2.2e-14
                                    max(1, f_max) in double); ADMM, eps_primal on its rows. */
-    MPCG_MAX_ITER = 1,        /**< iteration budget used up; u is the last iterate. */
+    MPCG_MAX_ITER = 1,        /**< iteration budget used up; u is the last iterate made
+                                   feasible foot by foot (fz clamped to [0, f_max], then fx,
+                                   fy to [-mu fz, mu fz]): every friction-pyramid and force-
+                                   limit row holds (to rounding), but u is not optimal. */
     MPCG_NUMERICAL_ERROR = 2, /**< factorisation failed or non-finite result; u = 0. */
     MPCG_INVALID_INPUT = 3    /**< a parameter is non-finite or out of range; u = 0. */
 } mpcg_status;

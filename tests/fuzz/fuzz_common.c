@@ -147,6 +147,13 @@ void fz_check_solve(int status, const double *p, const double *u, double primal_
             if (f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0) fz_fail("swing foot with a force", k, f[2]);
             continue;
         }
+        if (status == 1) { /* budget used up: the projected iterate keeps every row */
+            const double t = 1e-9 * (fmax > 1.0 ? fmax : 1.0);
+            if (!(f[2] >= -t && f[2] <= fmax + t)) fz_fail("max_iter force outside [0, f_max]", k, f[2]);
+            if (!(fabs(f[0]) <= mu * f[2] + t && fabs(f[1]) <= mu * f[2] + t)) {
+                fz_fail("max_iter force outside the friction pyramid", k, f[0]);
+            }
+        }
         if (status != 0) continue;
         v = fz_foot_violation(f, mu, fmax, &az);
         az_norm = az > az_norm ? az : az_norm;

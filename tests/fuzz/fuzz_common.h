@@ -49,7 +49,8 @@ void fz_nominal_params(double *p);
  * and `solved` means every constraint row of every stance foot holds within the
  * tolerance the problem header states (exact solver: as a Euclidean distance,
  * 10 tol_primal + 100 eps max(1, f_max); ADMM: eps_abs + eps_rel ||A z||_inf on the
- * rows as ADMM writes them), with a finite reported residual.
+ * rows as ADMM writes them), with a finite reported residual; `max_iter` forces keep
+ * 0 <= fz <= f_max and |fx|, |fy| <= mu fz to 1e-9 max(1, f_max).
  */
 void fz_check_solve(int status, const double *p, const double *u, double primal_residual);
 
