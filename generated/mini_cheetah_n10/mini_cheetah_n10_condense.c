@@ -41,8 +41,8 @@ static void kblock(const mini_cheetah_n10_real *a, const mini_cheetah_n10_real *
 
 #if MINI_CHEETAH_N10_P_CROSS && !defined(MINI_CHEETAH_N10_EXACT_RICCATI)
 /* 3 x 3 block P1_a' Q P2_b from raw columns. */
-static void cross_block(const double *p1, int set_a, int leg_a, const double *p2, int set_b, int leg_b,
-                        const double *q, mini_cheetah_n10_real *out)
+static void cross_block(const double *p1, int set_a, int leg_a, const double *p2, int set_b,
+                        int leg_b, const double *q, mini_cheetah_n10_real *out)
 {
     int r, c, k;
     for (r = 0; r < 3; ++r) {
@@ -60,19 +60,16 @@ static void cross_block(const double *p1, int set_a, int leg_a, const double *p2
 #endif
 
 #ifndef MINI_CHEETAH_N10_EXACT_RICCATI
-/* H (upper block triangle, mirrored if in->full) of the stance feet already listed in out. */
-static void build_hessian(const mini_cheetah_n10_condense_input *in, mini_cheetah_n10_condensed *out)
+/* Weighted factors sqrt(Q) P1, sqrt(Q) P2 ([row][axis], non-zero rows) of every foot set (leg,
+ * or step and leg with per-step feet). */
+static void weighted_factors(const mini_cheetah_n10_condense_input *in, mini_cheetah_n10_condensed *out)
 {
-    const int n = MINI_CHEETAH_N10_N;
-    const double c0 = MINI_CHEETAH_N10_ZOH_OFFSET;
     const int nsets = 4 * MINI_CHEETAH_N10_N_FEET_SETS;
-    const int m = out->m;
-    int i, j, k, r, set, fa, fb;
-    mini_cheetah_n10_real sq[NXS]; /* sqrt(Q): the weighted factors are sqrt(Q) P */
+    int k, r, set;
+    mini_cheetah_n10_real sq[NXS]; /* sqrt(Q) */
     for (k = 0; k < NXS; ++k) {
         sq[k] = (mini_cheetah_n10_real)sqrt(in->q[k]);
     }
-    /* Weighted factors per foot set (leg, or step and leg with per-step feet). */
     for (set = 0; set < nsets; ++set) {
         for (k = 0; k < 3; ++k) {
             const double *c1 = pcol(in->p1, set / 4, set % 4, k);
@@ -85,72 +82,99 @@ static void build_hessian(const mini_cheetah_n10_condense_input *in, mini_cheeta
             }
         }
     }
+}
+
 #if MINI_CHEETAH_N10_N_FEET_SETS == 1
+/* Gram blocks K11 = W1_a' W1_b and K22 = W2_a' W2_b of every leg pair (fixed feet: one set). */
+static void leg_pair_blocks(mini_cheetah_n10_condensed *out)
+{
+    int fa, fb;
     for (fa = 0; fa < 4; ++fa) {
         for (fb = 0; fb < 4; ++fb) {
             kblock(out->w1[fa], out->w1[fb], MINI_CHEETAH_N10_P1_NROWS, out->k11[4 * fa + fb]);
             kblock(out->w2[fa], out->w2[fb], MINI_CHEETAH_N10_P2_NROWS, out->k22[4 * fa + fb]);
         }
     }
+}
 #endif
-    /* H, upper block triangle then mirrored. */
-    {
-        const int nv = 3 * m;
-        const mini_cheetah_n10_real two_alpha = (mini_cheetah_n10_real)(2.0 * in->alpha);
-        for (fa = 0; fa < m; ++fa) {
-            const int ia = out->foot[fa] / 4, la = out->foot[fa] % 4;
-            const int sa = MINI_CHEETAH_N10_N_FEET_SETS == 1 ? la : out->foot[fa];
-            for (fb = fa; fb < m; ++fb) {
-                const int jb = out->foot[fb] / 4, lb = out->foot[fb] % 4;
-                const int sb = MINI_CHEETAH_N10_N_FEET_SETS == 1 ? lb : out->foot[fb];
-                const int cnt = n - jb, d = jb - ia;
-                /* sums over s < cnt of 1, s, s^2 (integers) */
-                const double nn = (double)cnt;
-                const double s_lin = (double)((cnt - 1) * cnt / 2);
-                const double s_sq = (double)((cnt - 1) * cnt * (2 * cnt - 1) / 6);
-                const double e = (double)d + c0;
-                const mini_cheetah_n10_real s11 = (mini_cheetah_n10_real)(2.0 * nn);
-                const mini_cheetah_n10_real s22 = (mini_cheetah_n10_real)(2.0 * (s_sq + (e + c0) * s_lin + nn * e * c0));
-                mini_cheetah_n10_real b11[9], b22[9];
-                const mini_cheetah_n10_real *k11, *k22;
+
+/* 3 x 3 block (fa, fb), fa <= fb, of H without the 2 alpha I: the sums over the steps the two
+ * feet share (1, s, s^2: integers) times K11, K22 (and the P1-P2 cross blocks if rows are
+ * shared). */
+static void hessian_block(const mini_cheetah_n10_condense_input *in, mini_cheetah_n10_condensed *out, int fa, int fb)
+{
+    const int n = MINI_CHEETAH_N10_N;
+    const double c0 = MINI_CHEETAH_N10_ZOH_OFFSET;
+    const int nv = 3 * out->m;
+    const int ia = out->foot[fa] / 4, la = out->foot[fa] % 4;
+    const int sa = MINI_CHEETAH_N10_N_FEET_SETS == 1 ? la : out->foot[fa];
+    const int jb = out->foot[fb] / 4, lb = out->foot[fb] % 4;
+    const int sb = MINI_CHEETAH_N10_N_FEET_SETS == 1 ? lb : out->foot[fb];
+    const int cnt = n - jb, d = jb - ia;
+    /* sums over s < cnt of 1, s, s^2 (integers) */
+    const double nn = (double)cnt;
+    const double s_lin = (double)((cnt - 1) * cnt / 2);
+    const double s_sq = (double)((cnt - 1) * cnt * (2 * cnt - 1) / 6);
+    const double e = (double)d + c0;
+    const mini_cheetah_n10_real s11 = (mini_cheetah_n10_real)(2.0 * nn);
+    const mini_cheetah_n10_real s22 = (mini_cheetah_n10_real)(2.0 * (s_sq + (e + c0) * s_lin + nn * e * c0));
+    mini_cheetah_n10_real b11[9], b22[9];
+    const mini_cheetah_n10_real *k11, *k22;
+    int r, c;
 #if MINI_CHEETAH_N10_P_CROSS
-                mini_cheetah_n10_real b12[9], b21[9];
-                const mini_cheetah_n10_real s12 = (mini_cheetah_n10_real)(2.0 * (s_lin + nn * c0));
-                const mini_cheetah_n10_real s21 = (mini_cheetah_n10_real)(2.0 * (s_lin + nn * e));
-                cross_block(in->p1, sa / 4, sa % 4, in->p2, sb / 4, sb % 4, in->q, b12);
-                cross_block(in->p2, sa / 4, sa % 4, in->p1, sb / 4, sb % 4, in->q, b21);
+    mini_cheetah_n10_real b12[9], b21[9];
+    const mini_cheetah_n10_real s12 = (mini_cheetah_n10_real)(2.0 * (s_lin + nn * c0));
+    const mini_cheetah_n10_real s21 = (mini_cheetah_n10_real)(2.0 * (s_lin + nn * e));
+    cross_block(in->p1, sa / 4, sa % 4, in->p2, sb / 4, sb % 4, in->q, b12);
+    cross_block(in->p2, sa / 4, sa % 4, in->p1, sb / 4, sb % 4, in->q, b21);
+#else
+    (void)in;
 #endif
-                if (MINI_CHEETAH_N10_N_FEET_SETS == 1) {
-                    k11 = out->k11[4 * sa + sb];
-                    k22 = out->k22[4 * sa + sb];
-                } else {
-                    kblock(out->w1[sa], out->w1[sb], MINI_CHEETAH_N10_P1_NROWS, b11);
-                    kblock(out->w2[sa], out->w2[sb], MINI_CHEETAH_N10_P2_NROWS, b22);
-                    k11 = b11;
-                    k22 = b22;
-                }
+    if (MINI_CHEETAH_N10_N_FEET_SETS == 1) {
+        k11 = out->k11[4 * sa + sb];
+        k22 = out->k22[4 * sa + sb];
+    } else {
+        kblock(out->w1[sa], out->w1[sb], MINI_CHEETAH_N10_P1_NROWS, b11);
+        kblock(out->w2[sa], out->w2[sb], MINI_CHEETAH_N10_P2_NROWS, b22);
+        k11 = b11;
+        k22 = b22;
+    }
+    for (r = 0; r < 3; ++r) {
+        mini_cheetah_n10_real *row = out->h + (3 * fa + r) * nv + 3 * fb;
+        for (c = 0; c < 3; ++c) {
+            mini_cheetah_n10_real v = s11 * k11[3 * r + c] + s22 * k22[3 * r + c];
+#if MINI_CHEETAH_N10_P_CROSS
+            v += s12 * b12[3 * r + c] + s21 * b21[3 * r + c];
+#endif
+            row[c] = v;
+        }
+    }
+}
+
+/* H (upper block triangle, mirrored if in->full) of the stance feet already listed in out. */
+static void build_hessian(const mini_cheetah_n10_condense_input *in, mini_cheetah_n10_condensed *out)
+{
+    const int m = out->m;
+    const int nv = 3 * m;
+    const mini_cheetah_n10_real two_alpha = (mini_cheetah_n10_real)(2.0 * in->alpha);
+    int i, j, r, fa, fb;
+    weighted_factors(in, out);
+#if MINI_CHEETAH_N10_N_FEET_SETS == 1
+    leg_pair_blocks(out);
+#endif
+    for (fa = 0; fa < m; ++fa) {
+        for (fb = fa; fb < m; ++fb) {
+            hessian_block(in, out, fa, fb);
+            if (fa == fb) {
                 for (r = 0; r < 3; ++r) {
-                    mini_cheetah_n10_real *row = out->h + (3 * fa + r) * nv + 3 * fb;
-                    int c;
-                    for (c = 0; c < 3; ++c) {
-                        mini_cheetah_n10_real v = s11 * k11[3 * r + c] + s22 * k22[3 * r + c];
-#if MINI_CHEETAH_N10_P_CROSS
-                        v += s12 * b12[3 * r + c] + s21 * b21[3 * r + c];
-#endif
-                        row[c] = v;
-                    }
-                }
-                if (fa == fb) {
-                    for (r = 0; r < 3; ++r) {
-                        out->h[(3 * fa + r) * nv + 3 * fa + r] += two_alpha;
-                    }
+                    out->h[(3 * fa + r) * nv + 3 * fa + r] += two_alpha;
                 }
             }
         }
-        for (i = 0; in->full && i < nv; ++i) {
-            for (j = 0; j < i; ++j) {
-                out->h[i * nv + j] = out->h[j * nv + i];
-            }
+    }
+    for (i = 0; in->full && i < nv; ++i) {
+        for (j = 0; j < i; ++j) {
+            out->h[i * nv + j] = out->h[j * nv + i];
         }
     }
 }

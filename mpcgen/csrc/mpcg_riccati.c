@@ -102,121 +102,189 @@ int mpcg_ric_setup(mpcg_ric *r, const double *a_d, const double *b_d, const doub
     return 0;
 }
 
-int mpcg_ric_factor(mpcg_ric *r)
+/* P = 2 Q: the terminal cost-to-go P_N (full symmetric). */
+static void ric_terminal_cost(const mpcg_ric *r, mpcg_real *P)
 {
-    const int n = r->n;
-    mpcg_real P[NX * NX]; /* P_{t+1}, full symmetric; local, so it aliases nothing */
-    int t, i, j, c, e;
-    r->factored = 0;
-    /* P_N = 2 Q. */
+    int i;
     for (i = 0; i < NX * NX; ++i) {
         P[i] = 0;
     }
     for (i = 0; i < NX; ++i) {
         P[NX * i + i] = r->q2[i];
     }
-    for (t = n - 1; t >= 0; --t) {
-        const int nu = r->nu[t];
-        const mpcg_real *bt = r->bt[t];
-        mpcg_real *l = r->l[t], *kt = r->k[t], *ld = r->ldinv[t];
+}
+
+/* bp = B_j^T P (P symmetric): row j of B^T P. */
+static void ric_bp_row(const mpcg_real *bj, const mpcg_real *P, mpcg_real *bp)
+{
+    int i, c;
+    for (c = 0; c < NX; ++c) {
+        bp[c] = 0;
+    }
+    for (i = 0; i < NX; ++i) {
+        RIC_AXPY12(bp, bj[i], P + NX * i);
+    }
+}
+
+/* Row j (columns 0..j) of the Cholesky factor L of the stage Gram matrix G = 2 alpha I + B^T P B,
+ * with 1 / L_jj in ld[j], from bp = B_j^T P; -1 if the pivot is <= 0, inf or NaN. */
+static int ric_gram_row(mpcg_real alpha2, const mpcg_real *bt, const mpcg_real *bp, int nu, int j,
+                        mpcg_real *l, mpcg_real *ld)
+{
+    int c, e;
+    for (c = 0; c <= j; ++c) {
+        const mpcg_real *bc = bt + NX * c;
+        mpcg_real s = ric_dot12(bp, bc) + ((j == c) ? alpha2 : (mpcg_real)0);
+        for (e = 0; e < c; ++e) {
+            s -= l[nu * j + e] * l[nu * c + e];
+        }
+        if (j == c) {
+            if (!(s > (mpcg_real)0) || !(s - s == (mpcg_real)0)) { /* <= 0, inf or NaN */
+                return -1;
+            }
+            ld[j] = (mpcg_real)1 / MPCG_RIC_SQRT(s);
+            l[nu * j + j] = s * ld[j];
+        } else {
+            l[nu * j + c] = s * ld[c];
+        }
+    }
+    return 0;
+}
+
+/* Row j of the gain K = L^-1 B^T P A: K_j = (bp A - sum_{e<j} L_je K_e) / L_jj, where
+ * bp A = [bp1, bp1 F + bp2]; lj is row j of L, ldj = 1 / L_jj. */
+static void ric_gain_row(const mpcg_real *f, const mpcg_real *bp, const mpcg_real *lj,
+                         mpcg_real ldj, int j, mpcg_real *kt)
+{
+    mpcg_real mk[NX];
+    int i, c, e;
+    for (c = 0; c < NH; ++c) {
+        mk[c] = bp[c];
+        mk[NH + c] = bp[NH + c];
+    }
+    for (i = 0; i < NH; ++i) {
+        RIC_AXPY6(mk + NH, bp[i], f + NH * i);
+    }
+    for (e = 0; e < j; ++e) {
+        RIC_AXPY12(mk, -lj[e], kt + NX * e);
+    }
+    for (c = 0; c < NX; ++c) {
+        kt[NX * j + c] = mk[c] * ldj;
+    }
+}
+
+/* Stage t from P = P_{t+1}: L_t, 1 / diag(L_t) and the gain K_t, row by row; -1 if G_t is
+ * not positive definite. */
+static int ric_stage_factor(mpcg_ric *r, int t, const mpcg_real *P)
+{
+    const int nu = r->nu[t];
+    const mpcg_real *bt = r->bt[t];
+    mpcg_real *l = r->l[t], *kt = r->k[t], *ld = r->ldinv[t];
+    int j;
+    for (j = 0; j < nu; ++j) {
+        mpcg_real bp[NX];
+        ric_bp_row(bt + NX * j, P, bp);
+        if (ric_gram_row(r->alpha2, bt, bp, nu, j, l, ld) != 0) {
+            return -1;
+        }
+        ric_gain_row(r->f, bp, l + nu * j, ld[j], j, kt);
+    }
+    return 0;
+}
+
+/* n12 = (A^T P A)_12 = P11 F + P12. */
+static void ric_atpa_12(const mpcg_ric *r, const mpcg_real *P, mpcg_real *n12)
+{
+    int i, c, e;
+    for (i = 0; i < NH; ++i) {
+        mpcg_real acc[NH];
+        for (c = 0; c < NH; ++c) {
+            acc[c] = P[NX * i + NH + c];
+        }
+        for (e = 0; e < NH; ++e) {
+            RIC_AXPY6(acc, P[NX * i + e], r->f + NH * e);
+        }
+        for (c = 0; c < NH; ++c) {
+            n12[NH * i + c] = acc[c];
+        }
+    }
+}
+
+/* n22 = (A^T P A)_22 = F^T n12 + P21 F + P22. */
+static void ric_atpa_22(const mpcg_ric *r, const mpcg_real *P, const mpcg_real *n12, mpcg_real *n22)
+{
+    int i, c, e;
+    for (i = 0; i < NH; ++i) {
+        mpcg_real acc[NH];
+        for (c = 0; c < NH; ++c) {
+            acc[c] = P[NX * (NH + i) + NH + c];
+        }
+        for (e = 0; e < NH; ++e) {
+            RIC_AXPY6(acc, r->f[NH * e + i], n12 + NH * e);   /* F^T (i, e) */
+            RIC_AXPY6(acc, P[NX * (NH + i) + e], r->f + NH * e); /* P21 (i, e) */
+        }
+        for (c = 0; c < NH; ++c) {
+            n22[NH * i + c] = acc[c];
+        }
+    }
+}
+
+/* P <- A^T P A with A = [I F; 0 I]: _11 = P11 (unchanged), _12 = P11 F + P12 (mirrored to _21),
+ * _22 = F^T (P11 F + P12) + P21 F + P22 (its rounding symmetrised). */
+static void ric_atpa(const mpcg_ric *r, mpcg_real *P)
+{
+    mpcg_real n12[NH * NH], n22[NH * NH];
+    int i, c;
+    ric_atpa_12(r, P, n12);
+    ric_atpa_22(r, P, n12, n22);
+    for (i = 0; i < NH; ++i) {
+        for (c = 0; c < NH; ++c) {
+            P[NX * i + NH + c] = n12[NH * i + c];
+            P[NX * (NH + c) + i] = n12[NH * i + c];
+            P[NX * (NH + i) + NH + c] = (mpcg_real)0.5 * (n22[NH * i + c] + n22[NH * c + i]);
+        }
+    }
+}
+
+/* Cost-to-go update P <- P - K_t^T K_t + 2 Q (P = A^T P_{t+1} A on entry, P_t on return):
+ * upper triangle (row i from column i), then mirrored. */
+static void ric_cost_to_go(const mpcg_ric *r, int t, mpcg_real *P)
+{
+    const int nu = r->nu[t];
+    const mpcg_real *kt = r->k[t];
+    int i, j, c;
+    for (i = 0; i < NX; ++i) {
+        mpcg_real acc[NX];
+        for (c = 0; c < NX; ++c) {
+            acc[c] = P[NX * i + c];
+        }
         for (j = 0; j < nu; ++j) {
-            /* bp_j = B_j^T P (P symmetric), then K_j = (bp_j A - sum_e L_je K_e) / L_jj. */
-            mpcg_real acc[NX], mk[NX];
-            const mpcg_real *bj = bt + NX * j;
-            for (c = 0; c < NX; ++c) {
-                acc[c] = 0;
-            }
-            for (i = 0; i < NX; ++i) {
-                RIC_AXPY12(acc, bj[i], P + NX * i);
-            }
-            /* Row j of G = 2 alpha I + B^T P B (columns 0..j), Cholesky row j. */
-            for (c = 0; c <= j; ++c) {
-                const mpcg_real *bc = bt + NX * c;
-                mpcg_real s = ric_dot12(acc, bc) + ((j == c) ? r->alpha2 : (mpcg_real)0);
-                for (e = 0; e < c; ++e) {
-                    s -= l[nu * j + e] * l[nu * c + e];
-                }
-                if (j == c) {
-                    if (!(s > (mpcg_real)0) || !(s - s == (mpcg_real)0)) { /* <= 0, inf or NaN */
-                        return -1;
-                    }
-                    ld[j] = (mpcg_real)1 / MPCG_RIC_SQRT(s);
-                    l[nu * j + j] = s * ld[j];
-                } else {
-                    l[nu * j + c] = s * ld[c];
-                }
-            }
-            /* bp_j A = [bp1, bp1 F + bp2]. */
-            for (c = 0; c < NH; ++c) {
-                mk[c] = acc[c];
-                mk[NH + c] = acc[NH + c];
-            }
-            for (i = 0; i < NH; ++i) {
-                RIC_AXPY6(mk + NH, acc[i], r->f + NH * i);
-            }
-            for (e = 0; e < j; ++e) {
-                RIC_AXPY12(mk, -l[nu * j + e], kt + NX * e);
-            }
-            for (c = 0; c < NX; ++c) {
-                kt[NX * j + c] = mk[c] * ld[j];
-            }
+            RIC_AXPY12(acc, -kt[NX * j + i], kt + NX * j);
+        }
+        acc[i] += r->q2[i];
+        for (c = i; c < NX; ++c) {
+            P[NX * i + c] = acc[c];
+            P[NX * c + i] = acc[c];
+        }
+    }
+}
+
+int mpcg_ric_factor(mpcg_ric *r)
+{
+    const int n = r->n;
+    mpcg_real P[NX * NX]; /* P_{t+1}, full symmetric; local, so it aliases nothing */
+    int t;
+    r->factored = 0;
+    ric_terminal_cost(r, P);
+    for (t = n - 1; t >= 0; --t) {
+        if (ric_stage_factor(r, t, P) != 0) {
+            return -1;
         }
         if (t == 0) {
             break;
         }
-        /* P <- A^T P A - K^T K + 2 Q with A = [I F; 0 I]:
-         *   (A^T P A)_11 = P11, _12 = P11 F + P12, _22 = F^T (P11 F + P12) + P21 F + P22. */
-        {
-            mpcg_real n12[NH * NH], n22[NH * NH];
-            for (i = 0; i < NH; ++i) {
-                mpcg_real acc[NH];
-                for (c = 0; c < NH; ++c) {
-                    acc[c] = P[NX * i + NH + c];
-                }
-                for (e = 0; e < NH; ++e) {
-                    RIC_AXPY6(acc, P[NX * i + e], r->f + NH * e);
-                }
-                for (c = 0; c < NH; ++c) {
-                    n12[NH * i + c] = acc[c];
-                }
-            }
-            for (i = 0; i < NH; ++i) {
-                mpcg_real acc[NH];
-                for (c = 0; c < NH; ++c) {
-                    acc[c] = P[NX * (NH + i) + NH + c];
-                }
-                for (e = 0; e < NH; ++e) {
-                    RIC_AXPY6(acc, r->f[NH * e + i], n12 + NH * e);   /* F^T (i, e) */
-                    RIC_AXPY6(acc, P[NX * (NH + i) + e], r->f + NH * e); /* P21 (i, e) */
-                }
-                for (c = 0; c < NH; ++c) {
-                    n22[NH * i + c] = acc[c];
-                }
-            }
-            for (i = 0; i < NH; ++i) {
-                for (c = 0; c < NH; ++c) {
-                    P[NX * i + NH + c] = n12[NH * i + c];
-                    P[NX * (NH + c) + i] = n12[NH * i + c];
-                    /* symmetrise the rounding of the 22 block */
-                    P[NX * (NH + i) + NH + c] = (mpcg_real)0.5 * (n22[NH * i + c] + n22[NH * c + i]);
-                }
-            }
-        }
-        /* P -= K^T K: upper triangle (row i from column i), then mirrored. */
-        for (i = 0; i < NX; ++i) {
-            mpcg_real acc[NX];
-            for (c = 0; c < NX; ++c) {
-                acc[c] = P[NX * i + c];
-            }
-            for (j = 0; j < nu; ++j) {
-                RIC_AXPY12(acc, -kt[NX * j + i], kt + NX * j);
-            }
-            acc[i] += r->q2[i];
-            for (c = i; c < NX; ++c) {
-                P[NX * i + c] = acc[c];
-                P[NX * c + i] = acc[c];
-            }
-        }
+        ric_atpa(r, P);
+        ric_cost_to_go(r, t, P);
     }
     r->factored = 1;
     return 0;
@@ -337,7 +405,8 @@ void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out)
             RIC_AXPY12(xn, zt[j], bt + NX * j);
         }
     }
-    /* Backward (adjoint): lam_{t+1} = 2 Q x_{t+1} + A^T lam_{t+2}; out_t = 2 alpha z_t + B_t^T lam_{t+1}. */
+    /* Backward (adjoint): lam_{t+1} = 2 Q x_{t+1} + A^T lam_{t+2};
+     * out_t = 2 alpha z_t + B_t^T lam_{t+1}. */
     for (i = 0; i < NX; ++i) {
         lam[i] = r->q2[i] * r->x[NX * n + i];
     }
