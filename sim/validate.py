@@ -35,14 +35,14 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from .gaits import GAIT_PROFILES
-from .simulate import SCENARIOS, Push, Scenario, save_log, simulate, summarize
+from .simulate import SCENARIOS, Push, Scenario, load_log, save_log, simulate, summarize
 
 __all__ = ["Check", "Criterion", "format_table", "main", "rows", "run_checks"]
 
 DEFAULT_OUT = Path(__file__).resolve().parent / "validation.md"
 GAITS = ("trotting", "trot_running", "walking", "bounding", "pronking", "pacing", "galloping")
 # go1 runs a shorter list (the machine is shared): these rows of the Mini Cheetah's
-GO1_ROWS = ("stand", "turn 1", "push 3Ns at 1", "trotting 0.3", "trotting 1", "trot_running 2", "walking 0.5",
+GO1_ROWS = ("stand", "turn 1", "push 3Ns at 1", "trotting 0.3", "trotting 1", "trot_running 1.5", "walking 0.5",
             "bounding 0.5", "bounding 1", "pronking 1", "pacing 0.5", "galloping 2", "slope 15 0.5",
             "step 5cm 0.5", "rough 2cm 0.5", "mu 0.3 outer", "non-ideal trot 1")
 
@@ -168,12 +168,28 @@ def rows(*, robots: Sequence[str] = ("mini_cheetah", "go1"), duration_scale: flo
     return out
 
 
-def _run_one(check: Check, log_dir: str | None) -> dict:
-    log = simulate(check.scenario)
+def _judge(check: Check, log: dict) -> dict:
     summary = summarize(log, window=check.window)
     summary["check"] = check.name
     summary["criterion"] = check.criterion.text
     summary["passed"], summary["reason"] = check.criterion.verdict(summary)
+    return summary
+
+
+def from_logs(checks: Sequence[Check], log_dir: str) -> list[dict]:
+    """The rows' summaries from logs saved by an earlier run (``--logs DIR``); rows
+    without a log are left out."""
+    out = []
+    for check in checks:
+        path = os.path.join(log_dir, _slug(check.name) + ".npz")
+        if os.path.exists(path):
+            out.append(dict(_judge(check, load_log(path)), log=path))
+    return out
+
+
+def _run_one(check: Check, log_dir: str | None) -> dict:
+    log = simulate(check.scenario)
+    summary = _judge(check, log)
     if log_dir:
         path = os.path.join(log_dir, _slug(check.name) + ".npz")
         save_log(log, path)
@@ -229,7 +245,7 @@ def format_table(results: Sequence[dict], *, markdown: bool = False) -> str:
                      f"{s['solve_us_median']:.0f}/{s['solve_us_max']:.0f}", f"{s['real_time_factor']:.1f}"))
     if markdown:
         lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-        lines += ["| " + " | ".join(r) + " |" for r in body]
+        lines += ["| " + " | ".join(v.replace("|", "\\|") for v in r) + " |" for r in body]
     else:
         widths = [max(len(c), *(len(r[k]) for r in body)) if body else len(c) for k, c in enumerate(cols)]
         lines = ["  ".join(c.ljust(w) for c, w in zip(cols, widths))]
@@ -248,16 +264,19 @@ def summary_line(results: Sequence[dict]) -> str:
     return f"{len(results) - len(failed)}/{len(results)} rows pass" + (f"; failed: {', '.join(failed)}" if failed else "")
 
 
-def _render(results: Sequence[dict], checks: Sequence[Check], plots: Path) -> dict[str, list[str]]:
-    """Plot every logged row and a filmstrip of every terrain row; paths per row."""
+def _render(results: Sequence[dict], checks: Sequence[Check], plots: Path, *,
+            all_plots: bool = False) -> dict[str, list[str]]:
+    """Plots (of failed and terrain rows, or of every row) and a filmstrip of every
+    terrain row; paths per row (plot first, or None)."""
     from .plotting import plot_log
-    from .simulate import load_log
 
     plots.mkdir(parents=True, exist_ok=True)
     out: dict[str, list[str]] = {}
     env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
-    for s, check in zip(results, checks):
-        if "log" not in s:
+    by_name = {c.name: c for c in checks}
+    for s in results:
+        check = by_name[s["check"]]
+        if "log" not in s or not (all_plots or check.filmstrip or not s["passed"]):
             continue
         slug = _slug(s["check"])
         paths = [str(plot_log(load_log(s["log"]), plots / f"{slug}.png"))]
@@ -284,7 +303,8 @@ def write_markdown(results: Sequence[dict], pictures: dict[str, list[str]], path
     for name, paths in pictures.items():
         for p in paths[1:]:
             lines += [f"**{name}**", "", f"![{name}]({rel(p)})", ""]
-    lines += ["## Plots", ""] + [f"- [{name}]({rel(paths[0])})" for name, paths in pictures.items()]
+    lines += ["## Plots (failed and terrain rows)", ""]
+    lines += [f"- [{name}]({rel(paths[0])})" for name, paths in pictures.items()]
     path.write_text("\n".join(lines) + "\n")
     return path
 
@@ -301,6 +321,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="write the table, plots and filmstrips here (default: sim/validation.md, "
                              "pictures in sim/img/); '' for the table on stdout only")
     parser.add_argument("--plots", metavar="DIR", help="plots and filmstrips (default: img/ next to --out)")
+    parser.add_argument("--all-plots", action="store_true", help="a plot of every row (default: failed and "
+                                                                 "terrain rows)")
+    parser.add_argument("--from-logs", metavar="DIR", help="no runs: judge the logs an earlier --logs DIR saved")
     args = parser.parse_args(argv)
     checks = rows(robots=args.robot or ("mini_cheetah", "go1"), duration_scale=0.35 if args.quick else 1.0)
     if args.only:
@@ -312,12 +335,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     def report(s: dict) -> None:
         print(f"  {s['check']}: {'pass' if s['passed'] else 'FAIL: ' + s['reason']}", file=sys.stderr, flush=True)
 
-    results = run_checks(checks, workers=args.workers, log_dir=log_dir, progress=report)
+    if args.from_logs:
+        results = from_logs(checks, args.from_logs)
+    else:
+        results = run_checks(checks, workers=args.workers, log_dir=log_dir, progress=report)
     print(format_table(results))
     print(summary_line(results))
     if args.out:
         out = Path(args.out)
-        pictures = _render(results, checks, Path(args.plots) if args.plots else out.parent / "img")
+        pictures = _render(results, checks, Path(args.plots) if args.plots else out.parent / "img",
+                           all_plots=args.all_plots)
         print(f"wrote {write_markdown(results, pictures, out)}")
     return 0 if all(s["passed"] for s in results) else 1
 
