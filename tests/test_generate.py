@@ -109,7 +109,10 @@ def test_generate_never_deletes_user_files(tmp_path):
     res = _generate("--horizon", "5", "--name", "other_n5", "--export-full-qp", "--out", str(out))
     assert res.returncode == 0, res.stderr
     names = {p.name for p in out.iterdir()}
-    assert not set(first) & names  # every file of the first generation removed ...
+    build_files = {"CMakeLists.txt", "Makefile"}  # same names in every folder: rewritten
+    assert not (set(first) - build_files) & names  # every other file of the first generation removed ...
+    assert "other_n5_casadi.c" in (out / "Makefile").read_text()
+    assert "mini_cheetah_n5" not in (out / "Makefile").read_text() + (out / "CMakeLists.txt").read_text()
     for name, text in USER_FILES.items():  # ... and none of the user's
         assert (out / name).read_text() == text
     man = json.loads((out / "manifest.json").read_text())
