@@ -16,12 +16,8 @@ import numpy as np
 
 from . import api, codegen
 from .api import DEFAULT_ROBOT, CaseFormat
+from .build import build_problem
 from .problem import Discretization, Factorization, FeetMode, ProblemSpec, SolverKind
-
-# Temporary re-exports for modules that still import these from the CLI (sim/simulate.py,
-# bench/record.py, tests): they move to ``from mpcgen.api import ...``, then these go.
-from .api import load_cases_file, solve_cases, spec_for_robot, standing_case  # noqa: E402,F401
-from .build import build_problem  # noqa: E402,F401
 
 
 def _add_problem_args(p: argparse.ArgumentParser) -> None:
