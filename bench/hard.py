@@ -61,7 +61,7 @@ class HardConfig:
 
 
 HARD_FULL = HardConfig()
-HARD_QUICK = HardConfig(horizons=(10,), sets=("slippery_push", "go1_trot25"), n_problems=60, n_random=30, reps=5,
+HARD_QUICK = HardConfig(horizons=(10,), sets=("slippery_push",), n_problems=60, n_random=20, reps=5,
                         native_reps=1, native_problems=20, anchor_budget_s=0.4, anchor_repeats=1, evict_samples=10, min_problems=5,
                         closed_loop=False)
 
