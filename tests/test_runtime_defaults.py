@@ -73,7 +73,6 @@ def test_non_finite_default_is_refused():
         emit_defaults.c_double(float("nan"))
 
 
-@pytest.mark.xfail(strict=False, reason="codegen hook pending (defaults_block into the public header)")
 def test_go1_runtime_starts_with_go1_mass_and_inertia():
     spec = api.spec_for_robot("go1", horizon=4, dt=0.02)
     assert spec.mass != MIT_MASS and spec.inertia != MIT_INERTIA  # else the test proves nothing
