@@ -117,28 +117,48 @@ def _casadi_functions(spec: ProblemSpec, prefix: str) -> dict[str, ca.Function]:
     return funcs
 
 
-def _casadi_sources(spec: ProblemSpec, prefix: str) -> tuple[str, str | None, str]:
-    """(model C, QP-data C or None, header body) of the CasADi functions, warning-free
-    under -Wextra.
+def _casadi_header_body(funcs: list[ca.Function], prefix: str) -> str:
+    """Declarations of CasADi's header for ``funcs``: no extern "C" wrappers (the including
+    header has its own), no version / size helpers, no SZ_* macros (the emitted
+    ``<NAME>_<FN>_SZ_*`` are the ones the sources use)."""
+    _, hdr = _casadi_c(funcs, f"{prefix}_all.c", prefix, True)
+    hdr = hdr.replace('#ifdef __cplusplus\nextern "C" {\n#endif\n', "")
+    hdr = hdr.replace('#ifdef __cplusplus\n} /* extern "C" */\n#endif\n', "")
+    body = hdr[hdr.index("#ifndef casadi_real") :].strip() + "\n"
+    body = re.sub(r"^void [a-z0-9_]+_casadi_version.*\n|^int [a-z0-9_]+_casadi_(int|real)_size.*\n", "",
+                  body, flags=re.M)
+    body = re.sub(r"^#define [a-z0-9_]+_SZ_(ARG|RES|IW|W) .*\n", "", body, flags=re.M)
+    return resolve_conditionals(body, CASADI_TYPES)
+
+
+def _casadi_sources(spec: ProblemSpec, prefix: str) -> tuple[str, str | None, str, str | None]:
+    """(model C, QP-data C or None, model declarations, QP-data declarations or None) of
+    the CasADi functions, warning-free under -Wextra.
 
     The model function is on every MPC update; the full condensed and sparse QPs are for
-    users who bring their own solver (and for the tests), so they live in their own file,
-    written only when ``spec.export_full_qp`` asks for it.
+    users who bring their own solver (and for the tests), so they live in their own file
+    and header, written only when ``spec.export_full_qp`` asks for it.
     """
     funcs = _casadi_functions(spec, prefix)
     model_src, _ = _casadi_c([funcs["model"]], f"{prefix}_casadi.c", prefix, False)
-    qp_src = None
-    if spec.export_full_qp:
-        qp_src, _ = _casadi_c([funcs["qp"], funcs["sparse_qp"]], f"{prefix}_qp_data.c", prefix + "_qpd", False)
-    _, hdr = _casadi_c(list(funcs.values()), f"{prefix}_all.c", prefix, True)
-    # Header body: drop the extern "C" wrappers (the public header has its own).
-    hdr = hdr.replace('#ifdef __cplusplus\nextern "C" {\n#endif\n', "")
-    hdr = hdr.replace('#ifdef __cplusplus\n} /* extern "C" */\n#endif\n', "")
-    hdr_body = hdr[hdr.index("#ifndef casadi_real") :].strip() + "\n"
-    hdr_body = re.sub(r"^void [a-z0-9_]+_casadi_version.*\n|^int [a-z0-9_]+_casadi_(int|real)_size.*\n", "",
-                      hdr_body, flags=re.M)
-    hdr_body = re.sub(r"^#define [a-z0-9_]+_SZ_(ARG|RES|IW|W) .*\n", "", hdr_body, flags=re.M)
-    return model_src, qp_src, hdr_body
+    model_hdr = _casadi_header_body([funcs["model"]], prefix)
+    if not spec.export_full_qp:
+        return model_src, None, model_hdr, None
+    qp_funcs = [funcs["qp"], funcs["sparse_qp"]]
+    qp_src, _ = _casadi_c(qp_funcs, f"{prefix}_qp_data.c", prefix + "_qpd", False)
+    return model_src, qp_src, model_hdr, _casadi_header_body(qp_funcs, prefix)
+
+
+def _qp_data_header(spec: ProblemSpec, body: str) -> str:
+    prefix = spec.name
+    doc = (f"/**\n * @file {prefix}_qp_data.h\n * @brief The full condensed QP (`{prefix}_qp`: H, g, A,"
+           f" bounds) and the sparse QP\n *        (`{prefix}_sparse_qp`) as CasADi functions of the"
+           f" parameter vector, for\n *        users who bring their own QP solver (written with"
+           " --export-full-qp).\n *\n * Call them as any CasADi-generated function: arg[0] = p"
+           f" (double[{prefix.upper()}_NP]),\n * work sizes from {prefix}_qp_work(); layouts in"
+           " manifest.json (\"layouts\").\n */")
+    return _guarded(f"{prefix}_qp_data.h", doc, [f'#include "{prefix}.h"', "", _section("CasADi functions", body)],
+                    cplusplus=True)
 
 
 def _work_sizes(spec: ProblemSpec) -> dict[str, tuple[int, int, int, int]]:
@@ -567,7 +587,7 @@ def _guarded(name: str, doc: str, sections: list[str], *, cplusplus: bool) -> st
     """A header file: doc comment, include guard, optional extern "C", the sections."""
     guard = re.sub(r"[^A-Z0-9]", "_", name.upper())
     head = [doc, f"#ifndef {guard}", f"#define {guard}", ""]
-    tail = ["", f"#endif /* {guard} */", ""]
+    tail = ["", f"#endif /* {guard} */"]
     if cplusplus:
         head += ["#ifdef __cplusplus", 'extern "C" {', "#endif", ""]
         tail = ["", "#ifdef __cplusplus", "}", "#endif"] + tail
@@ -621,7 +641,7 @@ def render_headers(spec: ProblemSpec, casadi_header: str) -> dict[str, str]:
     types = [_section("Structure of the generated model", structure)]
     types += [_section(t.stem[5:], render_chunks(t.of("macro", "type"))) for t in inner if t.of("macro", "type")]
     internal = [_section("Structure tables of the generated model", tables),
-                _section("CasADi functions", resolve_conditionals(casadi_header, CASADI_TYPES))]
+                _section("CasADi model function", casadi_header)]
     internal += [_section(t.stem[5:], "\n".join(t.doc) + "\n\n" + render_chunks(t.of("func")))
                  for t in inner if t.of("func")]
     types_doc = (f"/**\n * @file {prefix}_types.h\n * @brief Solver-internal types held by "
@@ -781,10 +801,11 @@ def _problem_files(spec: ProblemSpec) -> dict[str, str]:
     """The C sources and the header of a problem folder, by file name."""
     prefix = spec.name
     files: dict[str, str] = {}
-    model_src, qp_src, hdr_body = _casadi_sources(spec, prefix)
+    model_src, qp_src, hdr_body, qp_hdr = _casadi_sources(spec, prefix)
     files[f"{prefix}_casadi.c"] = model_src
-    if qp_src is not None:
+    if qp_src is not None and qp_hdr is not None:
         files[f"{prefix}_qp_data.c"] = qp_src
+        files[f"{prefix}_qp_data.h"] = _qp_data_header(spec, qp_hdr)
     files.update(render_headers(spec, hdr_body))
     for stem in solver_sources(spec):
         text = (csrc_dir() / (stem + ".c")).read_text()
@@ -793,7 +814,7 @@ def _problem_files(spec: ProblemSpec) -> dict[str, str]:
         text = f'#include "{prefix}_internal.h"\n' + text
         files[f"{prefix}_{stem[5:]}.c"] = text
     for name in files:
-        if not name.startswith((f"{prefix}_casadi.", f"{prefix}_qp_data.")):
+        if name not in (f"{prefix}_casadi.c", f"{prefix}_qp_data.c"):  # CasADi's own code
             files[name] = fit_columns(files[name])
     files.update(build_files(spec, sorted(files)))
     return files

@@ -20,6 +20,7 @@ from mpcgen.problem import ProblemSpec
 VARIANTS = {
     "default": {},
     "admm_float": {"solver": "admm", "scalar": "float", "factorization": "dense", "name": "mc_admm_float"},
+    "qp_export": {"export_full_qp": True, "feet": "per_step", "horizon": 3, "name": "mc_qp_export"},
 }
 MAX_PUBLIC_FUNCTIONS = 12
 MAX_COLUMNS = 100
@@ -27,7 +28,8 @@ MAX_COLUMNS = 100
 
 @pytest.fixture(scope="module", params=sorted(VARIANTS))
 def folder(request, tmp_path_factory) -> tuple[ProblemSpec, Path]:
-    spec = spec_for_robot("mini_cheetah", horizon=10, dt=0.026, **VARIANTS[request.param])
+    options = {"horizon": 10, **VARIANTS[request.param]}
+    spec = spec_for_robot("mini_cheetah", dt=0.026, **options)
     return spec, codegen.generate(spec, tmp_path_factory.mktemp(request.param) / spec.name)
 
 
@@ -137,6 +139,19 @@ def test_no_fallbacks_empty_blocks_or_stray_file_tags(folder):
             m = re.match(r"#\s*ifndef\s+(\w+)", a)
             if m and not m.group(1).endswith("_H"):
                 assert not re.match(rf"#\s*define\s+{m.group(1)}\b", b), (hname, a, b)
+
+
+def test_full_qp_export_has_its_own_header(folder):
+    """The exported QP functions are declared in <name>_qp_data.h, only when exported."""
+    spec, path = folder
+    qp_header = path / f"{spec.name}_qp_data.h"
+    assert qp_header.exists() == spec.export_full_qp == (path / f"{spec.name}_qp_data.c").exists()
+    if spec.export_full_qp:
+        names = [re.search(r"(\w+)\s*\(", p).group(1) for p in _prototypes(qp_header.read_text())]
+        assert f"{spec.name}_qp" in names and f"{spec.name}_sparse_qp" in names
+    for name, text in _headers(path).items():  # and nowhere else
+        if name != qp_header.name:
+            assert f"{spec.name}_sparse_qp(" not in text, name
 
 
 def test_manifest_lists_the_build_files(folder):
