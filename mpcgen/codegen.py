@@ -797,6 +797,14 @@ def _prepare_output(out: Path, new_files: set[str], *, force: bool) -> None:
             stale.unlink()
 
 
+def _retarget_header_names(text: str, prefix: str) -> str:
+    """Comments of the templates name their own headers (``<prefix>_riccati.h`` after
+    prefixing); in the folder those declarations live in the public header (mpc) or the
+    internal one (the rest)."""
+    text = re.sub(rf"\b{prefix}_mpc\.h\b", f"{prefix}.h", text)
+    return re.sub(rf"\b{prefix}_(config|linalg|condense|riccati|exact|admm)\.h\b", f"{prefix}_internal.h", text)
+
+
 def _problem_files(spec: ProblemSpec) -> dict[str, str]:
     """The C sources and the header of a problem folder, by file name."""
     prefix = spec.name
@@ -815,7 +823,7 @@ def _problem_files(spec: ProblemSpec) -> dict[str, str]:
         files[f"{prefix}_{stem[5:]}.c"] = text
     for name in files:
         if name not in (f"{prefix}_casadi.c", f"{prefix}_qp_data.c"):  # CasADi's own code
-            files[name] = fit_columns(files[name])
+            files[name] = fit_columns(_retarget_header_names(files[name], prefix))
     files.update(build_files(spec, sorted(files)))
     return files
 

@@ -129,6 +129,8 @@ def test_no_macro_defined_twice_with_different_values(folder):
 def test_no_fallbacks_empty_blocks_or_stray_file_tags(folder):
     spec, path = folder
     names = {p.name for p in path.iterdir()}
+    for src in sorted(path.glob("*.[ch]")):  # headers named anywhere exist
+        assert set(re.findall(rf"\b{spec.name}\w*\.h\b", src.read_text())) <= names, src.name
     for hname, text in _headers(path).items():
         for tag in re.findall(r"@file\s+(\S+)", text):
             assert tag in names, (hname, tag)
