@@ -17,6 +17,7 @@ Examples::
     mpcgen sim --scenario push --push 5:0,30,0:0.1
     mpcgen sim --gait gallop                      # the gallop at its natural speed (2 m/s)
     mpcgen sim --terrain slope:15 --vx 0.5 --floor-friction 0.6
+    mpcgen sim --float --scenario push           # the problem solved in float (issue 13)
     mpcgen sim --motor-model --payload 2.5 --latency-ms 2 --mpc-latency-ticks 13 --vx 2
 """
 from __future__ import annotations
@@ -70,6 +71,10 @@ def add_sim_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
                         help="MPC reference on the ground plane estimated from the feet (default: on when "
                              "--terrain is not flat)")
     parser.add_argument("--horizon", type=int, default=10, help="MPC horizon N")
+    parser.add_argument("--scalar", choices=("double", "float"), default="double",
+                        help="C type of the generated problem (the runtime's API stays double)")
+    parser.add_argument("--float", dest="scalar", action="store_const", const="float",
+                        help="the problem built in float (same as --scalar float)")
     parser.add_argument("--mit-weights", action="store_true",
                         help="MIT's MPC weights and alpha instead of the simulation's tuned ones")
     parser.add_argument("--log", metavar="RUN.npz", help="save the log (documented in mpcgen.sim.simulate)")
@@ -91,7 +96,8 @@ def scenario_from_args(args: argparse.Namespace):
 
     Terrain.parse(args.terrain)  # fail early on a bad --terrain
     preset = args.scenario or "trot"
-    sc = SCENARIOS[preset].with_(robot=args.robot, noise=args.noise, seed=args.seed, horizon=args.horizon)
+    sc = SCENARIOS[preset].with_(robot=args.robot, noise=args.noise, seed=args.seed, horizon=args.horizon,
+                                 scalar=args.scalar)
     changes = {"terrain": args.terrain, "floor_friction": args.floor_friction,
                "inscribed_pyramid": args.inscribed_pyramid, "motor_model": args.motor_model,
                "payload": args.payload, "latency_ms": args.latency_ms,

@@ -46,7 +46,7 @@ runtime's own timing of the whole update), ``solve_wall_us`` (Python call, ctype
 included); and scalars: ``robot``, ``gait``, ``scenario``, ``target`` (vx, vy, yaw
 rate), ``base_height_nominal``, ``dt``, ``wall_time`` (s, loop only), ``sim_time``,
 ``terrain`` (the ``--terrain`` text), ``conditions`` (command, terrain and imperfections
-in words, as titles show them).
+in words, as titles show them), ``scalar`` (``double`` or ``float``: the problem's C type).
 """
 from __future__ import annotations
 
@@ -61,7 +61,7 @@ import mujoco
 import numpy as np
 
 from mpcgen.api import spec_for_robot
-from mpcgen.problem import MIT_ALPHA, MIT_WEIGHTS, ProblemSpec
+from mpcgen.problem import MIT_ALPHA, MIT_WEIGHTS, ProblemSpec, Scalar
 from mpcgen.status import STATUS_CODES
 
 from .controller import Controller, ControllerConfig, LegCommand, default_config
@@ -154,6 +154,7 @@ class Scenario:
     latency_compensation: bool = True  # predict an old MPC state forward by its age (constant velocity)
     follow_ground: bool | None = None  # reference on the estimated ground plane (None: when terrain is not flat)
     gait_settings: bool = True  # apply the gait's settings of mpcgen.sim.gaits (stance width, weights, mu)
+    scalar: str = "double"  # the generated problem's C type (mpcgen.problem.Scalar); the runtime API stays double
 
     def with_(self, **changes) -> Scenario:
         return dataclasses.replace(self, **changes)
@@ -337,6 +338,8 @@ def command_text(scenario: Scenario) -> str:
              scenario_terrain(scenario).label]
     if scenario.floor_friction is not None:
         parts.append(f"floor mu {scenario.floor_friction:g}")
+    if scenario.scalar != Scalar.DOUBLE.value:
+        parts.append(f"{scenario.scalar} solver")
     if scenario.inscribed_pyramid:
         parts.append("inscribed pyramid")
     if scenario.motor_model:
@@ -361,7 +364,7 @@ class _Loop:
         self.sim = sim = build_sim_model(sc.robot, foot_friction=sc.foot_friction, floor_friction=sc.floor_friction,
                                          terrain=terrain, payload=sc.payload, payload_offset=sc.payload_offset)
         self.model, self.data = sim.model, mujoco.MjData(sim.model)
-        spec = spec_for_robot(sc.robot, horizon=sc.horizon, dt=sc.dt_mpc)
+        spec = spec_for_robot(sc.robot, horizon=sc.horizon, dt=sc.dt_mpc, scalar=Scalar(sc.scalar))
         self.stage = stage_factory(spec)
         mpc_params = _robot_mpc_params(sc, spec)
         self.stage.set_robot(**mpc_params)
@@ -519,6 +522,7 @@ class _Loop:
             "target": self.target, "base_height_nominal": np.array(self.config.base_height),
             "dt": np.array(TIMESTEP), "wall_time": np.array(wall), "sim_time": np.array(self.n_total * TIMESTEP),
             "terrain": np.array(sc.terrain), "conditions": np.array(command_text(sc)),
+            "scalar": np.array(sc.scalar),
         }
 
 

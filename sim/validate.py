@@ -28,11 +28,14 @@ import argparse
 import concurrent.futures
 import dataclasses
 import os
+import re
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 from typing import Callable, Sequence
+
+from mpcgen.problem import Scalar
 
 from .gaits import GAIT_PROFILES
 from .simulate import SCENARIOS, Push, Scenario, load_log, save_log, simulate, summarize
@@ -45,6 +48,9 @@ GAITS = ("trotting", "trot_running", "walking", "bounding", "pronking", "pacing"
 GO1_ROWS = ("stand", "turn 1", "push 3Ns at 1", "trotting 0.3", "trotting 1", "trot_running 1.5", "walking 0.5",
             "bounding 0.5", "bounding 1", "pronking 1", "pacing 0.5", "galloping 2", "slope 15 0.5",
             "step 5cm 0.5", "rough 2cm 0.5", "mu 0.3 outer", "non-ideal trot 1")
+# rows of the Mini Cheetah's run again with the problem in float (issue 13: stand, trot
+# 1 m/s, bound at its natural speed, the 3 N s push), named "float <row>"
+FLOAT_ROWS = ("stand", "trotting 1", "bounding 1.5", "push 3Ns at 1")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -162,15 +168,23 @@ def rows(*, robots: Sequence[str] = ("mini_cheetah", "go1"), duration_scale: flo
         group = (_flat_rows(robot, d) + _gait_rows(robot, d) + _terrain_rows(robot, d)
                  + _nonideal_rows(robot, d, load_robot(robot).mass))
         if robot == "mini_cheetah":
-            out += group
+            out += group + _float_rows(group)
         else:
             out += [dataclasses.replace(c, name="go1 " + c.name) for c in group if c.name in GO1_ROWS]
     return out
 
 
+def _float_rows(group: Sequence[Check]) -> list[Check]:
+    """Issue 13: the problem generated in float (runtime API still double) drives the
+    rows :data:`FLOAT_ROWS` of ``group`` with the double rows' criteria."""
+    return [dataclasses.replace(c, name="float " + c.name, scenario=c.scenario.with_(scalar=Scalar.FLOAT.value))
+            for c in group if c.name in FLOAT_ROWS]
+
+
 def _judge(check: Check, log: dict) -> dict:
     summary = summarize(log, window=check.window)
     summary["check"] = check.name
+    summary["scalar"] = str(log.get("scalar", "double"))  # logs older than the float option: double
     summary["criterion"] = check.criterion.text
     summary["passed"], summary["reason"] = check.criterion.verdict(summary)
     return summary
@@ -231,24 +245,31 @@ def _tracking_text(s: dict) -> str:
     return f"|v| {s['velocity_error_abs_mean']:.3f} m/s"
 
 
+COLUMNS = ("row", "robot", "command", "result", "tracking", "h err mm", "roll/pitch", "slip cm", "solve us", "RTF")
+
+
+def _cells(s: dict) -> tuple[str, ...]:
+    result = "PASS" if s["passed"] else f"FAIL: {s['reason']}"
+    robot = s["robot"] + (f" ({s['scalar']})" if s.get("scalar", "double") != "double" else "")
+    return (s["check"], robot, f"{s['target_vx']:+.1f},{s['target_vy']:+.1f},{s['target_yaw_rate']:+.1f}",
+            result, _tracking_text(s), f"{1000 * s['height_error_mean']:.1f}/{1000 * s['height_error_max']:.1f}",
+            f"{s['roll_max_deg']:.1f}/{s['pitch_max_deg']:.1f}", f"{s['slip_cm_mean']:.2f}/{s['slip_cm_p95']:.2f}",
+            f"{s['solve_us_median']:.0f}/{s['solve_us_max']:.0f}", f"{s['real_time_factor']:.1f}")
+
+
+def _markdown_row(cells: Sequence[str]) -> str:
+    return "| " + " | ".join(v.replace("|", "\\|") for v in cells) + " |"
+
+
 def format_table(results: Sequence[dict], *, markdown: bool = False) -> str:
     """One row per run: result and reason, tracking, height error, attitude, slip, solves."""
-    cols = ("row", "robot", "command", "result", "tracking", "h err mm", "roll/pitch", "slip cm", "solve us", "RTF")
-    body = []
-    for s in results:
-        result = "PASS" if s["passed"] else f"FAIL: {s['reason']}"
-        body.append((s["check"], s["robot"], f"{s['target_vx']:+.1f},{s['target_vy']:+.1f},{s['target_yaw_rate']:+.1f}",
-                     result, _tracking_text(s),
-                     f"{1000 * s['height_error_mean']:.1f}/{1000 * s['height_error_max']:.1f}",
-                     f"{s['roll_max_deg']:.1f}/{s['pitch_max_deg']:.1f}",
-                     f"{s['slip_cm_mean']:.2f}/{s['slip_cm_p95']:.2f}",
-                     f"{s['solve_us_median']:.0f}/{s['solve_us_max']:.0f}", f"{s['real_time_factor']:.1f}"))
+    body = [_cells(s) for s in results]
     if markdown:
-        lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-        lines += ["| " + " | ".join(v.replace("|", "\\|") for v in r) + " |" for r in body]
+        lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+        lines += [_markdown_row(r) for r in body]
     else:
-        widths = [max(len(c), *(len(r[k]) for r in body)) if body else len(c) for k, c in enumerate(cols)]
-        lines = ["  ".join(c.ljust(w) for c, w in zip(cols, widths))]
+        widths = [max(len(c), *(len(r[k]) for r in body)) if body else len(c) for k, c in enumerate(COLUMNS)]
+        lines = ["  ".join(c.ljust(w) for c, w in zip(COLUMNS, widths))]
         lines.append("-" * len(lines[0]))
         lines += ["  ".join(v.ljust(w) for v, w in zip(r, widths)) for r in body]
     lines.append("")
@@ -292,20 +313,73 @@ def _render(results: Sequence[dict], checks: Sequence[Check], plots: Path, *,
     return out
 
 
-def write_markdown(results: Sequence[dict], pictures: dict[str, list[str]], path: Path) -> Path:
-    def rel(p: str) -> str:
-        return os.path.relpath(p, path.parent)
+NOTES_HEADER = "## Notes"
 
+
+@dataclasses.dataclass
+class Report:
+    """The markdown report's parts: table rows (cells) and pictures (relative paths)
+    per row name; :meth:`parse` reads them back from a written report (``--merge``)."""
+
+    rows: dict[str, tuple[str, ...]] = dataclasses.field(default_factory=dict)
+    strips: dict[str, list[str]] = dataclasses.field(default_factory=dict)
+    plots: dict[str, str] = dataclasses.field(default_factory=dict)
+    notes: str = ""  # the hand-written section ``## Notes`` (the report's end), kept as it is
+
+    @classmethod
+    def parse(cls, text: str) -> Report:
+        text, sep, notes = text.partition(NOTES_HEADER)
+        out = cls(notes=sep + notes)
+        name = None
+        for line in text.splitlines():
+            if line.startswith("| ") and not line.startswith("| row |"):
+                cells = tuple(c.strip().replace("\\|", "|") for c in re.split(r"(?<!\\)\|", line)[1:-1])
+                out.rows[cells[0]] = cells
+            elif line.startswith("**") and line.endswith("**"):
+                name = line[2:-2]
+            elif line.startswith("![") and name is not None:
+                out.strips.setdefault(name, []).append(line[line.index("](") + 2:-1])
+            elif (m := re.fullmatch(r"- \[(.+)\]\((.+)\)", line)):
+                out.plots[m.group(1)] = m.group(2)
+        return out
+
+    def add(self, results: Sequence[dict], pictures: dict[str, list[str]], rel: Callable[[str], str]) -> None:
+        for s in results:
+            self.rows[s["check"]] = _cells(s)
+            self.strips.pop(s["check"], None)
+            self.plots.pop(s["check"], None)
+        for name, paths in pictures.items():
+            self.plots[name] = rel(paths[0])
+            if paths[1:]:
+                self.strips[name] = [rel(p) for p in paths[1:]]
+
+    def summary(self) -> str:
+        failed = [f"{c[0]} ({c[3].removeprefix('FAIL: ')})" for c in self.rows.values() if c[3] != "PASS"]
+        return (f"{len(self.rows) - len(failed)}/{len(self.rows)} rows pass"
+                + (f"; failed: {', '.join(failed)}" if failed else ""))
+
+
+def write_markdown(results: Sequence[dict], pictures: dict[str, list[str]], path: Path, *,
+                   merge: bool = False, order: Sequence[str] = ()) -> Path:
+    """The report at ``path``; ``merge``: the rows (and pictures) of ``results`` replace
+    or join those of the report already there, in the order of ``order`` (row names)."""
+    report = Report.parse(path.read_text()) if merge and path.exists() else Report()
+    report.add(results, pictures, lambda p: os.path.relpath(p, path.parent))
+    rank = {name: i for i, name in enumerate(order)}
+    names = sorted(report.rows, key=lambda n: rank.get(n, len(rank)))
+    table = format_table([], markdown=True).splitlines()
     lines = ["# Simulation validation (`make sim-validate`)", "",
-             "Generated by `python -m mpcgen.sim.validate --out sim/validation.md`; every figure is computed "
-             "from the run's log. Rows and criteria: `sim/validate.py`.", "", summary_line(results), "",
-             format_table(results, markdown=True), "", "## Filmstrips (terrain rows, key frames of the gait phase)", ""]
-    for name, paths in pictures.items():
-        for p in paths[1:]:
-            lines += [f"**{name}**", "", f"![{name}]({rel(p)})", ""]
+             "Generated by `python -m mpcgen.sim.validate --out sim/validation.md` (rows run later merged in "
+             "with `--only ... --merge`); every figure is computed from the run's log. Rows and criteria: "
+             "`sim/validate.py`.", "", report.summary(), "",
+             *table[:2], *(_markdown_row(report.rows[n]) for n in names), *table[2:], "",
+             "## Filmstrips (terrain rows, key frames of the gait phase)", ""]
+    for name in (n for n in names if n in report.strips):
+        for p in report.strips[name]:
+            lines += [f"**{name}**", "", f"![{name}]({p})", ""]
     lines += ["## Plots (failed and terrain rows)", ""]
-    lines += [f"- [{name}]({rel(paths[0])})" for name, paths in pictures.items()]
-    path.write_text("\n".join(lines) + "\n")
+    lines += [f"- [{name}]({report.plots[name]})" for name in names if name in report.plots]
+    path.write_text("\n".join(lines) + "\n" + ("\n" + report.notes if report.notes else ""))
     return path
 
 
@@ -323,6 +397,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--plots", metavar="DIR", help="plots and filmstrips (default: img/ next to --out)")
     parser.add_argument("--all-plots", action="store_true", help="a plot of every row (default: failed and "
                                                                  "terrain rows)")
+    parser.add_argument("--merge", action="store_true", help="rows run now replace or join those of the --out "
+                                                             "file already there (with --only: rerun a few rows)")
     parser.add_argument("--from-logs", metavar="DIR", help="no runs: judge the logs an earlier --logs DIR saved")
     args = parser.parse_args(argv)
     checks = rows(robots=args.robot or ("mini_cheetah", "go1"), duration_scale=0.35 if args.quick else 1.0)
@@ -345,7 +421,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         out = Path(args.out)
         pictures = _render(results, checks, Path(args.plots) if args.plots else out.parent / "img",
                            all_plots=args.all_plots)
-        print(f"wrote {write_markdown(results, pictures, out)}")
+        order = [c.name for c in rows(robots=("mini_cheetah", "go1"))]
+        print(f"wrote {write_markdown(results, pictures, out, merge=args.merge, order=order)}")
     return 0 if all(s["passed"] for s in results) else 1
 
 

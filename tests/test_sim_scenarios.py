@@ -98,3 +98,50 @@ def test_motor_model_and_latency_in_the_log():
     assert np.allclose(log["tau"][1:], expected, atol=1e-9)
     band_hi = mc.limit(np.full_like(log["qd_legs"], 1e3), log["qd_legs"])
     assert np.all(log["tau"][1:] <= band_hi[:-1] + 1e-9)
+
+
+def test_float_problem_drives_the_trot_like_double():
+    """Issue 13: the problem generated in float (runtime API double) trots 2 s without a
+    fall, every solve solved, its forces within the float tolerance (1e-3 relative or
+    0.05 N) of the double build's along the whole run, and not bit-identical to them
+    (the float build is the one solving)."""
+    assert scenario_from_args(_args("--float")).scalar == "float"
+    assert scenario_from_args(_args("--scalar", "float")).scalar == "float"
+    assert scenario_from_args(_args()).scalar == "double"
+    base = SCENARIOS["trot"].with_(vx=1.0, duration=2.0)
+    log_f, log_d = simulate(base.with_(scalar="float")), simulate(base)
+    assert str(log_f["scalar"]) == "float" and str(log_d["scalar"]) == "double"
+    s = summarize(log_f)
+    assert not s["fell"] and s["vx_error_rel"] < 0.10
+    assert np.all(log_f["solve_status"] == 0) and log_f["solve_status"].size > 50
+    f, f_d = log_f["mpc_forces_w"], log_d["mpc_forces_w"]
+    assert np.all(np.abs(f - f_d) <= np.maximum(0.05, 1e-3 * np.abs(f_d)))
+    assert np.any(f != f_d)
+
+
+def _row_summary(check: str, *, passed: bool, vx: float) -> dict:
+    return {"check": check, "robot": "go1", "scalar": "float", "target_vx": vx, "target_vy": 0.0,
+            "target_yaw_rate": 0.0, "passed": passed, "reason": "" if passed else "fell", "vx_mean": vx,
+            "vx_error_rel": 0.0, "height_error_mean": 0.01, "height_error_max": 0.02, "roll_max_deg": 1.0,
+            "pitch_max_deg": 1.0, "slip_cm_mean": 0.5, "slip_cm_p95": 1.0, "solve_us_median": 80.0,
+            "solve_us_max": 90.0, "real_time_factor": 0.2}
+
+
+def test_validation_report_merges_rerun_rows(tmp_path):
+    """``--only ... --merge``: rows run now replace or join the report's, in matrix
+    order; the others and the hand-written notes stay."""
+    from mpcgen.sim.validate import NOTES_HEADER, Report, write_markdown
+
+    out = tmp_path / "v.md"
+    write_markdown([_row_summary("b", passed=False, vx=1.0), _row_summary("c", passed=True, vx=2.0)],
+                   {"b": [str(tmp_path / "img" / "b.png")]}, out, order=("a", "b", "c"))
+    out.write_text(out.read_text() + f"\n{NOTES_HEADER}\n\nb falls: roll.\n")
+    write_markdown([_row_summary("b", passed=True, vx=1.5), _row_summary("a", passed=False, vx=0.5)], {}, out,
+                   merge=True, order=("a", "b", "c"))
+    text = out.read_text()
+    report = Report.parse(text)
+    assert list(report.rows) == ["a", "b", "c"]
+    assert report.rows["b"][3] == "PASS" and report.rows["b"][1] == "go1 (float)" and "+1.500" in report.rows["b"][4]
+    assert report.plots == {}  # b's old failure plot went with its old row
+    assert report.summary() == "2/3 rows pass; failed: a (fell)"
+    assert text.rstrip().endswith("b falls: roll.") and text.count(NOTES_HEADER) == 1
