@@ -25,7 +25,7 @@ GAIT_IDS = {"trotting": 0, "trot_running": 1, "bounding": 2, "pronking": 3, "pac
             "walking": 6, "standing": 7}
 ERRORS = {-1: "null pointer", -2: "non-finite value", -3: "out of range", -4: "state and feet not set",
           -5: "wrong size for this problem"}
-RUNTIME_SOURCES = ("mpc_runtime.c", "mpc_gait.c", "mpc_reference.c")
+RUNTIME_SOURCES = ("mpc_runtime.c", "mpc_gait.c", "mpc_reference.c", "mpc_clock_posix.c")
 
 
 def runtime_dir() -> Path:
@@ -96,6 +96,9 @@ class Runtime:
         check_struct_sizes(self.lib, {"mpc_info_size": _Info, "mpc_gait_state_size": _GaitState})
         self._fns: dict[str, ctypes._CFuncPtr] = {}
         self._call("mpc_init")
+        # The runtime has no clock of its own (no POSIX in it); hosted builds link the
+        # monotonic one of mpc_clock_posix.c and hand it over here.
+        self._call("mpc_set_clock", ctypes.cast(self.lib.mpc_clock_posix_us, ctypes.c_void_p))
         n = spec.horizon
         self.horizon = n
         self._u = np.zeros(12 * n)

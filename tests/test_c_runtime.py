@@ -26,7 +26,7 @@ import pytest
 from mpcgen import build, codegen
 from mpcgen.gait import GAITS, Gait
 from mpcgen.problem import FeetMode, ProblemSpec, SolverKind
-from mpcgen.runtime import Runtime, runtime_dir
+from mpcgen.runtime import RUNTIME_SOURCES, Runtime, runtime_dir
 
 REPO = Path(__file__).resolve().parents[1]
 TESTS_C = REPO / "tests" / "c"
@@ -200,8 +200,7 @@ FEET_STAND = np.array([[0.19, -0.11, -0.29], [0.19, 0.11, -0.29], [-0.19, -0.11,
 def _runtime_lib(spec: ProblemSpec, folder: Path) -> Path:
     """The runtime and the problem in one shared library (-O0: quick to build; cached)."""
     rdir = runtime_dir()
-    sources = [*build.problem_sources(folder), *(rdir / s for s in ("mpc_runtime.c", "mpc_gait.c",
-                                                                      "mpc_reference.c"))]
+    sources = [*build.problem_sources(folder), *(rdir / s for s in RUNTIME_SOURCES)]
     return build.compile_shared(sources, BUILD_ROOT / "python" / f"libmpcrt_{spec.name}.so",
                                 include_dirs=[folder, rdir], cflags=(*build.STRICT_CFLAGS, "-O0"),
                                 defines=[f"MPC_PROBLEM={spec.name}", f"MPC_PROBLEM_UPPER={spec.name.upper()}"])

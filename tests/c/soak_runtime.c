@@ -18,6 +18,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "mpc_clock_posix.h"
+
 #include "mpc_runtime.h"
 
 #if MPC_M_(SOLVER_ADMM) || MPC_M_(USE_FLOAT)
@@ -238,6 +240,7 @@ int main(int argc, char **argv)
     s.p[2] = 0.29;
     walk_step(&s, dt);
     if (mpc_init(&g_rt) != MPC_OK) return 1;
+    if (mpc_set_clock(&g_rt, mpc_clock_posix_us) != MPC_OK) return 1;
 
     for (k = 0; k < n; ++k) {
         int limited = 0, status, ticks;
@@ -247,6 +250,7 @@ int main(int argc, char **argv)
         /* now and then start over: not ready until state and feet are set again */
         if (k > 0 && k % 397 == 0) {
             mpc_init(&g_rt);
+            mpc_set_clock(&g_rt, mpc_clock_posix_us);
             dt = 0.026;
             rc = mpc_solve(&g_rt);
             if (rc != MPC_ERR_NOT_READY) failure(k, "solve right after init", rc, MPC_ERR_NOT_READY);

@@ -665,6 +665,7 @@ static void test_null_arguments(void **state)
     mpc_info info;
     (void)state;
     assert_int_equal(mpc_init(NULL), MPC_ERR_NULL);
+    assert_int_equal(mpc_set_clock(NULL, NULL), MPC_ERR_NULL);
     assert_int_equal(mpc_set_robot(NULL, 9.0, I), MPC_ERR_NULL);
     assert_int_equal(mpc_set_friction(NULL, 0.4), MPC_ERR_NULL);
     assert_int_equal(mpc_set_force_limit(NULL, 120.0), MPC_ERR_NULL);
