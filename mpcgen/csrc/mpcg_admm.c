@@ -476,87 +476,90 @@ static void foot_duals(int code, mpcg_real mu, const mpcg_real *gr, mpcg_real *y
     }
 }
 
-/**
- * One polish attempt for the per-foot codes @p codes. On return w->zp, w->yp hold
- * the polished point and r its residuals (unless the reduced Hessian could not
- * be factored: returns -1). Returns 1 if accepted, 0 if not.
- */
-static int polish(mpcg_admm_work *w, int m, const mpcg_real *H, const mpcg_real *g,
-                  mpcg_real mu, const mpcg_real *fmax, const int *codes,
-                  const mpcg_admm_settings *s, admm_res *r)
+/** Affine set of every foot (f_k = T_k phi_k + t_k, phi_k at w->poff[k]); returns sum r_k. */
+static int polish_bases(mpcg_admm_work *w, int m, mpcg_real mu, const mpcg_real *fmax,
+                        const int *codes)
 {
-    const int n = 3 * m;
-    mpcg_real *red = w->red;
-    int k, l, a, b, p, q, nr = 0;
-
-    /* Affine set of every foot: f_k = T_k phi_k + t_k, phi_k at offset off[k]. */
+    int k, nr = 0;
     for (k = 0; k < m; ++k) {
         w->poff[k] = nr;
         w->prank[k] = foot_basis(codes[k], mu, fmax[k], w->pbasis + 9 * k, w->pfix + 3 * k);
         nr += w->prank[k];
     }
-    /* Upper triangle of T^T H T (nr x nr, leading dimension nr), row by row. */
-    for (k = 0; k < m; ++k) {
-        const mpcg_real *tk = w->pbasis + 9 * k;
-        const int rk = w->prank[k], ok = w->poff[k];
-        mpcg_real blk[9], tmp[9];
-        if (rk == 0) {
-            continue;
+    return nr;
+}
+
+/** Diagonal block T_k^T H_kk T_k of the reduced Hessian (H_kk from its upper triangle). */
+static void reduced_diag_block(mpcg_admm_work *w, int n, const mpcg_real *H, int k, int nr)
+{
+    const mpcg_real *tk = w->pbasis + 9 * k;
+    const int rk = w->prank[k], ok = w->poff[k];
+    mpcg_real *red = w->red;
+    mpcg_real blk[9], tmp[9];
+    int a, b, p, q;
+    for (p = 0; p < 3; ++p) {
+        for (q = 0; q < 3; ++q) {
+            blk[3 * p + q] = q >= p ? H[(3 * k + p) * n + 3 * k + q]
+                                    : H[(3 * k + q) * n + 3 * k + p];
         }
-        /* Diagonal block T_k^T H_kk T_k (H_kk completed from its upper triangle). */
-        for (p = 0; p < 3; ++p) {
-            for (q = 0; q < 3; ++q) {
-                blk[3 * p + q] = q >= p ? H[(3 * k + p) * n + 3 * k + q]
-                                        : H[(3 * k + q) * n + 3 * k + p];
+    }
+    for (p = 0; p < 3; ++p) {
+        for (b = 0; b < rk; ++b) {
+            tmp[3 * p + b] = blk[3 * p] * tk[3 * b] + blk[3 * p + 1] * tk[3 * b + 1] +
+                             blk[3 * p + 2] * tk[3 * b + 2];
+        }
+    }
+    for (a = 0; a < rk; ++a) {
+        for (b = a; b < rk; ++b) {
+            red[(ok + a) * nr + ok + b] =
+                tk[3 * a] * tmp[b] + tk[3 * a + 1] * tmp[3 + b] + tk[3 * a + 2] * tmp[6 + b];
+        }
+    }
+}
+
+/** Off-diagonal blocks of row block k: rows T_k^T H[3k:3k+3, :], then T_l (l > k). */
+static void reduced_offdiag_blocks(mpcg_admm_work *w, int m, const mpcg_real *H,
+                                   const int *codes, int k, int nr)
+{
+    const int n = 3 * m;
+    const mpcg_real *tk = w->pbasis + 9 * k;
+    int a, b, l, q;
+    for (a = 0; a < w->prank[k]; ++a) {
+        const mpcg_real *u = tk + 3 * a;
+        mpcg_real *dst = w->red + (w->poff[k] + a) * nr;
+        const mpcg_real *src;
+        if (codes[k] == 0) {
+            src = H + (3 * k + a) * n;      /* T_k = I: row 3k + a of H */
+        } else {
+            const mpcg_real *h0 = H + 3 * k * n;
+            for (q = 3 * k + 3; q < n; ++q) {
+                w->xt[q] = u[0] * h0[q] + u[1] * h0[n + q] + u[2] * h0[2 * n + q];
             }
+            src = w->xt;
         }
-        for (p = 0; p < 3; ++p) {
-            for (b = 0; b < rk; ++b) {
-                tmp[3 * p + b] = blk[3 * p] * tk[3 * b] + blk[3 * p + 1] * tk[3 * b + 1] +
-                                 blk[3 * p + 2] * tk[3 * b + 2];
-            }
-        }
-        for (a = 0; a < rk; ++a) {
-            for (b = a; b < rk; ++b) {
-                red[(ok + a) * nr + ok + b] =
-                    tk[3 * a] * tmp[b] + tk[3 * a + 1] * tmp[3 + b] + tk[3 * a + 2] * tmp[6 + b];
-            }
-        }
-        /* Off-diagonal blocks of row block k: rows T_k^T H[3k:3k+3, :], then T_l. */
-        for (a = 0; a < rk; ++a) {
-            const mpcg_real *u = tk + 3 * a;
-            mpcg_real *dst = red + (ok + a) * nr;
-            const mpcg_real *src;
-            if (codes[k] == 0) {
-                src = H + (3 * k + a) * n;      /* T_k = I: row 3k + a of H */
+        for (l = k + 1; l < m; ++l) {
+            const mpcg_real *sl = src + 3 * l;
+            const mpcg_real *tl = w->pbasis + 9 * l;
+            const int ol = w->poff[l];
+            if (codes[l] == 0) {
+                dst[ol] = sl[0];
+                dst[ol + 1] = sl[1];
+                dst[ol + 2] = sl[2];
             } else {
-                const mpcg_real *h0 = H + 3 * k * n;
-                for (q = 3 * k + 3; q < n; ++q) {
-                    w->xt[q] = u[0] * h0[q] + u[1] * h0[n + q] + u[2] * h0[2 * n + q];
-                }
-                src = w->xt;
-            }
-            for (l = k + 1; l < m; ++l) {
-                const mpcg_real *sl = src + 3 * l;
-                const mpcg_real *tl = w->pbasis + 9 * l;
-                const int ol = w->poff[l];
-                if (codes[l] == 0) {
-                    dst[ol] = sl[0];
-                    dst[ol + 1] = sl[1];
-                    dst[ol + 2] = sl[2];
-                } else {
-                    for (b = 0; b < w->prank[l]; ++b) {
-                        dst[ol + b] = sl[0] * tl[3 * b] + sl[1] * tl[3 * b + 1] +
-                                      sl[2] * tl[3 * b + 2];
-                    }
+                for (b = 0; b < w->prank[l]; ++b) {
+                    dst[ol + b] = sl[0] * tl[3 * b] + sl[1] * tl[3 * b + 1] +
+                                  sl[2] * tl[3 * b + 2];
                 }
             }
         }
     }
-    if (nr > 0 && mpcg_chol_upper(red, nr, w->red_dinv) != 0) {
-        return -1;
-    }
-    /* Reduced gradient -T^T (g + H t), with g + H t in zp. */
+}
+
+/** Reduced gradient w->gr = -T^T (g + H t), with g + H t left in w->zp. */
+static void reduced_gradient(mpcg_admm_work *w, int m, const mpcg_real *H, const mpcg_real *g)
+{
+    const int n = 3 * m;
+    int k, a, p, q;
     for (p = 0; p < n; ++p) {
         w->zp[p] = g[p];
     }
@@ -575,10 +578,12 @@ static int polish(mpcg_admm_work *w, int m, const mpcg_real *H, const mpcg_real 
                                       tk[3 * a + 2] * vk[2]);
         }
     }
-    if (nr > 0) {
-        chol_solve_upper(red, w->red_dinv, nr, w->gr);
-    }
-    /* z = T phi + t. */
+}
+
+/** Polished point w->zp = T phi + t, phi in w->gr. */
+static void expand_point(mpcg_admm_work *w, int m)
+{
+    int k, a, p;
     for (k = 0; k < m; ++k) {
         const mpcg_real *tk = w->pbasis + 9 * k;
         mpcg_real *f = w->zp + 3 * k;
@@ -592,6 +597,46 @@ static int polish(mpcg_admm_work *w, int m, const mpcg_real *H, const mpcg_real 
             f[2] += tk[3 * a + 2] * ph;
         }
     }
+}
+
+/** Acceptance test of a polished point: polish_tol and the ADMM tolerances. */
+static int polish_accepted(const admm_res *r, const mpcg_admm_settings *s)
+{
+    return r->rp <= s->polish_tol * r_max((mpcg_real)1, r->az_n) &&
+           r->rd <= s->polish_tol * r_max(r_max(r->hz_n, r->aty_n), r->g_n) &&
+           r->rp <= eps_primal(r, s->eps_abs, s->eps_rel) &&
+           r->rd <= eps_dual(r, s->eps_abs, s->eps_rel);
+}
+
+/**
+ * One polish attempt for the per-foot codes @p codes. On return w->zp, w->yp hold
+ * the polished point and r its residuals (unless the reduced Hessian could not
+ * be factored: returns -1). Returns 1 if accepted, 0 if not.
+ */
+static int polish(mpcg_admm_work *w, int m, const mpcg_real *H, const mpcg_real *g,
+                  mpcg_real mu, const mpcg_real *fmax, const int *codes,
+                  const mpcg_admm_settings *s, admm_res *r)
+{
+    const int n = 3 * m;
+    const int nr = polish_bases(w, m, mu, fmax, codes);
+    int k, q;
+
+    /* Upper triangle of T^T H T (nr x nr, leading dimension nr), row block by row block. */
+    for (k = 0; k < m; ++k) {
+        if (w->prank[k] == 0) {
+            continue;
+        }
+        reduced_diag_block(w, n, H, k, nr);
+        reduced_offdiag_blocks(w, m, H, codes, k, nr);
+    }
+    if (nr > 0 && mpcg_chol_upper(w->red, nr, w->red_dinv) != 0) {
+        return -1;
+    }
+    reduced_gradient(w, m, H, g);
+    if (nr > 0) {
+        chol_solve_upper(w->red, w->red_dinv, nr, w->gr);
+    }
+    expand_point(w, m);
     /* Gradient, duals, residuals. */
     mpcg_symv_upper(H, n, w->zp, w->hz);
     for (k = 0; k < m; ++k) {
@@ -605,10 +650,7 @@ static int polish(mpcg_admm_work *w, int m, const mpcg_real *H, const mpcg_real 
     if (!res_finite(r)) {
         return 0;
     }
-    return r->rp <= s->polish_tol * r_max((mpcg_real)1, r->az_n) &&
-           r->rd <= s->polish_tol * r_max(r_max(r->hz_n, r->aty_n), r->g_n) &&
-           r->rp <= eps_primal(r, s->eps_abs, s->eps_rel) &&
-           r->rd <= eps_dual(r, s->eps_abs, s->eps_rel);
+    return polish_accepted(r, s);
 }
 
 /**
@@ -777,64 +819,65 @@ static void store_polished(mpcg_admm_work *w, int m, const mpcg_real *fmax, mpcg
     }
 }
 
-int mpcg_admm_solve(mpcg_admm_work *w, int m, const mpcg_real *H,
-                    const mpcg_real *g, mpcg_real mu, const mpcg_real *fmax,
-                    const mpcg_admm_settings *s, mpcg_real *z,
-                    mpcg_admm_info *info)
+/** State of one mpcg_admm_solve call shared by its steps (problem, counters, tolerances). */
+typedef struct admm_run {
+    const mpcg_admm_settings *s;
+    const mpcg_real *H, *g, *fmax;
+    mpcg_real mu;
+    int m;
+    admm_res res, pres;              /* last checked iterate, last polished point */
+    int codes[MPCG_ADMM_M_MAX];      /* active-set codes of the next polish */
+    int warm, attempts, rho_updates, retries, polished, tried, have_res, early_left;
+    mpcg_real ea, er, rho_inv;       /* current (tightened) tolerances, 1 / rho */
+} admm_run;
+
+/** What one ADMM iteration tells the loop. */
+enum { ADMM_STEP_CONTINUE, ADMM_STEP_STOP, ADMM_STEP_ERROR };
+
+/** Invalid input: z = 0 (when it can be written) and the info of the failure. */
+static int fail_invalid_input(int m, mpcg_real *z, mpcg_admm_info *info)
 {
-    mpcg_admm_settings def;
-    admm_res res, pres;
-    int codes[MPCG_ADMM_M_MAX];
-    int n, nc, i, k, r, iter, warm, attempts = 0, rho_updates = 0, retries = 0;
-    int polished = 0, tried = 0, have_res = 0, early_left;
-    mpcg_real ea, er, rho_inv, alpha, sigma;
-
-    if (s == 0) {
-        mpcg_admm_default_settings(&def);
-        s = &def;
-    }
-    if (w == 0 || z == 0 || !settings_valid(s) || !input_valid(m, H, g, mu, fmax)) {
-        if (z != 0 && m >= 1) {     /* z holds 3 m entries by contract */
-            for (i = 0; i < 3 * m; ++i) {
-                z[i] = 0;
-            }
-        }
-        fill_info(info, MPCG_ADMM_INVALID_INPUT, MPCG_ADMM_POLISH_NOT_RUN, 0, 0, 0, 0,
-                  (mpcg_real)0, 0, (mpcg_real)0, (mpcg_real)0);
-        return MPCG_ADMM_INVALID_INPUT;
-    }
-    n = 3 * m;
-    nc = 5 * m;
-    warm = s->warm_start && w->n_stored == m;
-    w->last_try_valid = 0;
-    early_left = s->polish ? s->polish_early : 0;
-
-    /* Polish before any iteration: stored active set (warm) or the empty one. */
-    if (early_left > 0) {
-        --early_left;
-        for (k = 0; k < m; ++k) {
-            codes[k] = warm ? foot_code(w->ys + 5 * k) : 0;
-        }
-        tried = 1;
-        polished = polish_refine(w, m, H, g, mu, fmax, codes, s, &pres, &attempts);
-        for (k = 0; k < m; ++k) {
-            w->try_code[k] = codes[k];
-        }
-        w->last_try_valid = 1;
-        if (polished) {
-            store_polished(w, m, fmax, z);
-            w->n_stored = m;
-            w->rho_stored = warm ? w->rho_stored : s->rho;
-            fill_info(info, MPCG_ADMM_SOLVED, MPCG_ADMM_POLISH_SUCCESS, 0, 0, attempts,
-                      warm, w->rho_stored, &pres, eps_primal(&pres, s->eps_abs, s->eps_rel),
-                      eps_dual(&pres, s->eps_abs, s->eps_rel));
-            return MPCG_ADMM_SOLVED;
+    int i;
+    if (z != 0 && m >= 1) {     /* z holds 3 m entries by contract */
+        for (i = 0; i < 3 * m; ++i) {
+            z[i] = 0;
         }
     }
+    fill_info(info, MPCG_ADMM_INVALID_INPUT, MPCG_ADMM_POLISH_NOT_RUN, 0, 0, 0, 0,
+              (mpcg_real)0, 0, (mpcg_real)0, (mpcg_real)0);
+    return MPCG_ADMM_INVALID_INPUT;
+}
 
-    /* Scaling, start point, factorisation. */
-    scale_problem(w, m, H, g, mu, fmax, s->scaling);
-    if (warm) {
+/** Runs polish_refine on run->codes and remembers them as the last tried set. */
+static int polish_codes(admm_run *run, mpcg_admm_work *w)
+{
+    int k;
+    run->tried = 1;
+    for (k = 0; k < run->m; ++k) {
+        w->try_code[k] = run->codes[k];
+    }
+    w->last_try_valid = 1;
+    return polish_refine(w, run->m, run->H, run->g, run->mu, run->fmax, run->codes, run->s,
+                         &run->pres, &run->attempts);
+}
+
+/** Polish before any iteration on the stored active set (warm) or the empty one. */
+static int polish_first(admm_run *run, mpcg_admm_work *w)
+{
+    int k;
+    --run->early_left;
+    for (k = 0; k < run->m; ++k) {
+        run->codes[k] = run->warm ? foot_code(w->ys + 5 * k) : 0;
+    }
+    return polish_codes(run, w);
+}
+
+/** ADMM start point (stored solution rescaled, or zero) and rho. */
+static void start_point(admm_run *run, mpcg_admm_work *w)
+{
+    const int m = run->m, n = 3 * m, nc = 5 * m;
+    int i, k, r;
+    if (run->warm) {
         w->rho = r_min(r_max(w->rho_stored, ADMM_RHO_MIN), ADMM_RHO_MAX);
         for (i = 0; i < n; ++i) {
             w->xbar[i] = w->xs[i] / w->d[i];
@@ -850,164 +893,236 @@ int mpcg_admm_solve(mpcg_admm_work *w, int m, const mpcg_real *H,
                 w->ybar[ir] = w->c * w->ys[ir] / w->e[ir];
             }
         }
-    } else {
-        w->rho = s->rho;
-        for (i = 0; i < n; ++i) {
-            w->xbar[i] = 0;
-        }
-        for (i = 0; i < nc; ++i) {
-            w->zbar[i] = 0;
-            w->ybar[i] = 0;
-        }
+        return;
     }
-    sigma = s->sigma;
-    alpha = s->alpha;
-    if (factor_kkt(w, m, H, sigma) != 0) {
-        goto numerical_error;
+    w->rho = run->s->rho;
+    for (i = 0; i < n; ++i) {
+        w->xbar[i] = 0;
     }
-    rho_inv = (mpcg_real)1 / w->rho;
-    ea = s->eps_abs;
-    er = s->eps_rel;
+    for (i = 0; i < nc; ++i) {
+        w->zbar[i] = 0;
+        w->ybar[i] = 0;
+    }
+}
 
-    for (iter = 1; iter <= s->max_iter; ++iter) {
-        int check, adapt, conv;
-        mpcg_real rho_new = w->rho;
-        /* 1. Right-hand side sigma xbar - gbar + Abar^T (rho zbar - ybar). */
-        for (k = 0; k < m; ++k) {
-            const mpcg_real *a = w->abar + 15 * k;
-            mpcg_real wv[5];
-            for (r = 0; r < 5; ++r) {
-                wv[r] = w->rho * w->zbar[5 * k + r] - w->ybar[5 * k + r];
-            }
-            for (i = 0; i < 3; ++i) {
-                const int iv = 3 * k + i;
-                w->xt[iv] = sigma * w->xbar[iv] - w->gbar[iv] + a[i] * wv[0] +
-                            a[3 + i] * wv[1] + a[6 + i] * wv[2] + a[9 + i] * wv[3] +
-                            a[12 + i] * wv[4];
-            }
+/** Linear solve: x tilde = (Hbar + sigma I + rho Abar^T Abar)^-1 (sigma xbar - gbar
+ *  + Abar^T (rho zbar - ybar)), into w->xt. */
+static void solve_x_tilde(mpcg_admm_work *w, int m, mpcg_real sigma)
+{
+    int k, r, i;
+    for (k = 0; k < m; ++k) {
+        const mpcg_real *a = w->abar + 15 * k;
+        mpcg_real wv[5];
+        for (r = 0; r < 5; ++r) {
+            wv[r] = w->rho * w->zbar[5 * k + r] - w->ybar[5 * k + r];
         }
-        /* 2. x tilde: two triangular solves. */
-        chol_solve_upper(w->kkt, w->kkt_dinv, n, w->xt);
-        /* 3. Relaxed x and z updates, projection, dual update (per foot). */
-        for (k = 0; k < m; ++k) {
-            const mpcg_real *a = w->abar + 15 * k;
-            const mpcg_real *xk = w->xt + 3 * k;
-            for (r = 0; r < 5; ++r) {
-                const int ir = 5 * k + r;
-                const mpcg_real zt = a[3 * r] * xk[0] + a[3 * r + 1] * xk[1] +
-                                     a[3 * r + 2] * xk[2];
-                const mpcg_real zr = alpha * zt + ((mpcg_real)1 - alpha) * w->zbar[ir];
-                /* y + rho (zr - zn) = rho (v - zn): exactly 0 when v is not clipped. */
-                const mpcg_real v = zr + w->ybar[ir] * rho_inv;
-                mpcg_real zn = r_max(v, (mpcg_real)0);
-                if (r == 4) {
-                    zn = r_min(zn, w->ubar[k]);
-                }
-                w->ybar[ir] = w->rho * (v - zn);
-                w->zbar[ir] = zn;
-            }
-            for (i = 0; i < 3; ++i) {
-                w->xbar[3 * k + i] = alpha * xk[i] + ((mpcg_real)1 - alpha) * w->xbar[3 * k + i];
-            }
-        }
-        /* 4. Residuals, termination, polish, rho estimate. */
-        adapt = s->adaptive_rho && iter % s->adaptive_rho_interval == 0;
-        check = iter % s->check_termination == 0 || iter == s->max_iter || adapt;
-        if (!check) {
-            continue;
-        }
-        for (i = 0; i < n; ++i) {
-            w->zu[i] = w->d[i] * w->xbar[i];
-        }
-        for (i = 0; i < nc; ++i) {
-            w->yu[i] = w->e[i] * w->ybar[i] / w->c;
-        }
-        mpcg_symv_upper(H, n, w->zu, w->hz);
-        residuals(w, m, g, mu, fmax, w->zu, w->hz, w->yu, &res);
-        have_res = 1;
-        if (!res_finite(&res)) {
-            goto numerical_error;
-        }
-        conv = res.rp <= eps_primal(&res, ea, er) && res.rd <= eps_dual(&res, ea, er);
-        if (adapt) {
-            /* OSQP compute_rho_estimate on the scaled residuals. */
-            mpcg_real pr = 0, pn = 0, dr = 0, dn = 0;
-            for (i = 0; i < nc; ++i) {
-                const mpcg_real ax = w->e[i] * w->az[i];
-                pr = r_max(pr, r_abs(ax - w->zbar[i]));
-                pn = r_max(pn, r_max(r_abs(ax), r_abs(w->zbar[i])));
-            }
-            for (i = 0; i < n; ++i) {
-                const mpcg_real sc = w->c * w->d[i];
-                dr = r_max(dr, r_abs(sc * (w->hz[i] + g[i] + w->aty[i])));
-                dn = r_max(dn, r_max(r_max(r_abs(sc * w->hz[i]), r_abs(sc * w->aty[i])),
-                                     r_abs(w->gbar[i])));
-            }
-            pr /= pn + ADMM_DIV_TOL;
-            dr /= dn + ADMM_DIV_TOL;
-            rho_new = w->rho * r_sqrt(pr / (dr + ADMM_DIV_TOL));
-            rho_new = r_min(r_max(rho_new, ADMM_RHO_MIN), ADMM_RHO_MAX);
-        }
-        if (s->polish && (conv || early_left > 0)) {
-            int same = w->last_try_valid;
-            for (k = 0; k < m; ++k) {
-                codes[k] = foot_code(w->yu + 5 * k);
-                same = same && codes[k] == w->try_code[k];
-            }
-            if (!same) {
-                if (!conv) {
-                    --early_left;
-                }
-                tried = 1;
-                for (k = 0; k < m; ++k) {
-                    w->try_code[k] = codes[k];
-                }
-                w->last_try_valid = 1;
-                if (polish_refine(w, m, H, g, mu, fmax, codes, s, &pres, &attempts)) {
-                    polished = 1;
-                    break;
-                }
-            }
-        }
-        if (conv) {
-            if (!s->polish || retries >= s->polish_retries) {
-                break;
-            }
-            /* Tighten, but not below what the precision can reach. */
-            if (er * (mpcg_real)0.1 < ADMM_EPS_FLOOR && ea * (mpcg_real)0.1 < ADMM_EPS_FLOOR) {
-                break;
-            }
-            ++retries;
-            ea *= (mpcg_real)0.1;
-            er *= (mpcg_real)0.1;
-        }
-        if (adapt && (rho_new > w->rho * s->adaptive_rho_tolerance ||
-                      rho_new * s->adaptive_rho_tolerance < w->rho)) {
-            w->rho = rho_new;
-            rho_inv = (mpcg_real)1 / w->rho;
-            ++rho_updates;
-            if (factor_kkt(w, m, H, sigma) != 0) {
-                goto numerical_error;
-            }
+        for (i = 0; i < 3; ++i) {
+            const int iv = 3 * k + i;
+            w->xt[iv] = sigma * w->xbar[iv] - w->gbar[iv] + a[i] * wv[0] +
+                        a[3 + i] * wv[1] + a[6 + i] * wv[2] + a[9 + i] * wv[3] +
+                        a[12 + i] * wv[4];
         }
     }
-    if (iter > s->max_iter) {
-        iter = s->max_iter;
-    }
+    chol_solve_upper(w->kkt, w->kkt_dinv, 3 * m, w->xt);
+}
 
-    if (polished) {
-        store_polished(w, m, fmax, z);
-        w->n_stored = m;
-        w->rho_stored = w->rho;
-        fill_info(info, MPCG_ADMM_SOLVED, MPCG_ADMM_POLISH_SUCCESS, iter, rho_updates,
-                  attempts, warm, w->rho, &pres, eps_primal(&pres, s->eps_abs, s->eps_rel),
-                  eps_dual(&pres, s->eps_abs, s->eps_rel));
-        return MPCG_ADMM_SOLVED;
+/** Slack and dual update: relaxed z, projection on the bounds, y += rho (zr - zn). */
+static void project_slack_dual(mpcg_admm_work *w, int m, mpcg_real alpha, mpcg_real rho_inv)
+{
+    int k, r;
+    for (k = 0; k < m; ++k) {
+        const mpcg_real *a = w->abar + 15 * k;
+        const mpcg_real *xk = w->xt + 3 * k;
+        for (r = 0; r < 5; ++r) {
+            const int ir = 5 * k + r;
+            const mpcg_real zt = a[3 * r] * xk[0] + a[3 * r + 1] * xk[1] +
+                                 a[3 * r + 2] * xk[2];
+            const mpcg_real zr = alpha * zt + ((mpcg_real)1 - alpha) * w->zbar[ir];
+            /* y + rho (zr - zn) = rho (v - zn): exactly 0 when v is not clipped. */
+            const mpcg_real v = zr + w->ybar[ir] * rho_inv;
+            mpcg_real zn = r_max(v, (mpcg_real)0);
+            if (r == 4) {
+                zn = r_min(zn, w->ubar[k]);
+            }
+            w->ybar[ir] = w->rho * (v - zn);
+            w->zbar[ir] = zn;
+        }
     }
-    if (!have_res) {
-        goto numerical_error; /* unreachable: the last iteration always checks */
+}
+
+/** Relaxed primal update xbar = alpha x tilde + (1 - alpha) xbar. */
+static void relax_x(mpcg_admm_work *w, int m, mpcg_real alpha)
+{
+    int i;
+    for (i = 0; i < 3 * m; ++i) {
+        w->xbar[i] = alpha * w->xt[i] + ((mpcg_real)1 - alpha) * w->xbar[i];
     }
-    /* The ADMM iterate of the last check (iterates are not touched after it). */
+}
+
+/** Cost and residuals of the unscaled iterate (w->zu, w->yu, w->hz) into run->res. */
+static void iterate_residuals(admm_run *run, mpcg_admm_work *w)
+{
+    const int n = 3 * run->m, nc = 5 * run->m;
+    int i;
+    for (i = 0; i < n; ++i) {
+        w->zu[i] = w->d[i] * w->xbar[i];
+    }
+    for (i = 0; i < nc; ++i) {
+        w->yu[i] = w->e[i] * w->ybar[i] / w->c;
+    }
+    mpcg_symv_upper(run->H, n, w->zu, w->hz);
+    residuals(w, run->m, run->g, run->mu, run->fmax, w->zu, w->hz, w->yu, &run->res);
+    run->have_res = 1;
+}
+
+/** OSQP compute_rho_estimate on the scaled residuals of the last check. */
+static mpcg_real rho_estimate(const mpcg_admm_work *w, int m, const mpcg_real *g)
+{
+    const int n = 3 * m, nc = 5 * m;
+    mpcg_real pr = 0, pn = 0, dr = 0, dn = 0, rho_new;
+    int i;
+    for (i = 0; i < nc; ++i) {
+        const mpcg_real ax = w->e[i] * w->az[i];
+        pr = r_max(pr, r_abs(ax - w->zbar[i]));
+        pn = r_max(pn, r_max(r_abs(ax), r_abs(w->zbar[i])));
+    }
+    for (i = 0; i < n; ++i) {
+        const mpcg_real sc = w->c * w->d[i];
+        dr = r_max(dr, r_abs(sc * (w->hz[i] + g[i] + w->aty[i])));
+        dn = r_max(dn, r_max(r_max(r_abs(sc * w->hz[i]), r_abs(sc * w->aty[i])),
+                             r_abs(w->gbar[i])));
+    }
+    pr /= pn + ADMM_DIV_TOL;
+    dr /= dn + ADMM_DIV_TOL;
+    rho_new = w->rho * r_sqrt(pr / (dr + ADMM_DIV_TOL));
+    return r_min(r_max(rho_new, ADMM_RHO_MIN), ADMM_RHO_MAX);
+}
+
+/** Polish step: polishes on the iterate's active set unless it is the last one tried;
+ *  returns 1 if a polished point was accepted. */
+static int polish_iterate(admm_run *run, mpcg_admm_work *w, int conv)
+{
+    int k, same = w->last_try_valid;
+    for (k = 0; k < run->m; ++k) {
+        run->codes[k] = foot_code(w->yu + 5 * k);
+        same = same && run->codes[k] == w->try_code[k];
+    }
+    if (same) {
+        return 0;
+    }
+    if (!conv) {
+        --run->early_left;
+    }
+    return polish_codes(run, w);
+}
+
+/** Termination check on a converged iterate: 1 to stop, 0 after tightening the
+ *  tolerances (a polish retry), never below what the precision can reach. */
+static int converged_stop(admm_run *run)
+{
+    if (!run->s->polish || run->retries >= run->s->polish_retries) {
+        return 1;
+    }
+    if (run->er * (mpcg_real)0.1 < ADMM_EPS_FLOOR && run->ea * (mpcg_real)0.1 < ADMM_EPS_FLOOR) {
+        return 1;
+    }
+    ++run->retries;
+    run->ea *= (mpcg_real)0.1;
+    run->er *= (mpcg_real)0.1;
+    return 0;
+}
+
+/** Rho update: refactors when the estimate is off by more than the tolerance factor;
+ *  returns nonzero if the factorisation failed. */
+static int update_rho(admm_run *run, mpcg_admm_work *w, mpcg_real rho_new)
+{
+    const mpcg_real tol = run->s->adaptive_rho_tolerance;
+    if (!(rho_new > w->rho * tol || rho_new * tol < w->rho)) {
+        return 0;
+    }
+    w->rho = rho_new;
+    run->rho_inv = (mpcg_real)1 / w->rho;
+    ++run->rho_updates;
+    return factor_kkt(w, run->m, run->H, run->s->sigma);
+}
+
+/** One ADMM iteration: linear solve, slack and dual update, then on check iterations
+ *  residuals, rho estimate, polish, termination and rho update. */
+static int admm_iteration(admm_run *run, mpcg_admm_work *w, int iter)
+{
+    const mpcg_admm_settings *s = run->s;
+    const int adapt = s->adaptive_rho && iter % s->adaptive_rho_interval == 0;
+    int conv;
+    mpcg_real rho_new = w->rho;
+    solve_x_tilde(w, run->m, s->sigma);
+    project_slack_dual(w, run->m, s->alpha, run->rho_inv);
+    relax_x(w, run->m, s->alpha);
+    if (!(iter % s->check_termination == 0 || iter == s->max_iter || adapt)) {
+        return ADMM_STEP_CONTINUE;
+    }
+    iterate_residuals(run, w);
+    if (!res_finite(&run->res)) {
+        return ADMM_STEP_ERROR;
+    }
+    conv = run->res.rp <= eps_primal(&run->res, run->ea, run->er) &&
+           run->res.rd <= eps_dual(&run->res, run->ea, run->er);
+    if (adapt) {
+        rho_new = rho_estimate(w, run->m, run->g);
+    }
+    if (s->polish && (conv || run->early_left > 0) && polish_iterate(run, w, conv)) {
+        run->polished = 1;
+        return ADMM_STEP_STOP;
+    }
+    if (conv && converged_stop(run)) {
+        return ADMM_STEP_STOP;
+    }
+    if (adapt && update_rho(run, w, rho_new) != 0) {
+        return ADMM_STEP_ERROR;
+    }
+    return ADMM_STEP_CONTINUE;
+}
+
+/** Numerical error: z = 0, the stored solution forgotten, the info of the failure. */
+static int fail_numerical(const admm_run *run, mpcg_admm_work *w, mpcg_real *z,
+                          mpcg_admm_info *info)
+{
+    int i;
+    for (i = 0; i < 3 * run->m; ++i) {
+        z[i] = 0;
+    }
+    w->n_stored = 0;
+    fill_info(info, MPCG_ADMM_NUMERICAL_ERROR, run->tried ? MPCG_ADMM_POLISH_FAILED :
+              MPCG_ADMM_POLISH_NOT_RUN, 0, run->rho_updates, run->attempts, run->warm, w->rho, 0,
+              (mpcg_real)0, (mpcg_real)0);
+    return MPCG_ADMM_NUMERICAL_ERROR;
+}
+
+/** Returns the accepted polished point as the solution, stored for the warm start. */
+static int finish_polished(const admm_run *run, mpcg_admm_work *w, int iter, mpcg_real rho,
+                           mpcg_real *z, mpcg_admm_info *info)
+{
+    const mpcg_admm_settings *s = run->s;
+    store_polished(w, run->m, run->fmax, z);
+    w->n_stored = run->m;
+    w->rho_stored = rho;
+    fill_info(info, MPCG_ADMM_SOLVED, MPCG_ADMM_POLISH_SUCCESS, iter, run->rho_updates,
+              run->attempts, run->warm, rho, &run->pres,
+              eps_primal(&run->pres, s->eps_abs, s->eps_rel),
+              eps_dual(&run->pres, s->eps_abs, s->eps_rel));
+    return MPCG_ADMM_SOLVED;
+}
+
+/** Returns the ADMM iterate of the last check (not touched after it), stored for the
+ *  warm start; solved iff it meets the caller's tolerances. */
+static int finish_iterate(const admm_run *run, mpcg_admm_work *w, int iter, mpcg_real *z,
+                          mpcg_admm_info *info)
+{
+    const int n = 3 * run->m, nc = 5 * run->m;
+    const mpcg_real ep = eps_primal(&run->res, run->s->eps_abs, run->s->eps_rel);
+    const mpcg_real ed = eps_dual(&run->res, run->s->eps_abs, run->s->eps_rel);
+    const int st = (run->res.rp <= ep && run->res.rd <= ed) ? MPCG_ADMM_SOLVED
+                                                            : MPCG_ADMM_MAX_ITER;
+    int i;
     for (i = 0; i < n; ++i) {
         z[i] = w->d[i] * w->xbar[i];
         w->xs[i] = z[i];
@@ -1016,26 +1131,73 @@ int mpcg_admm_solve(mpcg_admm_work *w, int m, const mpcg_real *H,
         w->zs[i] = w->zbar[i] / w->e[i];
         w->ys[i] = w->e[i] * w->ybar[i] / w->c;
     }
-    w->n_stored = m;
+    w->n_stored = run->m;
     w->rho_stored = w->rho;
-    {
-        const mpcg_real ep = eps_primal(&res, s->eps_abs, s->eps_rel);
-        const mpcg_real ed = eps_dual(&res, s->eps_abs, s->eps_rel);
-        const int st = (res.rp <= ep && res.rd <= ed) ? MPCG_ADMM_SOLVED : MPCG_ADMM_MAX_ITER;
-        fill_info(info, st, tried ? MPCG_ADMM_POLISH_FAILED : MPCG_ADMM_POLISH_NOT_RUN,
-                  iter, rho_updates, attempts, warm, w->rho, &res, ep, ed);
-        return st;
-    }
+    fill_info(info, st, run->tried ? MPCG_ADMM_POLISH_FAILED : MPCG_ADMM_POLISH_NOT_RUN,
+              iter, run->rho_updates, run->attempts, run->warm, w->rho, &run->res, ep, ed);
+    return st;
+}
 
-numerical_error:
-    for (i = 0; i < n; ++i) {
-        z[i] = 0;
+/** Scaling, start point, factorisation and the ADMM loop, then the answer. */
+static int admm_run_loop(admm_run *run, mpcg_admm_work *w, mpcg_real *z, mpcg_admm_info *info)
+{
+    const mpcg_admm_settings *s = run->s;
+    int iter, step = ADMM_STEP_CONTINUE;
+    scale_problem(w, run->m, run->H, run->g, run->mu, run->fmax, s->scaling);
+    start_point(run, w);
+    if (factor_kkt(w, run->m, run->H, s->sigma) != 0) {
+        return fail_numerical(run, w, z, info);
     }
-    w->n_stored = 0;
-    fill_info(info, MPCG_ADMM_NUMERICAL_ERROR, tried ? MPCG_ADMM_POLISH_FAILED :
-              MPCG_ADMM_POLISH_NOT_RUN, 0, rho_updates, attempts, warm, w->rho, 0,
-              (mpcg_real)0, (mpcg_real)0);
-    return MPCG_ADMM_NUMERICAL_ERROR;
+    run->rho_inv = (mpcg_real)1 / w->rho;
+    run->ea = s->eps_abs;
+    run->er = s->eps_rel;
+    for (iter = 1; iter <= s->max_iter && step == ADMM_STEP_CONTINUE; ++iter) {
+        step = admm_iteration(run, w, iter);
+    }
+    if (step == ADMM_STEP_ERROR) {
+        return fail_numerical(run, w, z, info);
+    }
+    iter = step == ADMM_STEP_STOP ? iter - 1 : s->max_iter;
+    if (run->polished) {
+        return finish_polished(run, w, iter, w->rho, z, info);
+    }
+    if (!run->have_res) {
+        return fail_numerical(run, w, z, info); /* unreachable: the last iteration checks */
+    }
+    return finish_iterate(run, w, iter, z, info);
+}
+
+int mpcg_admm_solve(mpcg_admm_work *w, int m, const mpcg_real *H,
+                    const mpcg_real *g, mpcg_real mu, const mpcg_real *fmax,
+                    const mpcg_admm_settings *s, mpcg_real *z,
+                    mpcg_admm_info *info)
+{
+    mpcg_admm_settings def;
+    admm_run run;
+
+    if (s == 0) {
+        mpcg_admm_default_settings(&def);
+        s = &def;
+    }
+    if (w == 0 || z == 0 || !settings_valid(s) || !input_valid(m, H, g, mu, fmax)) {
+        return fail_invalid_input(m, z, info);
+    }
+    run.s = s;
+    run.H = H;
+    run.g = g;
+    run.mu = mu;
+    run.fmax = fmax;
+    run.m = m;
+    run.warm = s->warm_start && w->n_stored == m;
+    run.attempts = run.rho_updates = run.retries = 0;
+    run.polished = run.tried = run.have_res = 0;
+    run.early_left = s->polish ? s->polish_early : 0;
+    w->last_try_valid = 0;
+    if (run.early_left > 0 && polish_first(&run, w)) {
+        /* Solved before any iteration: rho stays the stored one (cold: the setting). */
+        return finish_polished(&run, w, 0, run.warm ? w->rho_stored : s->rho, z, info);
+    }
+    return admm_run_loop(&run, w, z, info);
 }
 
 void mpcg_admm_get_y(const mpcg_admm_work *w, int m, mpcg_real *y)
