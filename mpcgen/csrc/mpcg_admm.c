@@ -215,20 +215,13 @@ static void row_norms(const mpcg_real *H, int n, const mpcg_real *d, mpcg_real c
     }
 }
 
-/** Ruiz equilibration of [[H, A^T], [A, 0]] plus cost scaling (OSQP scale_data). */
-static void scale_problem(mpcg_admm_work *w, int m, const mpcg_real *H,
-                          const mpcg_real *g, mpcg_real mu, const mpcg_real *fmax,
-                          int passes)
+/** Unit scaling (c = 1, D = I, E = I) and Abar = A. */
+static void scaling_identity(mpcg_admm_work *w, int m, mpcg_real mu)
 {
-    const int n = 3 * m;
     const mpcg_real c_mu = (mpcg_real)1 / mu;
-    mpcg_real *hn = w->zu;   /* nv: inf-norms of the rows of Hbar */
-    mpcg_real *dt = w->xt;   /* nv: this pass's D update */
-    mpcg_real *et = w->yu;   /* nc: this pass's E update */
-    int it, i, j, k;
-
+    int i, k;
     w->c = 1;
-    for (i = 0; i < n; ++i) {
+    for (i = 0; i < 3 * m; ++i) {
         w->d[i] = 1;
     }
     for (k = 0; k < m; ++k) {
@@ -245,51 +238,74 @@ static void scale_problem(mpcg_admm_work *w, int m, const mpcg_real *H,
             w->e[5 * k + i] = 1;
         }
     }
+}
+
+/** One Ruiz pass: D and E updates from the KKT column / row norms (hn: row norms of
+ *  Hbar, updated), then the cost scaling c. */
+static void ruiz_pass(mpcg_admm_work *w, int m, const mpcg_real *H, const mpcg_real *g,
+                      mpcg_real *hn)
+{
+    const int n = 3 * m;
+    mpcg_real *dt = w->xt;   /* nv: this pass's D update */
+    mpcg_real *et = w->yu;   /* nc: this pass's E update */
+    mpcg_real mean = 0, gn = 0, ct;
+    int i, j, k;
+    for (k = 0; k < m; ++k) {
+        const mpcg_real *a = w->abar + 15 * k;
+        for (j = 0; j < 3; ++j) {
+            mpcg_real cn = hn[3 * k + j];
+            for (i = 0; i < 5; ++i) {
+                cn = r_max(cn, r_abs(a[3 * i + j]));
+            }
+            dt[3 * k + j] = (mpcg_real)1 / r_sqrt(limit_scaling(cn));
+        }
+        for (i = 0; i < 5; ++i) {
+            mpcg_real rn = r_max(r_max(r_abs(a[3 * i]), r_abs(a[3 * i + 1])),
+                                 r_abs(a[3 * i + 2]));
+            et[5 * k + i] = (mpcg_real)1 / r_sqrt(limit_scaling(rn));
+        }
+    }
+    for (k = 0; k < m; ++k) {
+        mpcg_real *a = w->abar + 15 * k;
+        for (i = 0; i < 5; ++i) {
+            for (j = 0; j < 3; ++j) {
+                a[3 * i + j] *= et[5 * k + i] * dt[3 * k + j];
+            }
+            w->e[5 * k + i] *= et[5 * k + i];
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        w->d[i] *= dt[i];
+    }
+    /* Row norms of Hbar = c D H D with the new D. */
+    row_norms(H, n, w->d, w->c, hn);
+    for (i = 0; i < n; ++i) {
+        mean += hn[i];
+        gn = r_max(gn, r_abs(w->c * w->d[i] * g[i]));
+    }
+    mean /= (mpcg_real)n;
+    ct = (mpcg_real)1 / limit_scaling(r_max(mean, gn));
+    w->c *= ct;
+    for (i = 0; i < n; ++i) {
+        hn[i] *= ct;
+    }
+}
+
+/** Ruiz equilibration of [[H, A^T], [A, 0]] plus cost scaling (OSQP scale_data). */
+static void scale_problem(mpcg_admm_work *w, int m, const mpcg_real *H,
+                          const mpcg_real *g, mpcg_real mu, const mpcg_real *fmax,
+                          int passes)
+{
+    const int n = 3 * m;
+    mpcg_real *hn = w->zu;   /* nv: inf-norms of the rows of Hbar */
+    int it, i, k;
+
+    scaling_identity(w, m, mu);
     if (passes > 0) {
         row_norms(H, n, w->d, (mpcg_real)1, hn);
     }
     for (it = 0; it < passes; ++it) {
-        mpcg_real mean = 0, gn = 0, ct;
-        /* D and E updates from the current KKT column / row norms. */
-        for (k = 0; k < m; ++k) {
-            const mpcg_real *a = w->abar + 15 * k;
-            for (j = 0; j < 3; ++j) {
-                mpcg_real cn = hn[3 * k + j];
-                for (i = 0; i < 5; ++i) {
-                    cn = r_max(cn, r_abs(a[3 * i + j]));
-                }
-                dt[3 * k + j] = (mpcg_real)1 / r_sqrt(limit_scaling(cn));
-            }
-            for (i = 0; i < 5; ++i) {
-                mpcg_real rn = r_max(r_max(r_abs(a[3 * i]), r_abs(a[3 * i + 1])),
-                                     r_abs(a[3 * i + 2]));
-                et[5 * k + i] = (mpcg_real)1 / r_sqrt(limit_scaling(rn));
-            }
-        }
-        for (k = 0; k < m; ++k) {
-            mpcg_real *a = w->abar + 15 * k;
-            for (i = 0; i < 5; ++i) {
-                for (j = 0; j < 3; ++j) {
-                    a[3 * i + j] *= et[5 * k + i] * dt[3 * k + j];
-                }
-                w->e[5 * k + i] *= et[5 * k + i];
-            }
-        }
-        for (i = 0; i < n; ++i) {
-            w->d[i] *= dt[i];
-        }
-        /* Row norms of Hbar = c D H D with the new D. */
-        row_norms(H, n, w->d, w->c, hn);
-        for (i = 0; i < n; ++i) {
-            mean += hn[i];
-            gn = r_max(gn, r_abs(w->c * w->d[i] * g[i]));
-        }
-        mean /= (mpcg_real)n;
-        ct = (mpcg_real)1 / limit_scaling(r_max(mean, gn));
-        w->c *= ct;
-        for (i = 0; i < n; ++i) {
-            hn[i] *= ct;
-        }
+        ruiz_pass(w, m, H, g, hn);
     }
     for (i = 0; i < n; ++i) {
         w->gbar[i] = w->c * w->d[i] * g[i];
