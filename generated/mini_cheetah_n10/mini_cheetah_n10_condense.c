@@ -1,7 +1,7 @@
-#include "mini_cheetah_n10.h"
+#include "mini_cheetah_n10_internal.h"
 /**
  * @file mini_cheetah_n10_condense.c
- * @brief Structured construction of the reduced condensed MPC QP (see mini_cheetah_n10_condense.h).
+ * @brief Structured construction of the reduced condensed MPC QP (see mini_cheetah_n10_internal.h).
  */
 
 #include <math.h>
@@ -23,7 +23,8 @@ static const double *pcol(const double *p, int set, int leg, int axis)
 
 #ifndef MINI_CHEETAH_N10_EXACT_RICCATI
 /* 3 x 3 block a' b of two [row][axis] weighted factors with nrows rows. */
-static void kblock(const mini_cheetah_n10_real *a, const mini_cheetah_n10_real *b, int nrows, mini_cheetah_n10_real *out)
+static void kblock(const mini_cheetah_n10_real *a, const mini_cheetah_n10_real *b, int nrows,
+                   mini_cheetah_n10_real *out)
 {
     int r, c, k;
     for (r = 0; r < 3; ++r) {
@@ -62,7 +63,8 @@ static void cross_block(const double *p1, int set_a, int leg_a, const double *p2
 #ifndef MINI_CHEETAH_N10_EXACT_RICCATI
 /* Weighted factors sqrt(Q) P1, sqrt(Q) P2 ([row][axis], non-zero rows) of every foot set (leg,
  * or step and leg with per-step feet). */
-static void weighted_factors(const mini_cheetah_n10_condense_input *in, mini_cheetah_n10_condensed *out)
+static void weighted_factors(const mini_cheetah_n10_condense_input *in,
+                             mini_cheetah_n10_condensed *out)
 {
     const int nsets = 4 * MINI_CHEETAH_N10_N_FEET_SETS;
     int k, r, set;
@@ -101,7 +103,8 @@ static void leg_pair_blocks(mini_cheetah_n10_condensed *out)
 /* 3 x 3 block (fa, fb), fa <= fb, of H without the 2 alpha I: the sums over the steps the two
  * feet share (1, s, s^2: integers) times K11, K22 (and the P1-P2 cross blocks if rows are
  * shared). */
-static void hessian_block(const mini_cheetah_n10_condense_input *in, mini_cheetah_n10_condensed *out, int fa, int fb)
+static void hessian_block(const mini_cheetah_n10_condense_input *in,
+                          mini_cheetah_n10_condensed *out, int fa, int fb)
 {
     const int n = MINI_CHEETAH_N10_N;
     const double c0 = MINI_CHEETAH_N10_ZOH_OFFSET;
@@ -117,7 +120,8 @@ static void hessian_block(const mini_cheetah_n10_condense_input *in, mini_cheeta
     const double s_sq = (double)((cnt - 1) * cnt * (2 * cnt - 1) / 6);
     const double e = (double)d + c0;
     const mini_cheetah_n10_real s11 = (mini_cheetah_n10_real)(2.0 * nn);
-    const mini_cheetah_n10_real s22 = (mini_cheetah_n10_real)(2.0 * (s_sq + (e + c0) * s_lin + nn * e * c0));
+    const mini_cheetah_n10_real s22
+        = (mini_cheetah_n10_real)(2.0 * (s_sq + (e + c0) * s_lin + nn * e * c0));
     mini_cheetah_n10_real b11[9], b22[9];
     const mini_cheetah_n10_real *k11, *k22;
     int r, c;
@@ -152,7 +156,8 @@ static void hessian_block(const mini_cheetah_n10_condense_input *in, mini_cheeta
 }
 
 /* H (upper block triangle, mirrored if in->full) of the stance feet already listed in out. */
-static void build_hessian(const mini_cheetah_n10_condense_input *in, mini_cheetah_n10_condensed *out)
+static void build_hessian(const mini_cheetah_n10_condense_input *in,
+                          mini_cheetah_n10_condensed *out)
 {
     const int m = out->m;
     const int nv = 3 * m;
@@ -180,7 +185,8 @@ static void build_hessian(const mini_cheetah_n10_condense_input *in, mini_cheeta
 }
 #endif
 
-int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in, mini_cheetah_n10_condensed *out)
+int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in,
+                              mini_cheetah_n10_condensed *out)
 {
     const int n = MINI_CHEETAH_N10_N;
     const double c0 = MINI_CHEETAH_N10_ZOH_OFFSET;
@@ -203,7 +209,9 @@ int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in, mini_ch
         }
     }
     out->m = m;
-#ifndef MINI_CHEETAH_N10_EXACT_RICCATI /* stage-wise builds never form H (mini_cheetah_n10_riccati.h) */
+/* stage-wise builds never form H (mini_cheetah_n10_internal.h)
+ * */
+#ifndef MINI_CHEETAH_N10_EXACT_RICCATI
     build_hessian(in, out);
 #endif
     /* Gradient: free response, then backward sums E_j, F_j. */
@@ -233,7 +241,8 @@ int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in, mini_ch
 #endif
             for (r = 0; r < NXS; ++r) {
                 x[r] = xn[r];
-                out->e_sum[i][r] = (mini_cheetah_n10_real)(in->q[r] * (xn[r] - in->x_ref[NXS * i + r]));
+                out->e_sum[i][r]
+                    = (mini_cheetah_n10_real)(in->q[r] * (xn[r] - in->x_ref[NXS * i + r]));
             }
         }
         for (i = n - 1; i >= 0; --i) {

@@ -1,12 +1,12 @@
-#include "mini_cheetah_n10.h"
+#include "mini_cheetah_n10_internal.h"
 /**
  * @file mini_cheetah_n10_exact.c
  * @brief Goldfarb-Idnani dual active-set solver for the reduced MIT Cheetah
- *        MPC QP (see mini_cheetah_n10_exact.h for the problem and DESIGN_exact.md for the
+ *        MPC QP (see mini_cheetah_n10_internal.h for the problem and DESIGN_exact.md for the
  *        reasoning).
  *
  * Range-space form: with H = U^T U (or, in stage-wise builds, H^-1 v from the
- * Riccati factorisation of mini_cheetah_n10_riccati.h), the solver keeps, for the active rows A
+ * Riccati factorisation of mini_cheetah_n10_internal.h), the solver keeps, for the active rows A
  * (ordered), W = H^-1 N_A (one row of `wa` per active row) and the Cholesky
  * factor R of the q x q matrix S = N_A^T H^-1 N_A = R^T R. Because every
  * constraint normal touches only the 3 forces of one foot, an entry of S costs
@@ -45,7 +45,7 @@
 #define MINI_CHEETAH_N10_EXACT_TOL_LAM ((mini_cheetah_n10_real)100 * MINI_CHEETAH_N10_EPS)
 #define MINI_CHEETAH_N10_EXACT_BIG ((mini_cheetah_n10_real)1e30)
 
-/* Constraint normals for c = 1 (row-major [row][axis]); see mini_cheetah_n10_exact.h. */
+/* Constraint normals for c = 1 (row-major [row][axis]); see mini_cheetah_n10_internal.h. */
 static const mini_cheetah_n10_real exact_normal1[MINI_CHEETAH_N10_EXACT_ROWS][3] = {
     { 1, 0, 1 }, { -1, 0, 1 }, { 0, 1, 1 }, { 0, -1, 1 }, { 0, 0, 1 }, { 0, 0, -1 }
 };
@@ -68,7 +68,8 @@ static int exact_is_finite(mini_cheetah_n10_real x)
 }
 
 /** n_row^T f for the 3 forces f of one foot. */
-static mini_cheetah_n10_real exact_row_dot(int row, mini_cheetah_n10_real c, const mini_cheetah_n10_real *f)
+static mini_cheetah_n10_real exact_row_dot(int row, mini_cheetah_n10_real c,
+                                           const mini_cheetah_n10_real *f)
 {
     switch (row) {
     case 0:
@@ -87,7 +88,8 @@ static mini_cheetah_n10_real exact_row_dot(int row, mini_cheetah_n10_real c, con
 }
 
 /** f += a n_row for the 3 forces f of one foot. */
-static void exact_row_axpy(int row, mini_cheetah_n10_real c, mini_cheetah_n10_real a, mini_cheetah_n10_real *f)
+static void exact_row_axpy(int row, mini_cheetah_n10_real c, mini_cheetah_n10_real a,
+                           mini_cheetah_n10_real *f)
 {
     switch (row) {
     case 0:
@@ -118,13 +120,15 @@ static void exact_row_axpy(int row, mini_cheetah_n10_real c, mini_cheetah_n10_re
 /** n_id^T x for a full nv vector x. */
 static mini_cheetah_n10_real exact_cdot(const exact_prob *p, int id, const mini_cheetah_n10_real *x)
 {
-    return exact_row_dot(id % MINI_CHEETAH_N10_EXACT_ROWS, p->c, x + 3 * (id / MINI_CHEETAH_N10_EXACT_ROWS));
+    return exact_row_dot(id % MINI_CHEETAH_N10_EXACT_ROWS, p->c,
+                         x + 3 * (id / MINI_CHEETAH_N10_EXACT_ROWS));
 }
 
 /** b_id. */
 static mini_cheetah_n10_real exact_rhs(const exact_prob *p, int id)
 {
-    return (id % MINI_CHEETAH_N10_EXACT_ROWS == 5) ? -p->fmax[id / MINI_CHEETAH_N10_EXACT_ROWS] : (mini_cheetah_n10_real)0;
+    return (id % MINI_CHEETAH_N10_EXACT_ROWS == 5) ? -p->fmax[id / MINI_CHEETAH_N10_EXACT_ROWS]
+        : (mini_cheetah_n10_real)0;
 }
 
 /** out = H^-1 n_id: forward solve from the foot's first index, then back solve. */
@@ -202,7 +206,8 @@ static void exact_r_solve(const mini_cheetah_n10_exact_work *w, int q, mini_chee
  * Appends row @p id at position q = w->n_active: R gets the column [y; d],
  * `wa` row q must already hold H^-1 n_id.
  */
-static int exact_push(mini_cheetah_n10_exact_work *w, int id, mini_cheetah_n10_real lam, const mini_cheetah_n10_real *y,
+static int exact_push(mini_cheetah_n10_exact_work *w, int id, mini_cheetah_n10_real lam,
+                      const mini_cheetah_n10_real *y,
                       mini_cheetah_n10_real d)
 {
     const int q = w->n_active;
@@ -282,7 +287,8 @@ static int exact_drop(mini_cheetah_n10_exact_work *w, const exact_prob *p, int k
  * lambda <- max(0, lambda - t rdir) (rounding must not make a multiplier
  * negative); the blocking row kd (if >= 0) gets exactly 0.
  */
-static void exact_dual_update(mini_cheetah_n10_exact_work *w, int q, mini_cheetah_n10_real t, int kd)
+static void exact_dual_update(mini_cheetah_n10_exact_work *w, int q, mini_cheetah_n10_real t,
+                              int kd)
 {
     int i;
     for (i = 0; i < q; ++i) {
@@ -301,7 +307,8 @@ static void exact_dual_update(mini_cheetah_n10_exact_work *w, int q, mini_cheeta
  * foot. If so, writes the coefficients into rdir[0..q) (zero for rows of other
  * feet), so that n_id = sum_i rdir[i] n_active[i], and returns 1; else 0.
  */
-static int exact_dependent(const mini_cheetah_n10_exact_work *w, int id, mini_cheetah_n10_real *rdir)
+static int exact_dependent(const mini_cheetah_n10_exact_work *w, int id,
+                           mini_cheetah_n10_real *rdir)
 {
     const int q = w->n_active;
     const int foot = id / MINI_CHEETAH_N10_EXACT_ROWS;
@@ -323,9 +330,11 @@ static int exact_dependent(const mini_cheetah_n10_exact_work *w, int id, mini_ch
     }
     /* Normal equations G x = F^T n_p with the c = 1 normals (F: 3 x nf). */
     for (i = 0; i < nf; ++i) {
-        const mini_cheetah_n10_real *ni = exact_normal1[w->active[pos[i]] % MINI_CHEETAH_N10_EXACT_ROWS];
+        const mini_cheetah_n10_real *ni
+            = exact_normal1[w->active[pos[i]] % MINI_CHEETAH_N10_EXACT_ROWS];
         for (j = 0; j <= i; ++j) {
-            const mini_cheetah_n10_real *nj = exact_normal1[w->active[pos[j]] % MINI_CHEETAH_N10_EXACT_ROWS];
+            const mini_cheetah_n10_real *nj
+                = exact_normal1[w->active[pos[j]] % MINI_CHEETAH_N10_EXACT_ROWS];
             gm[i][j] = ni[0] * nj[0] + ni[1] * nj[1] + ni[2] * nj[2];
         }
         x[i] = ni[0] * np[0] + ni[1] * np[1] + ni[2] * np[2];
@@ -362,7 +371,8 @@ static int exact_dependent(const mini_cheetah_n10_exact_work *w, int id, mini_ch
     res[1] = np[1];
     res[2] = np[2];
     for (i = 0; i < nf; ++i) {
-        const mini_cheetah_n10_real *ni = exact_normal1[w->active[pos[i]] % MINI_CHEETAH_N10_EXACT_ROWS];
+        const mini_cheetah_n10_real *ni
+            = exact_normal1[w->active[pos[i]] % MINI_CHEETAH_N10_EXACT_ROWS];
         res[0] -= x[i] * ni[0];
         res[1] -= x[i] * ni[1];
         res[2] -= x[i] * ni[2];
@@ -446,7 +456,8 @@ int mini_cheetah_n10_exact_get_active(const mini_cheetah_n10_exact_work *w, int 
     return w->n_guess;
 }
 
-void mini_cheetah_n10_exact_get_dual(const mini_cheetah_n10_exact_work *w, int m, mini_cheetah_n10_real *lam)
+void mini_cheetah_n10_exact_get_dual(const mini_cheetah_n10_exact_work *w, int m,
+                                     mini_cheetah_n10_real *lam)
 {
     int i;
     if (w == 0 || lam == 0 || m < 0 || m > MINI_CHEETAH_N10_EXACT_M_MAX) {
@@ -479,7 +490,8 @@ const char *mini_cheetah_n10_exact_status_message(int status)
 }
 
 /** Fills info for an early exit; z = 0. */
-static int exact_fail(int status, int nv, mini_cheetah_n10_real *z, mini_cheetah_n10_exact_info *info)
+static int exact_fail(int status, int nv, mini_cheetah_n10_real *z,
+                      mini_cheetah_n10_exact_info *info)
 {
     int i;
     if (z != 0) {
@@ -503,7 +515,8 @@ static int exact_fail(int status, int nv, mini_cheetah_n10_real *z, mini_cheetah
  * the equality-constrained problem, drops rows with negative multipliers until
  * lambda >= 0, and sets z = z0 + W^T lambda. Returns the iterations used.
  */
-static int exact_warm_start(mini_cheetah_n10_exact_work *w, const exact_prob *p, mini_cheetah_n10_real *z)
+static int exact_warm_start(mini_cheetah_n10_exact_work *w, const exact_prob *p,
+                            mini_cheetah_n10_real *z)
 {
     const int nv = p->nv;
     int gi, i, iters;
@@ -515,7 +528,8 @@ static int exact_warm_start(mini_cheetah_n10_exact_work *w, const exact_prob *p,
         if (id >= MINI_CHEETAH_N10_EXACT_ROWS * p->m) {
             continue;
         }
-        if ((w->amask[id / MINI_CHEETAH_N10_EXACT_ROWS] >> (id % MINI_CHEETAH_N10_EXACT_ROWS)) & 1) {
+        if ((w->amask[id / MINI_CHEETAH_N10_EXACT_ROWS] >> (id
+                                                            % MINI_CHEETAH_N10_EXACT_ROWS)) & 1) {
             continue;
         }
         if (exact_dependent(w, id, w->rdir)) {
@@ -534,7 +548,8 @@ static int exact_warm_start(mini_cheetah_n10_exact_work *w, const exact_prob *p,
         if (!(d2 > MINI_CHEETAH_N10_EXACT_TOL_PIVOT * spp)) {
             continue; /* numerically dependent: leave it out */
         }
-        if (exact_push(w, id, (mini_cheetah_n10_real)0, w->y, MINI_CHEETAH_N10_EXACT_SQRT(d2)) != 0) {
+        if (exact_push(w, id, (mini_cheetah_n10_real)0, w->y,
+                       MINI_CHEETAH_N10_EXACT_SQRT(d2)) != 0) {
             break;
         }
     }
@@ -593,7 +608,8 @@ static int exact_warm_start(mini_cheetah_n10_exact_work *w, const exact_prob *p,
  * active rows to equality to working precision (matters in float, where
  * S = N_A^T H^-1 N_A is ill-conditioned for large active sets).
  */
-static void exact_refine(mini_cheetah_n10_exact_work *w, const exact_prob *p, mini_cheetah_n10_real *z)
+static void exact_refine(mini_cheetah_n10_exact_work *w, const exact_prob *p,
+                         mini_cheetah_n10_real *z)
 {
     const int q = w->n_active;
     int i;
@@ -647,13 +663,16 @@ static int exact_most_violated(const mini_cheetah_n10_exact_work *w, const exact
     return best_id;
 }
 
-static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr, const mini_cheetah_n10_real *H,
-                      const mini_cheetah_n10_real *g, const mini_cheetah_n10_exact_settings *sp, mini_cheetah_n10_real *z,
+static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr,
+                      const mini_cheetah_n10_real *H,
+                      const mini_cheetah_n10_real *g, const mini_cheetah_n10_exact_settings *sp,
+                          mini_cheetah_n10_real *z,
                       mini_cheetah_n10_exact_info *info);
 
 /** Max over rows of max(0, b - n^T f) (info.primal_residual, N) into *raw, and the same
  *  as a Euclidean distance, (b - n^T f) / |n|, into *dist. */
-static void exact_residuals(const exact_prob *p, const mini_cheetah_n10_real *z, mini_cheetah_n10_real *raw,
+static void exact_residuals(const exact_prob *p, const mini_cheetah_n10_real *z,
+                            mini_cheetah_n10_real *raw,
                             mini_cheetah_n10_real *dist)
 {
     mini_cheetah_n10_real pres = 0, pdist = 0;
@@ -661,7 +680,9 @@ static void exact_residuals(const exact_prob *p, const mini_cheetah_n10_real *z,
     for (k = 0; k < p->m; ++k) {
         const mini_cheetah_n10_real *f = z + 3 * k;
         for (r = 0; r < MINI_CHEETAH_N10_EXACT_ROWS; ++r) {
-            const mini_cheetah_n10_real v = exact_rhs(p, MINI_CHEETAH_N10_EXACT_ROWS * k + r) - exact_row_dot(r, p->c, f);
+            const mini_cheetah_n10_real v = exact_rhs(p,
+                                                      MINI_CHEETAH_N10_EXACT_ROWS * k + r)
+                                                          - exact_row_dot(r, p->c, f);
             const mini_cheetah_n10_real d = (r < 4) ? v * p->pscale : v;
             if (v > pres) {
                 pres = v;
@@ -676,8 +697,9 @@ static void exact_residuals(const exact_prob *p, const mini_cheetah_n10_real *z,
 }
 
 /** 1 if z may be reported as solved: finite residuals and every row within
- *  MINI_CHEETAH_N10_EXACT_TOL_SOLVED (see mini_cheetah_n10_exact.h) as a distance. */
-static int exact_accept(const exact_prob *p, const mini_cheetah_n10_real *z, mini_cheetah_n10_real tol_primal)
+ *  MINI_CHEETAH_N10_EXACT_TOL_SOLVED (see mini_cheetah_n10_internal.h) as a distance. */
+static int exact_accept(const exact_prob *p, const mini_cheetah_n10_real *z,
+                        mini_cheetah_n10_real tol_primal)
 {
     mini_cheetah_n10_real raw, dist, fmax = 1;
     int k;
@@ -690,9 +712,12 @@ static int exact_accept(const exact_prob *p, const mini_cheetah_n10_real *z, min
 
 /** Fills info's residuals and objective for the returned z (rows of the active set, and
  *  the row being added when the budget ran out, pend_id >= 0, with its multiplier). */
-static void exact_report(mini_cheetah_n10_exact_work *w, const exact_prob *pr, int compute_residuals,
-                         const mini_cheetah_n10_real *H, const mini_cheetah_n10_real *g, const mini_cheetah_n10_real *z,
-                         int pend_id, mini_cheetah_n10_real pend_lam, mini_cheetah_n10_exact_info *info)
+static void exact_report(mini_cheetah_n10_exact_work *w, const exact_prob *pr,
+                         int compute_residuals,
+                         const mini_cheetah_n10_real *H, const mini_cheetah_n10_real *g,
+                             const mini_cheetah_n10_real *z,
+                         int pend_id, mini_cheetah_n10_real pend_lam,
+                             mini_cheetah_n10_exact_info *info)
 {
     const exact_prob prob = *pr;
     const int nv = prob.nv;
@@ -752,9 +777,12 @@ static void exact_report(mini_cheetah_n10_exact_work *w, const exact_prob *pr, i
 
 /* Checks the arguments both entry points share and fills prob and set; returns -1 if
  * they are valid, else the status already reported through exact_fail. */
-static int exact_setup(mini_cheetah_n10_exact_work *w, int m, const void *h, const mini_cheetah_n10_real *g,
-                       mini_cheetah_n10_real mu, const mini_cheetah_n10_real *fmax, const mini_cheetah_n10_exact_settings *s,
-                       mini_cheetah_n10_real *z, mini_cheetah_n10_exact_info *info, exact_prob *prob,
+static int exact_setup(mini_cheetah_n10_exact_work *w, int m, const void *h,
+                       const mini_cheetah_n10_real *g,
+                       mini_cheetah_n10_real mu, const mini_cheetah_n10_real *fmax,
+                           const mini_cheetah_n10_exact_settings *s,
+                       mini_cheetah_n10_real *z, mini_cheetah_n10_exact_info *info,
+                           exact_prob *prob,
                        mini_cheetah_n10_exact_settings *set)
 {
     int nv, i, k, bad = 0;
@@ -787,7 +815,8 @@ static int exact_setup(mini_cheetah_n10_exact_work *w, int m, const void *h, con
     prob->m = m;
     prob->nv = nv;
     prob->c = (mini_cheetah_n10_real)1 / mu;
-    prob->pscale = (mini_cheetah_n10_real)1 / MINI_CHEETAH_N10_EXACT_SQRT((mini_cheetah_n10_real)1 + prob->c * prob->c);
+    prob->pscale = (mini_cheetah_n10_real)1
+        / MINI_CHEETAH_N10_EXACT_SQRT((mini_cheetah_n10_real)1 + prob->c * prob->c);
     prob->fmax = fmax;
     if (set->max_iter < 0) {
         set->max_iter = 0;
@@ -796,8 +825,10 @@ static int exact_setup(mini_cheetah_n10_exact_work *w, int m, const void *h, con
 }
 
 #ifndef MINI_CHEETAH_N10_EXACT_RICCATI
-int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m, const mini_cheetah_n10_real *H,
-                     const mini_cheetah_n10_real *g, mini_cheetah_n10_real mu, const mini_cheetah_n10_real *fmax,
+int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m,
+                                 const mini_cheetah_n10_real *H,
+                     const mini_cheetah_n10_real *g, mini_cheetah_n10_real mu,
+                         const mini_cheetah_n10_real *fmax,
                      const mini_cheetah_n10_exact_settings *s, mini_cheetah_n10_real *z,
                      mini_cheetah_n10_exact_info *info)
 {
@@ -829,7 +860,8 @@ int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m, const mi
             }
             w->n_active = 0;
             w->n_guess = 0;
-            return exact_fail(bad ? MINI_CHEETAH_N10_EXACT_INVALID_INPUT : MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR, nv,
+            return exact_fail(bad ? MINI_CHEETAH_N10_EXACT_INVALID_INPUT
+                              : MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR, nv,
                               z, info);
         }
         w->factor_nv = nv;
@@ -837,7 +869,8 @@ int mini_cheetah_n10_exact_solve(mini_cheetah_n10_exact_work *w, int m, const mi
     return exact_core(w, &prob, H, g, &set, z, info);
 }
 #else
-int mini_cheetah_n10_exact_solve_stagewise(mini_cheetah_n10_exact_work *w, mini_cheetah_n10_ric *H, const mini_cheetah_n10_real *g,
+int mini_cheetah_n10_exact_solve_stagewise(mini_cheetah_n10_exact_work *w, mini_cheetah_n10_ric *H,
+                                           const mini_cheetah_n10_real *g,
                                mini_cheetah_n10_real mu, const mini_cheetah_n10_real *fmax,
                                const mini_cheetah_n10_exact_settings *s, mini_cheetah_n10_real *z,
                                mini_cheetah_n10_exact_info *info)
@@ -858,8 +891,10 @@ int mini_cheetah_n10_exact_solve_stagewise(mini_cheetah_n10_exact_work *w, mini_
 
 /* The dual active-set loop and the report, once H's factor (dense or stage-wise) is in
  * place. */
-static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr, const mini_cheetah_n10_real *H,
-                      const mini_cheetah_n10_real *g, const mini_cheetah_n10_exact_settings *sp, mini_cheetah_n10_real *z,
+static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr,
+                      const mini_cheetah_n10_real *H,
+                      const mini_cheetah_n10_real *g, const mini_cheetah_n10_exact_settings *sp,
+                          mini_cheetah_n10_real *z,
                       mini_cheetah_n10_exact_info *info)
 {
     const exact_prob prob = *pr;

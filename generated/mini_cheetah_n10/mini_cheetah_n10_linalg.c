@@ -1,4 +1,4 @@
-#include "mini_cheetah_n10.h"
+#include "mini_cheetah_n10_internal.h"
 /**
  * @file mini_cheetah_n10_linalg.c
  * @brief Dense Cholesky factorisation and triangular solves (row-major).
@@ -80,13 +80,18 @@ void mini_cheetah_n10_chol_solve(const mini_cheetah_n10_real *l, int n, mini_che
 #endif
 
 /* x[k] -= f0 r0[k] + f1 r1[k] + f2 r2[k] + f3 r3[k], k in [k0, n). */
-static void mini_cheetah_n10_linalg_axpy4(mini_cheetah_n10_real *x, const mini_cheetah_n10_real *r0, const mini_cheetah_n10_real *r1,
-                              const mini_cheetah_n10_real *r2, const mini_cheetah_n10_real *r3, mini_cheetah_n10_real f0,
-                              mini_cheetah_n10_real f1, mini_cheetah_n10_real f2, mini_cheetah_n10_real f3, int k0, int n)
+static void mini_cheetah_n10_linalg_axpy4(mini_cheetah_n10_real *x,
+                                          const mini_cheetah_n10_real *r0,
+                                              const mini_cheetah_n10_real *r1,
+                              const mini_cheetah_n10_real *r2, const mini_cheetah_n10_real *r3,
+                                  mini_cheetah_n10_real f0,
+                              mini_cheetah_n10_real f1, mini_cheetah_n10_real f2,
+                                  mini_cheetah_n10_real f3, int k0, int n)
 {
     int k = k0;
     for (; k + 2 <= n; k += 2) {
-        const mini_cheetah_n10_real a0 = x[k] - ((f0 * r0[k] + f1 * r1[k]) + (f2 * r2[k] + f3 * r3[k]));
+        const mini_cheetah_n10_real a0 = x[k]
+            - ((f0 * r0[k] + f1 * r1[k]) + (f2 * r2[k] + f3 * r3[k]));
         const mini_cheetah_n10_real a1 = x[k + 1] - ((f0 * r0[k + 1] + f1 * r1[k + 1])
                                          + (f2 * r2[k + 1] + f3 * r3[k + 1]));
         x[k] = a0;
@@ -98,7 +103,8 @@ static void mini_cheetah_n10_linalg_axpy4(mini_cheetah_n10_real *x, const mini_c
 }
 
 /* x[k] -= f r[k], k in [k0, n). */
-static void mini_cheetah_n10_linalg_axpy1(mini_cheetah_n10_real *x, const mini_cheetah_n10_real *r, mini_cheetah_n10_real f, int k0, int n)
+static void mini_cheetah_n10_linalg_axpy1(mini_cheetah_n10_real *x, const mini_cheetah_n10_real *r,
+                                          mini_cheetah_n10_real f, int k0, int n)
 {
     int k = k0;
     for (; k + 2 <= n; k += 2) {
@@ -113,7 +119,8 @@ static void mini_cheetah_n10_linalg_axpy1(mini_cheetah_n10_real *x, const mini_c
 }
 
 /* x[k] *= f, k in [k0, n). */
-static void mini_cheetah_n10_linalg_scal(mini_cheetah_n10_real *x, mini_cheetah_n10_real f, int k0, int n)
+static void mini_cheetah_n10_linalg_scal(mini_cheetah_n10_real *x, mini_cheetah_n10_real f, int k0,
+                                         int n)
 {
     int k = k0;
     for (; k + 2 <= n; k += 2) {
@@ -128,7 +135,8 @@ static void mini_cheetah_n10_linalg_scal(mini_cheetah_n10_real *x, mini_cheetah_
 }
 
 /* x[k] -= sum_{t < 8} r_t[i] r_t[k] for k in [i, n), r_t = r + t * n. */
-static void mini_cheetah_n10_linalg_axpy8(mini_cheetah_n10_real *x, const mini_cheetah_n10_real *r, int i, int n)
+static void mini_cheetah_n10_linalg_axpy8(mini_cheetah_n10_real *x, const mini_cheetah_n10_real *r,
+                                          int i, int n)
 {
     const mini_cheetah_n10_real *r0 = r;
     const mini_cheetah_n10_real *r1 = r0 + n;
@@ -142,10 +150,12 @@ static void mini_cheetah_n10_linalg_axpy8(mini_cheetah_n10_real *x, const mini_c
     const mini_cheetah_n10_real f4 = r4[i], f5 = r5[i], f6 = r6[i], f7 = r7[i];
     int k = i;
     for (; k + 2 <= n; k += 2) {
-        const mini_cheetah_n10_real a0 = x[k] - (((f0 * r0[k] + f1 * r1[k]) + (f2 * r2[k] + f3 * r3[k]))
+        const mini_cheetah_n10_real a0 = x[k]
+            - (((f0 * r0[k] + f1 * r1[k]) + (f2 * r2[k] + f3 * r3[k]))
                                      + ((f4 * r4[k] + f5 * r5[k]) + (f6 * r6[k] + f7 * r7[k])));
         const mini_cheetah_n10_real a1 = x[k + 1]
-                             - (((f0 * r0[k + 1] + f1 * r1[k + 1]) + (f2 * r2[k + 1] + f3 * r3[k + 1]))
+                             - (((f0 * r0[k + 1] + f1 * r1[k + 1])
+                                 + (f2 * r2[k + 1] + f3 * r3[k + 1]))
                                 + ((f4 * r4[k + 1] + f5 * r5[k + 1])
                                    + (f6 * r6[k + 1] + f7 * r7[k + 1])));
         x[k] = a0;
@@ -162,7 +172,8 @@ static void mini_cheetah_n10_linalg_axpy8(mini_cheetah_n10_real *x, const mini_c
  * updates of every row above j, and applies them to rows j+nb .. last-1.
  * Returns 0 or 1 + the failing pivot.
  */
-static int mini_cheetah_n10_linalg_panel4(mini_cheetah_n10_real *a, int n, int j, int nb, int last, mini_cheetah_n10_real *dinv)
+static int mini_cheetah_n10_linalg_panel4(mini_cheetah_n10_real *a, int n, int j, int nb, int last,
+                                          mini_cheetah_n10_real *dinv)
 {
     int t, s, i;
     for (t = 0; t < nb; ++t) {
@@ -188,7 +199,8 @@ static int mini_cheetah_n10_linalg_panel4(mini_cheetah_n10_real *a, int n, int j
         const mini_cheetah_n10_real *r2 = r1 + n;
         const mini_cheetah_n10_real *r3 = r2 + n;
         for (i = j + 4; i < last; ++i) {
-            mini_cheetah_n10_linalg_axpy4(a + i * n, r0, r1, r2, r3, r0[i], r1[i], r2[i], r3[i], i, n);
+            mini_cheetah_n10_linalg_axpy4(a + i * n, r0, r1, r2, r3, r0[i], r1[i], r2[i], r3[i], i,
+                                          n);
         }
     }
     return 0;
@@ -219,7 +231,8 @@ int mini_cheetah_n10_chol_upper(mini_cheetah_n10_real *a, int n, mini_cheetah_n1
     return 0;
 }
 
-void mini_cheetah_n10_trsv_upper_t(const mini_cheetah_n10_real *u, const mini_cheetah_n10_real *dinv, int n, int start,
+void mini_cheetah_n10_trsv_upper_t(const mini_cheetah_n10_real *u,
+                                   const mini_cheetah_n10_real *dinv, int n, int start,
                        mini_cheetah_n10_real *b)
 {
     int i;
@@ -247,7 +260,8 @@ void mini_cheetah_n10_trsv_upper_t(const mini_cheetah_n10_real *u, const mini_ch
     }
 }
 
-void mini_cheetah_n10_trsv_upper(const mini_cheetah_n10_real *u, const mini_cheetah_n10_real *dinv, int n, mini_cheetah_n10_real *b)
+void mini_cheetah_n10_trsv_upper(const mini_cheetah_n10_real *u, const mini_cheetah_n10_real *dinv,
+                                 int n, mini_cheetah_n10_real *b)
 {
     int i, k;
     const int rem = n % 4;
@@ -302,12 +316,14 @@ void mini_cheetah_n10_trsv_upper(const mini_cheetah_n10_real *u, const mini_chee
     }
 }
 
-void mini_cheetah_n10_gemtv_sub(const mini_cheetah_n10_real *a, int m, int n, const mini_cheetah_n10_real *x, mini_cheetah_n10_real *y)
+void mini_cheetah_n10_gemtv_sub(const mini_cheetah_n10_real *a, int m, int n,
+                                const mini_cheetah_n10_real *x, mini_cheetah_n10_real *y)
 {
     int i = 0;
     for (; i + 4 <= m; i += 4) {
         const mini_cheetah_n10_real *r0 = a + i * n;
-        mini_cheetah_n10_linalg_axpy4(y, r0, r0 + n, r0 + 2 * n, r0 + 3 * n, x[i], x[i + 1], x[i + 2],
+        mini_cheetah_n10_linalg_axpy4(y, r0, r0 + n, r0 + 2 * n, r0 + 3 * n, x[i], x[i + 1],
+                                      x[i + 2],
                           x[i + 3], 0, n);
     }
     for (; i < m; ++i) {
@@ -315,7 +331,8 @@ void mini_cheetah_n10_gemtv_sub(const mini_cheetah_n10_real *a, int m, int n, co
     }
 }
 
-void mini_cheetah_n10_symv_upper(const mini_cheetah_n10_real *a, int n, const mini_cheetah_n10_real *x, mini_cheetah_n10_real *y)
+void mini_cheetah_n10_symv_upper(const mini_cheetah_n10_real *a, int n,
+                                 const mini_cheetah_n10_real *x, mini_cheetah_n10_real *y)
 {
     int i, j;
     for (i = 0; i < n; ++i) {

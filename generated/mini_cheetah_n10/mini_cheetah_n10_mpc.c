@@ -1,4 +1,4 @@
-#include "mini_cheetah_n10.h"
+#include "mini_cheetah_n10_internal.h"
 /**
  * @file mini_cheetah_n10_mpc.c
  * @brief One MPC update: validate, generated model, structured condensing, QP solve.
@@ -9,7 +9,10 @@
 void mini_cheetah_n10_default_settings(mini_cheetah_n10_settings *s)
 {
     s->max_iter = 0;
-    s->warm_start = 0; /* measured (see mini_cheetah_n10_settings): saves iterations only when active rows
+    s->warm_start
+        = 0;
+        /* measured (see mini_cheetah_n10_settings): saves iterations only when active
+            rows
                           persist across the shift */
     s->warm_shift = 1;
 }
@@ -36,7 +39,8 @@ static int out_of_range(const double *p, int off, int n, double lo, double hi)
     return -1;
 }
 
-/* Ranges of mini_cheetah_n10_check_params() (see mini_cheetah_n10_mpc.h), in the order they are checked. */
+/* Ranges of mini_cheetah_n10_check_params() (see mini_cheetah_n10.h), in the order they are
+ * checked. */
 static int check_ranges(const double *p)
 {
     static const struct { int off, n, stride, len; double lo, hi; } r[] = {
@@ -45,17 +49,23 @@ static int check_ranges(const double *p)
         {MINI_CHEETAH_N10_P_F_MAX, 1, 1, 1, MINI_CHEETAH_N10_F_MAX_MIN, MINI_CHEETAH_N10_F_MAX_MAX},
         {MINI_CHEETAH_N10_P_DT, 1, 1, 1, MINI_CHEETAH_N10_DT_MIN, MINI_CHEETAH_N10_DT_MAX},
         {MINI_CHEETAH_N10_P_ALPHA, 1, 1, 1, MINI_CHEETAH_N10_ALPHA_MIN, MINI_CHEETAH_N10_ALPHA_MAX},
-        {MINI_CHEETAH_N10_P_GRAVITY, 1, 1, 1, MINI_CHEETAH_N10_GRAVITY_MIN, MINI_CHEETAH_N10_GRAVITY_MAX},
+        {MINI_CHEETAH_N10_P_GRAVITY, 1, 1, 1, MINI_CHEETAH_N10_GRAVITY_MIN,
+            MINI_CHEETAH_N10_GRAVITY_MAX},
         {MINI_CHEETAH_N10_P_WEIGHTS, 1, 1, 12, 0.0, MINI_CHEETAH_N10_WEIGHT_MAX},
-        {MINI_CHEETAH_N10_P_INERTIA, 3, 4, 1, MINI_CHEETAH_N10_INERTIA_MIN, MINI_CHEETAH_N10_INERTIA_MAX},
+        {MINI_CHEETAH_N10_P_INERTIA, 3, 4, 1, MINI_CHEETAH_N10_INERTIA_MIN,
+            MINI_CHEETAH_N10_INERTIA_MAX},
         {MINI_CHEETAH_N10_P_POSITION, 1, 1, 3, 0.0, MINI_CHEETAH_N10_POSITION_MAX},
         {MINI_CHEETAH_N10_P_VELOCITY, 1, 1, 3, 0.0, MINI_CHEETAH_N10_VELOCITY_MAX},
         {MINI_CHEETAH_N10_P_ANGULAR_VELOCITY, 1, 1, 3, 0.0, MINI_CHEETAH_N10_ANGULAR_VELOCITY_MAX},
-        {MINI_CHEETAH_N10_P_FEET, 12 * MINI_CHEETAH_N10_N_FEET_SETS, 1, 1, 0.0, MINI_CHEETAH_N10_FOOT_MAX},
+        {MINI_CHEETAH_N10_P_FEET, 12 * MINI_CHEETAH_N10_N_FEET_SETS, 1, 1, 0.0,
+            MINI_CHEETAH_N10_FOOT_MAX},
         {MINI_CHEETAH_N10_P_REFERENCE, MINI_CHEETAH_N10_N, 12, 3, 0.0, MINI_CHEETAH_N10_ANGLE_MAX},
-        {MINI_CHEETAH_N10_P_REFERENCE + 3, MINI_CHEETAH_N10_N, 12, 3, 0.0, MINI_CHEETAH_N10_POSITION_MAX},
-        {MINI_CHEETAH_N10_P_REFERENCE + 6, MINI_CHEETAH_N10_N, 12, 3, 0.0, MINI_CHEETAH_N10_ANGULAR_VELOCITY_MAX},
-        {MINI_CHEETAH_N10_P_REFERENCE + 9, MINI_CHEETAH_N10_N, 12, 3, 0.0, MINI_CHEETAH_N10_VELOCITY_MAX},
+        {MINI_CHEETAH_N10_P_REFERENCE + 3, MINI_CHEETAH_N10_N, 12, 3, 0.0,
+            MINI_CHEETAH_N10_POSITION_MAX},
+        {MINI_CHEETAH_N10_P_REFERENCE + 6, MINI_CHEETAH_N10_N, 12, 3, 0.0,
+            MINI_CHEETAH_N10_ANGULAR_VELOCITY_MAX},
+        {MINI_CHEETAH_N10_P_REFERENCE + 9, MINI_CHEETAH_N10_N, 12, 3, 0.0,
+            MINI_CHEETAH_N10_VELOCITY_MAX},
     };
     unsigned k;
     int j, bad;
@@ -76,7 +86,9 @@ int mini_cheetah_n10_check_params(const double *p)
             return i;
         }
     }
-    if (!(p[MINI_CHEETAH_N10_P_MASS] > 0.0)) return MINI_CHEETAH_N10_P_MASS; /* signs first: |value| is checked below */
+    /* signs first: |value| is checked below
+     * */
+    if (!(p[MINI_CHEETAH_N10_P_MASS] > 0.0)) return MINI_CHEETAH_N10_P_MASS;
     if (!(p[MINI_CHEETAH_N10_P_MU] > 0.0)) return MINI_CHEETAH_N10_P_MU;
     if (!(p[MINI_CHEETAH_N10_P_F_MAX] > 0.0)) return MINI_CHEETAH_N10_P_F_MAX;
     if (!(p[MINI_CHEETAH_N10_P_DT] > 0.0)) return MINI_CHEETAH_N10_P_DT;
@@ -177,13 +189,15 @@ static void seed_active(mini_cheetah_n10_workspace *ws, int shift)
 /* Budget used up: make every foot's force of the last iterate satisfy its rows exactly
  * (fz clamped to [0, fmax], then fx, fy to [-mu fz, mu fz]; a force exactly on a face
  * stays there), so a robot is never handed forces outside its friction pyramid. */
-static void project_feet(mini_cheetah_n10_real *z, int m, mini_cheetah_n10_real mu, const mini_cheetah_n10_real *fmax)
+static void project_feet(mini_cheetah_n10_real *z, int m, mini_cheetah_n10_real mu,
+                         const mini_cheetah_n10_real *fmax)
 {
     int k;
     for (k = 0; k < m; ++k) {
         mini_cheetah_n10_real *f = z + 3 * k;
         mini_cheetah_n10_real lim;
-        f[2] = f[2] < (mini_cheetah_n10_real)0 ? (mini_cheetah_n10_real)0 : (f[2] > fmax[k] ? fmax[k] : f[2]);
+        f[2] = f[2] < (mini_cheetah_n10_real)0 ? (mini_cheetah_n10_real)0
+            : (f[2] > fmax[k] ? fmax[k] : f[2]);
         lim = mu * f[2];
         f[0] = f[0] < -lim ? -lim : (f[0] > lim ? lim : f[0]);
         f[1] = f[1] < -lim ? -lim : (f[1] > lim ? lim : f[1]);
@@ -224,8 +238,11 @@ static int build(mini_cheetah_n10_workspace *ws, const double *p, int *bad)
         return MINI_CHEETAH_N10_INVALID_INPUT;
     }
 #ifdef MINI_CHEETAH_N10_EXACT_RICCATI /* the stage data of H (H itself is never formed) */
-    if (mini_cheetah_n10_ric_setup(&ws->ric, ws->a_d, ws->b_d, ws->q, in.alpha, ws->qp.foot, ws->qp.m) != 0) {
-        return MINI_CHEETAH_N10_NUMERICAL_ERROR; /* cannot happen: mini_cheetah_n10_condense lists the feet */
+    if (mini_cheetah_n10_ric_setup(&ws->ric, ws->a_d, ws->b_d, ws->q, in.alpha, ws->qp.foot,
+                                   ws->qp.m) != 0) {
+        /* cannot happen: mini_cheetah_n10_condense lists the feet
+         * */
+        return MINI_CHEETAH_N10_NUMERICAL_ERROR;
     }
 #endif
     return 0;
@@ -277,7 +294,9 @@ int mini_cheetah_n10_get_reduced_qp(mini_cheetah_n10_workspace *ws, int *foot, d
     return m;
 }
 
-int mini_cheetah_n10_solve(mini_cheetah_n10_workspace *ws, const double *p, const mini_cheetah_n10_settings *s, double *u, mini_cheetah_n10_info *info)
+int mini_cheetah_n10_solve(mini_cheetah_n10_workspace *ws, const double *p,
+                           const mini_cheetah_n10_settings *s, double *u,
+                               mini_cheetah_n10_info *info)
 {
     mini_cheetah_n10_settings defaults;
     mini_cheetah_n10_info loc;
@@ -321,7 +340,8 @@ int mini_cheetah_n10_solve(mini_cheetah_n10_workspace *ws, const double *p, cons
         mini_cheetah_n10_admm_default_settings(&as);
         if (s->max_iter > 0) as.max_iter = s->max_iter;
         as.warm_start = s->warm_start && ws->prev_m == m;
-        st = mini_cheetah_n10_admm_solve(&ws->solver, m, ws->qp.h, ws->qp.g, mu, ws->qp.fmax, &as, ws->z, &ai);
+        st = mini_cheetah_n10_admm_solve(&ws->solver, m, ws->qp.h, ws->qp.g, mu, ws->qp.fmax, &as,
+                                         ws->z, &ai);
         loc.iterations = ai.iterations;
         loc.primal_residual = (double)ai.primal_residual;
         loc.dual_residual = (double)ai.dual_residual;
@@ -344,12 +364,16 @@ int mini_cheetah_n10_solve(mini_cheetah_n10_workspace *ws, const double *p, cons
              * invalid input, as the dense build reports a non-finite H */
             ws->prev_m = 0;
             mini_cheetah_n10_exact_init(&ws->solver);
-            return finish(info, &loc, mini_cheetah_n10_ric_finite(&ws->ric) ? MINI_CHEETAH_N10_NUMERICAL_ERROR : MINI_CHEETAH_N10_INVALID_INPUT);
+            return finish(info, &loc,
+                          mini_cheetah_n10_ric_finite(&ws->ric) ? MINI_CHEETAH_N10_NUMERICAL_ERROR
+                              : MINI_CHEETAH_N10_INVALID_INPUT);
         }
-        st = mini_cheetah_n10_exact_solve_stagewise(&ws->solver, &ws->ric, ws->qp.g, mu, ws->qp.fmax, &es, ws->z,
+        st = mini_cheetah_n10_exact_solve_stagewise(&ws->solver, &ws->ric, ws->qp.g, mu,
+                                                    ws->qp.fmax, &es, ws->z,
                                         &ei);
 #else
-        st = mini_cheetah_n10_exact_solve(&ws->solver, m, ws->qp.h, ws->qp.g, mu, ws->qp.fmax, &es, ws->z, &ei);
+        st = mini_cheetah_n10_exact_solve(&ws->solver, m, ws->qp.h, ws->qp.g, mu, ws->qp.fmax, &es,
+                                          ws->z, &ei);
 #endif
         loc.iterations = ei.iterations;
         loc.n_active = ei.n_active;
@@ -364,7 +388,9 @@ int mini_cheetah_n10_solve(mini_cheetah_n10_workspace *ws, const double *p, cons
     }
     if (st != MINI_CHEETAH_N10_SOLVED && st != MINI_CHEETAH_N10_MAX_ITER) {
         ws->prev_m = 0;
-        return finish(info, &loc, st == MINI_CHEETAH_N10_INVALID_INPUT ? MINI_CHEETAH_N10_INVALID_INPUT : MINI_CHEETAH_N10_NUMERICAL_ERROR);
+        return finish(info, &loc,
+                      st == MINI_CHEETAH_N10_INVALID_INPUT ? MINI_CHEETAH_N10_INVALID_INPUT
+                          : MINI_CHEETAH_N10_NUMERICAL_ERROR);
     }
     for (i = 0; i < nv; ++i) {
         if (!isfinite((double)ws->z[i])) {

@@ -1,7 +1,8 @@
-#include "mini_cheetah_n10.h"
+#include "mini_cheetah_n10_internal.h"
 /**
  * @file mini_cheetah_n10_riccati.c
- * @brief Stage-wise (Riccati) factorisation of the reduced MPC Hessian (see mini_cheetah_n10_riccati.h).
+ * @brief Stage-wise (Riccati) factorisation of the reduced MPC Hessian (see
+ * mini_cheetah_n10_internal.h).
  */
 
 #include <math.h>
@@ -24,14 +25,15 @@
  * the statements even at -O2; a loop over c would keep acc in memory. */
 #define RIC_AXPY6(acc, a, x)                                                              \
     do {                                                                                 \
-        const mini_cheetah_n10_real a_ = (a);                                                        \
-        const mini_cheetah_n10_real *x_ = (x);                                                       \
+        const mini_cheetah_n10_real a_ = (a); \
+        const mini_cheetah_n10_real *x_ = (x); \
         (acc)[0] += a_ * x_[0]; (acc)[1] += a_ * x_[1];                                  \
         (acc)[2] += a_ * x_[2]; (acc)[3] += a_ * x_[3];                                  \
         (acc)[4] += a_ * x_[4]; (acc)[5] += a_ * x_[5];                                  \
     } while (0)
 /* x[0..11] . y[0..11] with four independent partial sums (short dependency chains). */
-static mini_cheetah_n10_real ric_dot12(const mini_cheetah_n10_real *x, const mini_cheetah_n10_real *y)
+static mini_cheetah_n10_real ric_dot12(const mini_cheetah_n10_real *x,
+                                       const mini_cheetah_n10_real *y)
 {
     const mini_cheetah_n10_real s0 = x[0] * y[0] + x[4] * y[4] + x[8] * y[8];
     const mini_cheetah_n10_real s1 = x[1] * y[1] + x[5] * y[5] + x[9] * y[9];
@@ -45,7 +47,8 @@ static mini_cheetah_n10_real ric_dot12(const mini_cheetah_n10_real *x, const min
         RIC_AXPY6((acc) + 6, a, (x) + 6);                                                \
     } while (0)
 
-int mini_cheetah_n10_ric_setup(mini_cheetah_n10_ric *r, const double *a_d, const double *b_d, const double *q,
+int mini_cheetah_n10_ric_setup(mini_cheetah_n10_ric *r, const double *a_d, const double *b_d,
+                               const double *q,
                    double alpha, const int *foot, int m)
 {
     const int n = MINI_CHEETAH_N10_N;
@@ -115,7 +118,8 @@ static void ric_terminal_cost(const mini_cheetah_n10_ric *r, mini_cheetah_n10_re
 }
 
 /* bp = B_j^T P (P symmetric): row j of B^T P. */
-static void ric_bp_row(const mini_cheetah_n10_real *bj, const mini_cheetah_n10_real *P, mini_cheetah_n10_real *bp)
+static void ric_bp_row(const mini_cheetah_n10_real *bj, const mini_cheetah_n10_real *P,
+                       mini_cheetah_n10_real *bp)
 {
     int i, c;
     for (c = 0; c < NX; ++c) {
@@ -128,18 +132,23 @@ static void ric_bp_row(const mini_cheetah_n10_real *bj, const mini_cheetah_n10_r
 
 /* Row j (columns 0..j) of the Cholesky factor L of the stage Gram matrix G = 2 alpha I + B^T P B,
  * with 1 / L_jj in ld[j], from bp = B_j^T P; -1 if the pivot is <= 0, inf or NaN. */
-static int ric_gram_row(mini_cheetah_n10_real alpha2, const mini_cheetah_n10_real *bt, const mini_cheetah_n10_real *bp, int nu, int j,
+static int ric_gram_row(mini_cheetah_n10_real alpha2, const mini_cheetah_n10_real *bt,
+                        const mini_cheetah_n10_real *bp, int nu, int j,
                         mini_cheetah_n10_real *l, mini_cheetah_n10_real *ld)
 {
     int c, e;
     for (c = 0; c <= j; ++c) {
         const mini_cheetah_n10_real *bc = bt + NX * c;
-        mini_cheetah_n10_real s = ric_dot12(bp, bc) + ((j == c) ? alpha2 : (mini_cheetah_n10_real)0);
+        mini_cheetah_n10_real s = ric_dot12(bp,
+                                            bc) + ((j == c) ? alpha2 : (mini_cheetah_n10_real)0);
         for (e = 0; e < c; ++e) {
             s -= l[nu * j + e] * l[nu * c + e];
         }
         if (j == c) {
-            if (!(s > (mini_cheetah_n10_real)0) || !(s - s == (mini_cheetah_n10_real)0)) { /* <= 0, inf or NaN */
+            /* <= 0, inf or NaN
+             * */
+            if (!(s > (mini_cheetah_n10_real)0)
+                || !(s - s == (mini_cheetah_n10_real)0)) {
                 return -1;
             }
             ld[j] = (mini_cheetah_n10_real)1 / MINI_CHEETAH_N10_RIC_SQRT(s);
@@ -153,7 +162,8 @@ static int ric_gram_row(mini_cheetah_n10_real alpha2, const mini_cheetah_n10_rea
 
 /* Row j of the gain K = L^-1 B^T P A: K_j = (bp A - sum_{e<j} L_je K_e) / L_jj, where
  * bp A = [bp1, bp1 F + bp2]; lj is row j of L, ldj = 1 / L_jj. */
-static void ric_gain_row(const mini_cheetah_n10_real *f, const mini_cheetah_n10_real *bp, const mini_cheetah_n10_real *lj,
+static void ric_gain_row(const mini_cheetah_n10_real *f, const mini_cheetah_n10_real *bp,
+                         const mini_cheetah_n10_real *lj,
                          mini_cheetah_n10_real ldj, int j, mini_cheetah_n10_real *kt)
 {
     mini_cheetah_n10_real mk[NX];
@@ -193,7 +203,8 @@ static int ric_stage_factor(mini_cheetah_n10_ric *r, int t, const mini_cheetah_n
 }
 
 /* n12 = (A^T P A)_12 = P11 F + P12. */
-static void ric_atpa_12(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *P, mini_cheetah_n10_real *n12)
+static void ric_atpa_12(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *P,
+                        mini_cheetah_n10_real *n12)
 {
     int i, c, e;
     for (i = 0; i < NH; ++i) {
@@ -211,7 +222,8 @@ static void ric_atpa_12(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_re
 }
 
 /* n22 = (A^T P A)_22 = F^T n12 + P21 F + P22. */
-static void ric_atpa_22(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *P, const mini_cheetah_n10_real *n12, mini_cheetah_n10_real *n22)
+static void ric_atpa_22(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *P,
+                        const mini_cheetah_n10_real *n12, mini_cheetah_n10_real *n22)
 {
     int i, c, e;
     for (i = 0; i < NH; ++i) {
@@ -241,7 +253,8 @@ static void ric_atpa(const mini_cheetah_n10_ric *r, mini_cheetah_n10_real *P)
         for (c = 0; c < NH; ++c) {
             P[NX * i + NH + c] = n12[NH * i + c];
             P[NX * (NH + c) + i] = n12[NH * i + c];
-            P[NX * (NH + i) + NH + c] = (mini_cheetah_n10_real)0.5 * (n22[NH * i + c] + n22[NH * c + i]);
+            P[NX * (NH + i) + NH + c] = (mini_cheetah_n10_real)0.5
+                * (n22[NH * i + c] + n22[NH * c + i]);
         }
     }
 }
@@ -291,7 +304,8 @@ int mini_cheetah_n10_ric_factor(mini_cheetah_n10_ric *r)
 }
 
 /* y = A x = [x1 + F x2; x2]. */
-static void ric_ax(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *x, mini_cheetah_n10_real *y)
+static void ric_ax(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *x,
+                   mini_cheetah_n10_real *y)
 {
     int i, c;
     for (i = 0; i < NH; ++i) {
@@ -306,7 +320,8 @@ static void ric_ax(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *x
 }
 
 /* y = A^T x = [x1; F^T x1 + x2]. */
-static void ric_atx(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *x, mini_cheetah_n10_real *y)
+static void ric_atx(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *x,
+                    mini_cheetah_n10_real *y)
 {
     int i, c;
     for (c = 0; c < NH; ++c) {
@@ -388,7 +403,8 @@ void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *
     }
 }
 
-void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *z, mini_cheetah_n10_real *out)
+void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *z,
+                                   mini_cheetah_n10_real *out)
 {
     const int n = r->n;
     mini_cheetah_n10_real lam[NX], ln[NX];

@@ -1,0 +1,236 @@
+/**
+ * @file mini_cheetah_n10_types.h
+ * @brief Solver-internal types held by mini_cheetah_n10_workspace; included by mini_cheetah_n10.h
+ *        (do not include it alone, do not use its members).
+ */
+#ifndef MINI_CHEETAH_N10_TYPES_H
+#define MINI_CHEETAH_N10_TYPES_H
+
+/* ---- Structure of the generated model ---- */
+#define MINI_CHEETAH_N10_ZOH_OFFSET 0.5 /**< c0 in A_d^k B_d = P1 + (k + c0) P2 */
+#define MINI_CHEETAH_N10_P1_NROWS 6 /**< non-zero rows of P1 */
+#define MINI_CHEETAH_N10_P2_NROWS 6 /**< non-zero rows of P2 */
+#define MINI_CHEETAH_N10_P_CROSS 0 /**< 1 if P1 and P2 share rows (cross terms needed) */
+#define MINI_CHEETAH_N10_MODEL_SZ_ARG 1 /**< arg pointers of mini_cheetah_n10_model */
+#define MINI_CHEETAH_N10_MODEL_SZ_RES 7 /**< res pointers of mini_cheetah_n10_model */
+#define MINI_CHEETAH_N10_MODEL_SZ_IW 0 /**< int work of mini_cheetah_n10_model */
+#define MINI_CHEETAH_N10_MODEL_SZ_W 54 /**< real work of mini_cheetah_n10_model */
+
+/* ---- config ---- */
+typedef double mini_cheetah_n10_real;         /**< Scalar type of every array (double build). */
+#define MINI_CHEETAH_N10_EPS 2.220446049250313e-16 /**< Machine epsilon of mini_cheetah_n10_real. */
+
+/* ---- condense ---- */
+/** stance feet in a horizon, at most
+ * */
+#define MINI_CHEETAH_N10_NFEET_MAX (4 * MINI_CHEETAH_N10_N)
+
+/** @brief Inputs of the condensing: the generated model's outputs (double, column-major). */
+typedef struct {
+    const double *x0;    /**< 13: initial state */
+    const double *a_d;   /**< 13 x 13: discrete A */
+    const double *p1;    /**< 13 x 12 N_FEET_SETS: dt B_c */
+    const double *p2;    /**< 13 x 12 N_FEET_SETS: dt^2 A_c B_c */
+    const double *q;     /**< 13: state weights (last 0) */
+    const double *x_ref; /**< 13 x N: targets of steps 1..N */
+    const double *contacts; /**< N x 4 row-major, 0 or 1 */
+    double alpha;        /**< input weight */
+    double f_max;        /**< fz bound of a stance foot */
+    int full;            /**< 1: fill both triangles of H; 0: only the upper one */
+} mini_cheetah_n10_condense_input;
+
+/** @brief The reduced QP: min 1/2 z'Hz + g'z over the forces of the m stance feet. */
+typedef struct {
+    int m;                             /**< stance feet; the QP has 3 m variables */
+    int foot[MINI_CHEETAH_N10_NFEET_MAX]; /**< m: 4 i + leg of each stance foot, ascending */
+    mini_cheetah_n10_real g[MINI_CHEETAH_N10_NV_MAX];          /**< 3m */
+    /** m: fz upper bound per stance foot
+     * */
+    mini_cheetah_n10_real fmax[MINI_CHEETAH_N10_NFEET_MAX];
+    /* scratch */
+    mini_cheetah_n10_real e_sum[MINI_CHEETAH_N10_N + 1][13];   /**< E_j */
+    mini_cheetah_n10_real f_sum[MINI_CHEETAH_N10_N + 1][13];   /**< F_j */
+} mini_cheetah_n10_condensed;
+
+/* ---- riccati ---- */
+#define MINI_CHEETAH_N10_RIC_NX 12       /**< physical states (gravity state dropped) */
+#define MINI_CHEETAH_N10_RIC_NU_MAX 12   /**< inputs of one stage (four stance feet) */
+
+/** @brief A factorised stage-wise Hessian. Declare one (static is fine). */
+typedef struct mini_cheetah_n10_ric {
+    int n;                                  /**< stages (MINI_CHEETAH_N10_N) */
+    int factored; /**< 1 after a successful mini_cheetah_n10_ric_factor() */
+    int m;                                  /**< stance feet; H is 3 m x 3 m */
+    int nu[MINI_CHEETAH_N10_N];                         /**< inputs of stage t (3 x stance feet) */
+    int off[MINI_CHEETAH_N10_N + 1];                    /**< offset of stage t in z; off[n] = 3 m */
+    int fstage[MINI_CHEETAH_N10_NFEET_MAX];             /**< stage of each stance foot */
+    mini_cheetah_n10_real f[36];                        /**< F, 6 x 6 row-major: A = [I F; 0 I] */
+    mini_cheetah_n10_real q2[MINI_CHEETAH_N10_RIC_NX];              /**< 2 Q (diagonal) */
+    mini_cheetah_n10_real alpha2;                       /**< 2 alpha */
+    /** B_t^T, nu_t x 12 row-major
+     * */
+    mini_cheetah_n10_real bt[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_NU_MAX
+                                                 * MINI_CHEETAH_N10_RIC_NX];
+    /** L_t, row-major, lower
+     * */
+    mini_cheetah_n10_real l[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_NU_MAX
+                                                * MINI_CHEETAH_N10_RIC_NU_MAX];
+    /** 1 / L_t(i, i)
+     * */
+    mini_cheetah_n10_real ldinv[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_NU_MAX];
+    /** K_t, nu_t x 12 row-major
+     * */
+    mini_cheetah_n10_real k[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_NU_MAX
+                                                * MINI_CHEETAH_N10_RIC_NX];
+    /* scratch */
+    /** states of a product
+     * */
+    mini_cheetah_n10_real x[(MINI_CHEETAH_N10_N + 1)
+                            * MINI_CHEETAH_N10_RIC_NX];
+} mini_cheetah_n10_ric;
+
+/* ---- exact ---- */
+/** Constraint rows per foot (4 pyramid faces, fz >= 0, fz <= fmax). */
+#define MINI_CHEETAH_N10_EXACT_ROWS_PER_FOOT 6
+/** Most feet a workspace holds (nv = 3 m <= MINI_CHEETAH_N10_NV_MAX). */
+#define MINI_CHEETAH_N10_EXACT_M_MAX (MINI_CHEETAH_N10_NV_MAX / 3)
+/** Most active constraints: the active set is kept linearly independent (at
+ *  most 3 rows per foot), so it never exceeds nv. */
+#define MINI_CHEETAH_N10_EXACT_NACT_MAX (3 * MINI_CHEETAH_N10_EXACT_M_MAX)
+/** Most ids a warm-start guess holds (every row of every foot). */
+#define MINI_CHEETAH_N10_EXACT_NGUESS_MAX \
+    (MINI_CHEETAH_N10_EXACT_ROWS_PER_FOOT * MINI_CHEETAH_N10_EXACT_M_MAX)
+
+/** Default settings.tol_primal (N).
+ * */
+#define MINI_CHEETAH_N10_EXACT_TOL_PRIMAL_DEFAULT ((mini_cheetah_n10_real)1e-9)
+/**
+ * What ::MINI_CHEETAH_N10_EXACT_SOLVED guarantees: every row of every foot holds, at the returned
+ * z,
+ * to within this tolerance as a Euclidean distance, (b - n^T f) / |n| <= tol, with
+ * tol = 10 tol_primal + 100 eps max(1, max_k fmax_k) (N), and the residuals are finite
+ * (checked on the returned z before saying so; else ::MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR).
+ * Double, defaults: 1e-8 N + 2.2e-14 max(1, f_max); float: 1e-2 N + 1.2e-5 max(1, f_max).
+ */
+#define MINI_CHEETAH_N10_EXACT_TOL_SOLVED(tol_primal, fmax_max) \
+    ((mini_cheetah_n10_real)10 * (tol_primal) + (mini_cheetah_n10_real)100 * MINI_CHEETAH_N10_EPS \
+        * (fmax_max))
+/** Friction coefficients accepted by the solver: MINI_CHEETAH_N10_EXACT_MU_MIN <= mu <=
+ * MINI_CHEETAH_N10_EXACT_MU_MAX
+ *  (the pyramid normals carry c = 1/mu and |n| = sqrt(1 + c^2) must stay finite). */
+#define MINI_CHEETAH_N10_EXACT_MU_MIN ((mini_cheetah_n10_real)1e-6)
+/** See MINI_CHEETAH_N10_EXACT_MU_MIN. */
+#define MINI_CHEETAH_N10_EXACT_MU_MAX ((mini_cheetah_n10_real)1e6)
+
+/**
+ * @brief Solver status, also the return value of mini_cheetah_n10_exact_solve()
+ *        (0 = no error).
+ */
+typedef enum mini_cheetah_n10_exact_status {
+    MINI_CHEETAH_N10_EXACT_SOLVED = 0, /**< z is the minimiser (KKT within tolerance): every
+                                         row holds within MINI_CHEETAH_N10_EXACT_TOL_SOLVED. */
+    MINI_CHEETAH_N10_EXACT_MAX_ITER = 1,        /**< Iteration budget used up; z is the last
+                                         iterate: optimal for the current active set,
+                                         lambda >= 0, but some row still violated. */
+    MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR = 2, /**< Cholesky of H failed (H not numerically
+                                         positive definite), a step broke down (no
+                                         finite step length, or no blocking row where
+                                         one is needed), or the final z misses a row by
+                                         more than MINI_CHEETAH_N10_EXACT_TOL_SOLVED; z = 0 if H
+                                         could not be factored or z was not finite,
+                                         else the last iterate. */
+    MINI_CHEETAH_N10_EXACT_INVALID_INPUT = 3    /**< Bad argument (NULL pointer, m out of
+                                         1..MINI_CHEETAH_N10_EXACT_M_MAX, non-finite H or g,
+                                         mu outside [MINI_CHEETAH_N10_EXACT_MU_MIN,
+                                         MINI_CHEETAH_N10_EXACT_MU_MAX], fmax <= 0 or non-finite);
+                                         z = 0
+                                         (z is not written when m is out of range,
+                                         as its length is then unknown). */
+} mini_cheetah_n10_exact_status;
+
+/** @brief Solver settings; fill with mini_cheetah_n10_exact_default_settings(). */
+typedef struct mini_cheetah_n10_exact_settings {
+    int max_iter;          /**< Most iterations (active-set changes) of the dual loop.
+                                The warm start's own iterations always run (at most
+                                1 + the number of guessed rows) and count toward it.
+                                Default 1000 (>= 3 nv for nv <= 333). */
+    int warm_start;        /**< 1: start from the active set stored in the work
+                                (previous solve or mini_cheetah_n10_exact_set_active()). 0: cold.
+                                Default 1. */
+    int reuse_factor;      /**< 1: H is unchanged since the last call that factored
+                                it with the same m, so the stored Cholesky factor is
+                                reused (H is then read only for the residuals).
+                                Ignored if no valid factor is stored. Default 0. */
+    int compute_residuals; /**< 1: compute info.dual_residual and info.objective from
+                                one product H z (nv^2 multiply-adds). 0: skip it;
+                                dual_residual = -1 and the objective comes from the
+                                multipliers. Default 1. */
+    mini_cheetah_n10_real tol_primal;  /**< A row counts as violated when its violation, as a
+                                Euclidean distance n^T f - b < -tol_primal |n|, in
+                                force units (N). Default 1e-9 (double), 1e-3 (float). */
+} mini_cheetah_n10_exact_settings;
+
+/** @brief What a solve did. */
+typedef struct mini_cheetah_n10_exact_info {
+    int status;               /**< ::mini_cheetah_n10_exact_status. */
+    int iterations;           /**< Iterations used: one per constraint added or dropped
+                                   in the dual active-set loop; a warm start counts one
+                                   for building the start plus one per row it drops. */
+    int n_active;             /**< Rows in the final active set. */
+    mini_cheetah_n10_real primal_residual;/**< max over rows of max(0, b - n^T f) (N). */
+    mini_cheetah_n10_real dual_residual;  /**< max_i |(H z + g - sum lambda_id n_id)_i|, or -1 if
+                                   settings.compute_residuals = 0. */
+    mini_cheetah_n10_real objective;      /**< 1/2 z^T H z + g^T z. */
+} mini_cheetah_n10_exact_info;
+
+/**
+ * @brief Workspace. Declare one per problem (static is fine); no other memory
+ *        is used. q = number of active rows (<= nv), nv = 3 m.
+ *
+ * Size, with NV = MINI_CHEETAH_N10_NV_MAX a multiple of 3:
+ *   (2 NV^2 + NV (NV + 1) / 2 + 10 NV + 1) sizeof(mini_cheetah_n10_real)
+ *   + (3 NV + NV / 3 + 4) sizeof(int)
+ * e.g. NV = 60: 78 KB, NV = 120: 300 KB, NV = 600: 7.3 MB in double (about half
+ * in float); sizeof(mini_cheetah_n10_exact_work) is authoritative.
+ */
+typedef struct mini_cheetah_n10_exact_work {
+    mini_cheetah_n10_real wa[MINI_CHEETAH_N10_EXACT_NACT_MAX
+                             * MINI_CHEETAH_N10_NV_MAX];
+        /**< q x nv, row-major, leading
+            dim
+                                                  nv: row i = H^-1 n_{active[i]}. */
+    mini_cheetah_n10_real r[MINI_CHEETAH_N10_EXACT_NACT_MAX * (MINI_CHEETAH_N10_EXACT_NACT_MAX + 1)
+                            / 2];
+                                             /**< q x q upper triangular, packed by
+                                                  columns (R(i,j) at j(j+1)/2 + i):
+                                                  N_A^T H^-1 N_A = R^T R. */
+    mini_cheetah_n10_real z0[MINI_CHEETAH_N10_NV_MAX]; /**< nv: unconstrained minimiser -H^-1 g. */
+    mini_cheetah_n10_real wp[MINI_CHEETAH_N10_NV_MAX]; /**< nv: H^-1 n_p of the row being added. */
+    mini_cheetah_n10_real step[MINI_CHEETAH_N10_NV_MAX]; /**< nv: primal step direction; scratch. */
+    /** q: multipliers of the active rows.
+     * */
+    mini_cheetah_n10_real lam[MINI_CHEETAH_N10_EXACT_NACT_MAX];
+    /** q: R^-T N_A^T H^-1 n_p; scratch.
+     * */
+    mini_cheetah_n10_real y[MINI_CHEETAH_N10_EXACT_NACT_MAX];
+    /** q: dual step direction; scratch.
+     * */
+    mini_cheetah_n10_real rdir[MINI_CHEETAH_N10_EXACT_NACT_MAX];
+    mini_cheetah_n10_real gc[MINI_CHEETAH_N10_EXACT_NACT_MAX]; /**< q: Givens cosines; scratch. */
+    mini_cheetah_n10_real gs[MINI_CHEETAH_N10_EXACT_NACT_MAX]; /**< q: Givens sines; scratch. */
+    /** q + 1: one column of R; scratch.
+     * */
+    mini_cheetah_n10_real col[MINI_CHEETAH_N10_EXACT_NACT_MAX
+                              + 1];
+    int active[MINI_CHEETAH_N10_EXACT_NACT_MAX];         /**< q: ids (6 k + row) of the active rows,
+                                                  in the order of R's columns. */
+    int guess[MINI_CHEETAH_N10_EXACT_NGUESS_MAX];        /**< n_guess: warm-start ids. */
+    int amask[MINI_CHEETAH_N10_EXACT_M_MAX];             /**< m: bit `row` set when id 6 k + row is
+                                                  active. */
+    int n_active;                            /**< q. */
+    int n_guess;                             /**< Number of ids in guess. */
+    int factor_nv;                           /**< nv of the stored factor, 0 if none. */
+    int reserved;                            /**< Padding, unused. */
+} mini_cheetah_n10_exact_work;
+
+#endif /* MINI_CHEETAH_N10_TYPES_H */
