@@ -76,15 +76,17 @@ def test_full_qp_export_only_on_request(tmp_path):
     plain = std_spec(5)
     folder = codegen.generate(plain, tmp_path / "plain")
     assert not list(folder.glob("*_qp_data.c"))
-    header = (folder / f"{plain.name}.h").read_text()
-    assert f"{plain.name}_qp(" not in header and f"{plain.name}_sparse_qp(" not in header
+    headers = "".join(h.read_text() for h in folder.glob("*.h"))
+    assert f"{plain.name}_qp(" not in headers and f"{plain.name}_sparse_qp(" not in headers
+    assert not (folder / f"{plain.name}_qp_data.h").exists()
     lib = build.compile_shared(build.problem_sources(folder), tmp_path / "libplain.so", include_dirs=[folder])
     p = cases.random_case(np.random.default_rng(1), horizon=5, kind="standing").params(plain)
     assert Solver(lib, plain).solve(p).status == "solved"
     full = with_qp_export(plain)
     folder = codegen.generate(full, tmp_path / "full")
     assert (folder / f"{full.name}_qp_data.c").exists()
-    assert f"{full.name}_sparse_qp(" in (folder / f"{full.name}.h").read_text()
+    assert f"{full.name}_sparse_qp(" in (folder / f"{full.name}_qp_data.h").read_text()
+    assert f"{full.name}_sparse_qp(" not in (folder / f"{full.name}.h").read_text()
 
 
 def test_power_factors_reproduce_discrete_powers():
