@@ -40,12 +40,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Iterator, Sequence
 
 from ._version import __version__
+from .cflags import STRICT_CFLAGS
 
 if TYPE_CHECKING:
     from .problem import ProblemSpec
 
 #: The flags every C source of the project builds under (C99, all warnings as errors).
-STRICT_CFLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion")
 OPT_CFLAGS = ("-O2",)
 #: Root of the installed package: what :func:`generator_digest` hashes.
 PACKAGE_DIR = Path(__file__).resolve().parent
