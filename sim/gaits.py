@@ -37,6 +37,7 @@ class GaitProfile:
     weight_changes: tuple[tuple[int, float], ...] = ()  # (index, value) over the robot's MPC weights
     mu: float | None = None  # MPC friction coefficient (None: the scenario's)
     go1_natural_vx: float | None = None
+    go1_alpha: float | None = None  # MPC force weight on go1 (None: SIM_COST's)
 
 
 # roll weight 2 and roll-rate weight 0.2 (trot: 0.25, 0): pace and gallop stand on one
@@ -46,7 +47,9 @@ _ROLL_STIFF = ((0, 2.0), (6, 0.2))
 GAIT_PROFILES: dict[str, GaitProfile] = {
     "standing": GaitProfile(natural_vx=0.0, low_vx=0.0),
     "trotting": GaitProfile(natural_vx=1.0, low_vx=0.3),
-    "trot_running": GaitProfile(natural_vx=2.0, low_vx=0.5, go1_natural_vx=1.5),
+    # go1 at 1.5 m/s: SIM_COST's alpha 1e-5 lets roll grow over the flight phases (37 deg
+    # at 3 s, a fall at 3.4 s); 4e-5 (the Mini Cheetah's) damps it
+    "trot_running": GaitProfile(natural_vx=2.0, low_vx=0.5, go1_natural_vx=1.5, go1_alpha=4e-5),
     "bounding": GaitProfile(natural_vx=1.5, low_vx=0.5, go1_natural_vx=1.0),
     "pronking": GaitProfile(natural_vx=1.0, low_vx=0.3),
     "pacing": GaitProfile(natural_vx=0.5, low_vx=0.2, foot_y=0.08, weight_changes=_ROLL_STIFF),

@@ -88,7 +88,7 @@ __all__ = ["Push", "Scenario", "SCENARIOS", "load_log", "save_log", "simulate", 
 # weights (0.05-0.2) remove it without noise but it comes back with measurement noise
 # or sideways. go1 keeps MIT's weights: with raised attitude weights its trot goes
 # unstable (growing roll / height oscillation); alpha 1e-5 (MIT 4e-5) keeps it at the
-# reference height. ``--mit-weights`` restores MIT's weights and alpha.
+# reference height (trot-running: 4e-5, its gait profile's ``go1_alpha``). ``--mit-weights`` restores MIT's weights and alpha.
 MIT_COST = (MIT_WEIGHTS, MIT_ALPHA)
 SIM_COST: dict[str, tuple[tuple[float, ...], float]] = {
     "mini_cheetah": ((0.25, 3.0, 10.0, 2.0, 2.0, 100.0, 0.0, 0.0, 2.0, 0.2, 0.2, 0.1), 4e-5),
@@ -238,8 +238,8 @@ def _ramp(current: float, target: float, rate: float, dt: float) -> float:
 def _robot_mpc_params(scenario: Scenario, spec) -> dict:
     """MPC robot/cost parameters: the spec's mass and inertia (MIT's for the Mini
     Cheetah, Pinocchio's otherwise), the scenario's weights (else the robot's with the
-    gait's changes), alpha and mu (the gait's if it has one; / sqrt 2 for the inscribed
-    pyramid); f_max MIT's 120 N scaled with mass for heavier robots."""
+    gait's changes), alpha (on go1 the gait's if it has one) and mu (the gait's if it
+    has one; / sqrt 2 for the inscribed pyramid); f_max MIT's 120 N scaled with mass for heavier robots."""
     f_max = scenario.f_max if scenario.f_max is not None else 120.0 * max(1.0, spec.mass / 9.0)
     weights, alpha = SIM_COST.get(scenario.robot, MIT_COST)
     weights = list(weights)
@@ -249,6 +249,8 @@ def _robot_mpc_params(scenario: Scenario, spec) -> dict:
         for k, value in profile.weight_changes:
             weights[k] = value
         mu = profile.mu if profile.mu is not None else mu
+        if scenario.robot == "go1" and profile.go1_alpha is not None:
+            alpha = profile.go1_alpha
     if scenario.inscribed_pyramid:
         mu /= np.sqrt(2.0)
     return {

@@ -145,3 +145,19 @@ def test_validation_report_merges_rerun_rows(tmp_path):
     assert report.plots == {}  # b's old failure plot went with its old row
     assert report.summary() == "2/3 rows pass; failed: a (fell)"
     assert text.rstrip().endswith("b falls: roll.") and text.count(NOTES_HEADER) == 1
+
+
+def test_go1_trot_running_gets_its_gait_alpha():
+    """go1's trot-running uses its profile's alpha (sim/gaits.py); other gaits, the Mini
+    Cheetah, an explicit alpha and gait_settings=False keep theirs."""
+    from mpcgen.sim.gaits import GAIT_PROFILES
+    from mpcgen.sim.simulate import SIM_COST
+
+    go1 = spec_for_robot("go1", horizon=10, dt=0.026)
+    run = SCENARIOS["trot"].with_(robot="go1", gait="trot_running", vx=1.5)
+    assert _robot_mpc_params(run, go1)["alpha"] == GAIT_PROFILES["trot_running"].go1_alpha != SIM_COST["go1"][1]
+    assert _robot_mpc_params(run.with_(gait="trotting"), go1)["alpha"] == SIM_COST["go1"][1]
+    assert _robot_mpc_params(run.with_(gait_settings=False), go1)["alpha"] == SIM_COST["go1"][1]
+    assert _robot_mpc_params(run.with_(alpha=2e-5), go1)["alpha"] == 2e-5
+    mc = spec_for_robot("mini_cheetah", horizon=10, dt=0.026)
+    assert _robot_mpc_params(run.with_(robot="mini_cheetah"), mc)["alpha"] == SIM_COST["mini_cheetah"][1]
