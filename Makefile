@@ -34,7 +34,7 @@ build: setup ## compile the committed problems with strict flags
 	done
 
 test: setup ## run the whole test suite (Python, and through it the C tests, ASan/UBSan and valgrind)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q --durations=20
 
 test-c: setup ## only the C runtime tests (cmocka), the ASan/UBSan soak and the valgrind soak
 	$(MAKE) -C tests/c check PROBLEM_DIR=$(CURDIR)/generated/mini_cheetah_n10 PROBLEM=mini_cheetah_n10
