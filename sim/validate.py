@@ -17,10 +17,14 @@ allow, see :func:`rows`):
 * not ideal: motor model + payload (30 % of the robot's mass, 3 cm ahead of the CoM,
   not told to the MPC) + 2 ms leg-command latency + the MPC one step (13 ticks) late +
   measurement noise 1: trot 1 and 2 m/s, turn 1 rad/s, 5 N s push: no fall.
+* float (issue 13): stand, trot 1 m/s, bound 1.5 m/s and the 3 N s push again with the
+  problem generated in float (:data:`FLOAT_ROWS`), the double rows' criteria.
 
 ``--out FILE.md`` writes the table with a plot per row (``--plots DIR``) and a filmstrip
 per terrain row (PNG key frames, rendered offscreen by ``python -m mpcgen.sim.render``
 with ``MUJOCO_GL=egl``). Runs go in parallel over ``--workers`` processes (default 2).
+``--only NAME... --merge`` reruns a few rows into the existing report (other rows,
+their pictures and its hand-written ``## Notes`` section stay).
 """
 from __future__ import annotations
 
