@@ -294,23 +294,122 @@ int mini_cheetah_n10_get_reduced_qp(mini_cheetah_n10_workspace *ws, int *foot, d
     return m;
 }
 
+/* Empty report: invalid input, nothing solved yet. */
+static void info_reset(mini_cheetah_n10_info *loc)
+{
+    loc->status = MINI_CHEETAH_N10_INVALID_INPUT;
+    loc->iterations = 0;
+    loc->n_stance = 0;
+    loc->n_active = 0;
+    loc->bad_param = -1;
+    loc->primal_residual = 0.0;
+    loc->dual_residual = 0.0;
+    loc->objective = 0.0;
+}
+
+#ifdef MINI_CHEETAH_N10_SOLVER_ADMM
+/* QP solve (ADMM) of the condensed problem into ws->z; fills the solver part of *loc.
+ * Returns the solver's status. */
+static int solve_qp(mini_cheetah_n10_workspace *ws, const mini_cheetah_n10_settings *s, int m,
+                    mini_cheetah_n10_real mu, mini_cheetah_n10_info *loc)
+{
+    mini_cheetah_n10_admm_settings as;
+    mini_cheetah_n10_admm_info ai;
+    int st;
+    mini_cheetah_n10_admm_default_settings(&as);
+    if (s->max_iter > 0) as.max_iter = s->max_iter;
+    as.warm_start = s->warm_start && ws->prev_m == m;
+    st = mini_cheetah_n10_admm_solve(&ws->solver, m, ws->qp.h, ws->qp.g, mu, ws->qp.fmax, &as,
+                                     ws->z, &ai);
+    loc->iterations = ai.iterations;
+    loc->primal_residual = (double)ai.primal_residual;
+    loc->dual_residual = (double)ai.dual_residual;
+    loc->objective = (double)ai.objective;
+    return st;
+}
+#else
+/* QP solve (exact active set, warm started from the shifted previous active set) of the
+ * condensed problem into ws->z; fills the solver part of *loc. Returns the solver's
+ * status (MINI_CHEETAH_N10_INVALID_INPUT / _NUMERICAL_ERROR when the stage-wise factor fails). */
+static int solve_qp(mini_cheetah_n10_workspace *ws, const mini_cheetah_n10_settings *s, int m,
+                    mini_cheetah_n10_real mu, mini_cheetah_n10_info *loc)
+{
+    mini_cheetah_n10_exact_settings es;
+    mini_cheetah_n10_exact_info ei;
+    int st;
+    mini_cheetah_n10_exact_default_settings(&es);
+    if (s->max_iter > 0) es.max_iter = s->max_iter;
+    es.warm_start = 0;
+    if (s->warm_start && ws->prev_m > 0) {
+        seed_active(ws, s->warm_shift);
+        es.warm_start = 1;
+    }
+#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
+    (void)m; /* the stage data know their feet */
+    if (mini_cheetah_n10_ric_factor(&ws->ric) != 0) {
+        /* finite parameters can still overflow in the model (e.g. a huge alpha or dt):
+         * invalid input, as the dense build reports a non-finite H */
+        mini_cheetah_n10_exact_init(&ws->solver);
+        return mini_cheetah_n10_ric_finite(&ws->ric) ? MINI_CHEETAH_N10_NUMERICAL_ERROR
+            : MINI_CHEETAH_N10_INVALID_INPUT;
+    }
+    st = mini_cheetah_n10_exact_solve_stagewise(&ws->solver, &ws->ric, ws->qp.g, mu, ws->qp.fmax,
+                                                &es, ws->z,
+                                    &ei);
+#else
+    st = mini_cheetah_n10_exact_solve(&ws->solver, m, ws->qp.h, ws->qp.g, mu, ws->qp.fmax, &es,
+                                      ws->z, &ei);
+#endif
+    loc->iterations = ei.iterations;
+    loc->n_active = ei.n_active;
+    loc->primal_residual = (double)ei.primal_residual;
+    loc->dual_residual = (double)ei.dual_residual;
+    loc->objective = (double)ei.objective;
+    return st;
+}
+#endif
+
+/* Output: check the solver's answer, project it on the friction cones after an iteration
+ * limit and scatter the stance-foot forces into u. Returns the MPC status. */
+static int output_forces(mini_cheetah_n10_workspace *ws, int st, mini_cheetah_n10_real mu,
+                         double *u)
+{
+    const int m = ws->qp.m;
+    int i;
+    if (st != MINI_CHEETAH_N10_SOLVED && st != MINI_CHEETAH_N10_MAX_ITER) {
+        ws->prev_m = 0;
+        return st == MINI_CHEETAH_N10_INVALID_INPUT ? MINI_CHEETAH_N10_INVALID_INPUT
+            : MINI_CHEETAH_N10_NUMERICAL_ERROR;
+    }
+    for (i = 0; i < 3 * m; ++i) {
+        if (!isfinite((double)ws->z[i])) {
+            zero(u, MINI_CHEETAH_N10_NU);
+            ws->prev_m = 0;
+            return MINI_CHEETAH_N10_NUMERICAL_ERROR;
+        }
+    }
+    if (st == MINI_CHEETAH_N10_MAX_ITER) {
+        project_feet(ws->z, m, mu, ws->qp.fmax);
+    }
+    for (i = 0; i < m; ++i) {
+        const int k = ws->qp.foot[i];
+        u[3 * k] = (double)ws->z[3 * i];
+        u[3 * k + 1] = (double)ws->z[3 * i + 1];
+        u[3 * k + 2] = (double)ws->z[3 * i + 2];
+    }
+    return st;
+}
+
 int mini_cheetah_n10_solve(mini_cheetah_n10_workspace *ws, const double *p,
                            const mini_cheetah_n10_settings *s, double *u,
                                mini_cheetah_n10_info *info)
 {
     mini_cheetah_n10_settings defaults;
     mini_cheetah_n10_info loc;
-    int i, st, m, nv;
+    int i, st, m;
     mini_cheetah_n10_real mu;
 
-    loc.status = MINI_CHEETAH_N10_INVALID_INPUT;
-    loc.iterations = 0;
-    loc.n_stance = 0;
-    loc.n_active = 0;
-    loc.bad_param = -1;
-    loc.primal_residual = 0.0;
-    loc.dual_residual = 0.0;
-    loc.objective = 0.0;
+    info_reset(&loc);
     if (!ws || !p || !u) {
         if (u) zero(u, MINI_CHEETAH_N10_NU);
         return finish(info, &loc, MINI_CHEETAH_N10_INVALID_INPUT);
@@ -326,87 +425,16 @@ int mini_cheetah_n10_solve(mini_cheetah_n10_workspace *ws, const double *p,
         return finish(info, &loc, st);
     }
     m = ws->qp.m;
-    nv = 3 * m;
     loc.n_stance = m;
     if (m == 0) { /* all feet in swing over the whole horizon: nothing to decide */
         ws->prev_m = 0;
         return finish(info, &loc, MINI_CHEETAH_N10_SOLVED);
     }
     mu = (mini_cheetah_n10_real)p[MINI_CHEETAH_N10_P_MU];
-#ifdef MINI_CHEETAH_N10_SOLVER_ADMM
-    {
-        mini_cheetah_n10_admm_settings as;
-        mini_cheetah_n10_admm_info ai;
-        mini_cheetah_n10_admm_default_settings(&as);
-        if (s->max_iter > 0) as.max_iter = s->max_iter;
-        as.warm_start = s->warm_start && ws->prev_m == m;
-        st = mini_cheetah_n10_admm_solve(&ws->solver, m, ws->qp.h, ws->qp.g, mu, ws->qp.fmax, &as,
-                                         ws->z, &ai);
-        loc.iterations = ai.iterations;
-        loc.primal_residual = (double)ai.primal_residual;
-        loc.dual_residual = (double)ai.dual_residual;
-        loc.objective = (double)ai.objective;
-    }
-#else
-    {
-        mini_cheetah_n10_exact_settings es;
-        mini_cheetah_n10_exact_info ei;
-        mini_cheetah_n10_exact_default_settings(&es);
-        if (s->max_iter > 0) es.max_iter = s->max_iter;
-        es.warm_start = 0;
-        if (s->warm_start && ws->prev_m > 0) {
-            seed_active(ws, s->warm_shift);
-            es.warm_start = 1;
-        }
-#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
-        if (mini_cheetah_n10_ric_factor(&ws->ric) != 0) {
-            /* finite parameters can still overflow in the model (e.g. a huge alpha or dt):
-             * invalid input, as the dense build reports a non-finite H */
-            ws->prev_m = 0;
-            mini_cheetah_n10_exact_init(&ws->solver);
-            return finish(info, &loc,
-                          mini_cheetah_n10_ric_finite(&ws->ric) ? MINI_CHEETAH_N10_NUMERICAL_ERROR
-                              : MINI_CHEETAH_N10_INVALID_INPUT);
-        }
-        st = mini_cheetah_n10_exact_solve_stagewise(&ws->solver, &ws->ric, ws->qp.g, mu,
-                                                    ws->qp.fmax, &es, ws->z,
-                                        &ei);
-#else
-        st = mini_cheetah_n10_exact_solve(&ws->solver, m, ws->qp.h, ws->qp.g, mu, ws->qp.fmax, &es,
-                                          ws->z, &ei);
-#endif
-        loc.iterations = ei.iterations;
-        loc.n_active = ei.n_active;
-        loc.primal_residual = (double)ei.primal_residual;
-        loc.dual_residual = (double)ei.dual_residual;
-        loc.objective = (double)ei.objective;
-    }
-#endif
+    st = solve_qp(ws, s, m, mu, &loc);
     ws->prev_m = m;
     for (i = 0; i < m; ++i) {
         ws->prev_foot[i] = ws->qp.foot[i];
     }
-    if (st != MINI_CHEETAH_N10_SOLVED && st != MINI_CHEETAH_N10_MAX_ITER) {
-        ws->prev_m = 0;
-        return finish(info, &loc,
-                      st == MINI_CHEETAH_N10_INVALID_INPUT ? MINI_CHEETAH_N10_INVALID_INPUT
-                          : MINI_CHEETAH_N10_NUMERICAL_ERROR);
-    }
-    for (i = 0; i < nv; ++i) {
-        if (!isfinite((double)ws->z[i])) {
-            zero(u, MINI_CHEETAH_N10_NU);
-            ws->prev_m = 0;
-            return finish(info, &loc, MINI_CHEETAH_N10_NUMERICAL_ERROR);
-        }
-    }
-    if (st == MINI_CHEETAH_N10_MAX_ITER) {
-        project_feet(ws->z, m, mu, ws->qp.fmax);
-    }
-    for (i = 0; i < m; ++i) {
-        const int k = ws->qp.foot[i];
-        u[3 * k] = (double)ws->z[3 * i];
-        u[3 * k + 1] = (double)ws->z[3 * i + 1];
-        u[3 * k + 2] = (double)ws->z[3 * i + 2];
-    }
-    return finish(info, &loc, st);
+    return finish(info, &loc, output_forces(ws, st, mu, u));
 }

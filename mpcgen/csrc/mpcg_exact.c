@@ -499,15 +499,12 @@ static int exact_fail(int status, int nv, mpcg_real *z, mpcg_exact_info *info)
     return status;
 }
 
-/**
- * Warm start: adds the stored guess (filtered), solves for the multipliers of
- * the equality-constrained problem, drops rows with negative multipliers until
- * lambda >= 0, and sets z = z0 + W^T lambda. Returns the iterations used.
- */
-static int exact_warm_start(mpcg_exact_work *w, const exact_prob *p, mpcg_real *z)
+/* Warm start, add the guess: each stored row (filtered: in range, not yet active,
+ * independent) joins the active set with multiplier 0. */
+static void exact_warm_add_guess(mpcg_exact_work *w, const exact_prob *p)
 {
     const int nv = p->nv;
-    int gi, i, iters;
+    int gi, i;
     for (gi = 0; gi < w->n_guess; ++gi) {
         const int id = w->guess[gi];
         const int q = w->n_active;
@@ -539,13 +536,14 @@ static int exact_warm_start(mpcg_exact_work *w, const exact_prob *p, mpcg_real *
             break;
         }
     }
-    if (w->n_active == 0) { /* nothing of the guess was kept: a cold start */
-        for (i = 0; i < nv; ++i) {
-            z[i] = w->z0[i];
-        }
-        return 0;
-    }
-    iters = 1;
+}
+
+/* Warm start, drop negative multipliers: solve S lambda = b_A - N_A z0 and drop the most
+ * negative row until lambda >= 0 (rounding-negative ones set to 0). Returns the
+ * iterations used. */
+static int exact_warm_drop_negative(mpcg_exact_work *w, const exact_prob *p)
+{
+    int i, iters = 1;
     for (;;) {
         const int q = w->n_active;
         int kmin = -1;
@@ -584,6 +582,26 @@ static int exact_warm_start(mpcg_exact_work *w, const exact_prob *p, mpcg_real *
             break;
         }
     }
+    return iters;
+}
+
+/**
+ * Warm start: adds the stored guess (filtered), solves for the multipliers of
+ * the equality-constrained problem, drops rows with negative multipliers until
+ * lambda >= 0, and sets z = z0 + W^T lambda. Returns the iterations used.
+ */
+static int exact_warm_start(mpcg_exact_work *w, const exact_prob *p, mpcg_real *z)
+{
+    const int nv = p->nv;
+    int i, iters;
+    exact_warm_add_guess(w, p);
+    if (w->n_active == 0) { /* nothing of the guess was kept: a cold start */
+        for (i = 0; i < nv; ++i) {
+            z[i] = w->z0[i];
+        }
+        return 0;
+    }
+    iters = exact_warm_drop_negative(w, p);
     exact_z_from_lam(w, nv, z);
     return iters;
 }
@@ -857,175 +875,211 @@ int mpcg_exact_solve_stagewise(mpcg_exact_work *w, mpcg_ric *H, const mpcg_real 
 }
 #endif
 
-/* The dual active-set loop and the report, once H's factor (dense or stage-wise) is in
- * place. */
-static int exact_core(mpcg_exact_work *w, const exact_prob *pr, const mpcg_real *H,
-                      const mpcg_real *g, const mpcg_exact_settings *sp, mpcg_real *z,
-                      mpcg_exact_info *info)
+/* Start: the unconstrained minimiser z0 = -H^-1 g, then a warm (stored active set) or
+ * cold (z = z0) start. Returns the iterations used. */
+static int exact_start(mpcg_exact_work *w, const exact_prob *prob, const mpcg_real *g,
+                       int warm_start, mpcg_real *z)
 {
-    const exact_prob prob = *pr;
-    const mpcg_exact_settings set = *sp;
-    const int m = prob.m, nv = prob.nv;
-    int i, k, iter = 0, status = MPCG_EXACT_SOLVED;
-    int pend_id = -1;          /* row being added when the budget ran out */
-    mpcg_real pend_lam = 0;
-
+    const int m = prob->m, nv = prob->nv;
+    int i, k;
     for (i = 0; i < nv; ++i) {
         w->z0[i] = -g[i];
     }
 #ifdef MPCG_EXACT_RICCATI
-    (void)H;
-    mpcg_ric_solve(prob.ric, w->z0, prob.ric->n - 1);
+    mpcg_ric_solve(prob->ric, w->z0, prob->ric->n - 1);
 #else
     mpcg_trsv_upper_t(w->u, w->udinv, nv, 0, w->z0);
     mpcg_trsv_upper(w->u, w->udinv, nv, w->z0);
 #endif
-
-    /* ---- start: warm (stored active set) or cold (z = z0) ---- */
     w->n_active = 0;
     for (k = 0; k < m; ++k) {
         w->amask[k] = 0;
     }
-    if (set.warm_start && w->n_guess > 0) {
-        iter = exact_warm_start(w, &prob, z);
-    } else {
-        for (i = 0; i < nv; ++i) {
-            z[i] = w->z0[i];
+    if (warm_start && w->n_guess > 0) {
+        return exact_warm_start(w, prob, z);
+    }
+    for (i = 0; i < nv; ++i) {
+        z[i] = w->z0[i];
+    }
+    return 0;
+}
+
+/* Step direction in the dual: y = R^-T N_A^T H^-1 n_p, rdir = S^-1 N_A^T H^-1 n_p = R^-1 y
+ * and d2 = n_p^T H^-1 n_p - |y|^2. Returns 1 when row p depends on the active rows
+ * (structurally or numerically). */
+static int exact_step_direction(mpcg_exact_work *w, const exact_prob *prob, int p, mpcg_real *d2)
+{
+    const int q = w->n_active;
+    int i, dep = exact_dependent(w, p, w->rdir);
+    if (!dep) {
+        const mpcg_real spp = exact_cdot(prob, p, w->wp);
+        mpcg_real d = spp;
+        for (i = 0; i < q; ++i) {
+            w->y[i] = exact_cdot(prob, w->active[i], w->wp);
+        }
+        exact_r_solve_t(w, q, w->y);
+        for (i = 0; i < q; ++i) {
+            d -= w->y[i] * w->y[i];
+            w->rdir[i] = w->y[i];
+        }
+        exact_r_solve(w, q, w->rdir);
+        *d2 = d;
+        if (!(d > MPCG_EXACT_TOL_PIVOT * spp)) {
+            dep = 1; /* numerically dependent */
         }
     }
+    return dep;
+}
 
-    /* ---- dual active-set loop ---- */
+/* Dual step length: the largest t1 keeping lambda - t1 rdir >= 0 (MPCG_EXACT_BIG when no
+ * multiplier blocks) and in *kd its blocking row, or -1. */
+static mpcg_real exact_dual_step_length(const mpcg_exact_work *w, int q, int *kd)
+{
+    mpcg_real t1 = MPCG_EXACT_BIG;
+    int i;
+    *kd = -1;
+    for (i = 0; i < q; ++i) {
+        if (w->rdir[i] > (mpcg_real)0) {
+            const mpcg_real t = w->lam[i] / w->rdir[i];
+            if (t < t1) {
+                t1 = t;
+                *kd = i;
+            }
+        }
+    }
+    return t1;
+}
+
+/* Primal step length: step = H^-1 (n_p - N_A rdir) = wp - W^T rdir and the t2 >= 0 that
+ * makes row p hold with equality. Returns 0, or MPCG_EXACT_NUMERICAL_ERROR. */
+static int exact_primal_step_length(mpcg_exact_work *w, const exact_prob *prob, int p,
+                                    const mpcg_real *z, mpcg_real *t2)
+{
+    const int nv = prob->nv;
+    mpcg_real ns, viol, t;
+    exact_copy(w->step, w->wp, nv);
+    mpcg_gemtv_sub(w->wa, w->n_active, nv, w->rdir, w->step);
+    ns = exact_cdot(prob, p, w->step);
+    if (!(ns > (mpcg_real)0)) {
+        return MPCG_EXACT_NUMERICAL_ERROR;
+    }
+    viol = exact_cdot(prob, p, z) - exact_rhs(prob, p);
+    t = -viol / ns;
+    if (t < (mpcg_real)0) {
+        t = 0;
+    }
+    if (!exact_is_finite(t)) {
+        return MPCG_EXACT_NUMERICAL_ERROR; /* step length overflowed */
+    }
+    *t2 = t;
+    return 0;
+}
+
+/* Take the full step and add: z += t2 step, lambda follows and row p becomes active with
+ * multiplier lam_p. Returns MPCG_EXACT_SOLVED, or MPCG_EXACT_NUMERICAL_ERROR. */
+static int exact_full_step_add(mpcg_exact_work *w, const exact_prob *prob, int p, mpcg_real t2,
+                               mpcg_real lam_p, mpcg_real d2, mpcg_real *z)
+{
+    const int q = w->n_active, nv = prob->nv;
+    int i;
+    for (i = 0; i < nv; ++i) {
+        z[i] += t2 * w->step[i];
+    }
+    exact_dual_update(w, q, t2, -1);
+    exact_copy(w->wa + q * nv, w->wp, nv);
+    if (exact_push(w, p, lam_p, w->y, MPCG_EXACT_SQRT(d2)) != 0) {
+        return MPCG_EXACT_NUMERICAL_ERROR;
+    }
+    return MPCG_EXACT_SOLVED;
+}
+
+/* Take the partial step and drop: z += t1 step, lambda follows and row kd
+ * (0 <= kd < q) leaves the active set. */
+static void exact_partial_step_drop(mpcg_exact_work *w, const exact_prob *prob, mpcg_real t1,
+                                    int kd, mpcg_real *z)
+{
+    const int nv = prob->nv;
+    int i;
+    for (i = 0; i < nv; ++i) {
+        z[i] += t1 * w->step[i];
+    }
+    exact_dual_update(w, w->n_active, t1, kd);
+    (void)exact_drop(w, prob, kd);
+}
+
+/* Adds the most violated row p: dual-only steps (p dependent: a row leaves), partial steps
+ * (a blocking row leaves) and a final full step (p joins). Counts iterations in *iter;
+ * termination when the budget runs out mid-way reports p and its multiplier in *pend_id,
+ * *pend_lam. Returns MPCG_EXACT_SOLVED (p added), _MAX_ITER or _NUMERICAL_ERROR. */
+static int exact_add_row(mpcg_exact_work *w, const exact_prob *prob, int max_iter, int p,
+                         mpcg_real *z, int *iter, int *pend_id, mpcg_real *pend_lam)
+{
+    mpcg_real lam_p = 0;
+    exact_hinv_normal(w, prob, p, w->wp);
     for (;;) {
-        const int p = exact_most_violated(w, &prob, z, set.tol_primal);
-        mpcg_real lam_p = 0;
-        if (p < 0) {
-            break;
+        const int q = w->n_active;
+        int dep, kd;
+        mpcg_real t1, d2 = 0, t2 = 0;
+        if (*iter >= max_iter) {
+            *pend_id = p;
+            *pend_lam = lam_p;
+            return MPCG_EXACT_MAX_ITER;
         }
-        if (iter >= set.max_iter) {
-            status = MPCG_EXACT_MAX_ITER;
-            break;
-        }
-        exact_hinv_normal(w, &prob, p, w->wp);
-        for (;;) {
-            const int q = w->n_active;
-            int dep, kd = -1;
-            mpcg_real t1 = MPCG_EXACT_BIG, d2 = 0, t2, ns, viol;
-            if (iter >= set.max_iter) {
-                status = MPCG_EXACT_MAX_ITER;
-                pend_id = p;
-                pend_lam = lam_p;
-                break;
-            }
-            ++iter;
-            dep = exact_dependent(w, p, w->rdir);
-            if (!dep) {
-                /* y = R^-T N_A^T H^-1 n_p,  rdir = S^-1 N_A^T H^-1 n_p = R^-1 y. */
-                mpcg_real spp = exact_cdot(&prob, p, w->wp);
-                for (i = 0; i < q; ++i) {
-                    w->y[i] = exact_cdot(&prob, w->active[i], w->wp);
-                }
-                exact_r_solve_t(w, q, w->y);
-                d2 = spp;
-                for (i = 0; i < q; ++i) {
-                    d2 -= w->y[i] * w->y[i];
-                    w->rdir[i] = w->y[i];
-                }
-                exact_r_solve(w, q, w->rdir);
-                if (!(d2 > MPCG_EXACT_TOL_PIVOT * spp)) {
-                    dep = 1; /* numerically dependent */
-                }
-            }
-            /* Largest dual step keeping lambda >= 0. */
-            for (i = 0; i < q; ++i) {
-                if (w->rdir[i] > (mpcg_real)0) {
-                    const mpcg_real t = w->lam[i] / w->rdir[i];
-                    if (t < t1) {
-                        t1 = t;
-                        kd = i;
-                    }
-                }
-            }
-            if (dep) {
-                /* Pure dual step: z does not move, a row of the foot leaves. */
-                if (kd < 0) {
-                    status = MPCG_EXACT_NUMERICAL_ERROR; /* would be infeasible */
-                    break;
-                }
-                exact_dual_update(w, q, t1, kd);
-                lam_p += t1;
-                if (exact_drop(w, &prob, kd) != 0) {
-                    status = MPCG_EXACT_NUMERICAL_ERROR;
-                    break;
-                }
-                continue;
-            }
-            /* Primal step direction: step = H^-1 (n_p - N_A rdir) = wp - W^T rdir. */
-            exact_copy(w->step, w->wp, nv);
-            mpcg_gemtv_sub(w->wa, q, nv, w->rdir, w->step);
-            ns = exact_cdot(&prob, p, w->step);
-            if (!(ns > (mpcg_real)0)) {
-                status = MPCG_EXACT_NUMERICAL_ERROR;
-                break;
-            }
-            viol = exact_cdot(&prob, p, z) - exact_rhs(&prob, p);
-            t2 = -viol / ns;
-            if (t2 < (mpcg_real)0) {
-                t2 = 0;
-            }
-            if (!exact_is_finite(t2)) {
-                status = MPCG_EXACT_NUMERICAL_ERROR; /* step length overflowed */
-                break;
-            }
-            if (kd < 0 || t2 <= t1) {
-                /* Full step: p becomes active (also when no multiplier blocks, however
-                 * long the step: t1 = big then only marks "no blocking row"). */
-                for (i = 0; i < nv; ++i) {
-                    z[i] += t2 * w->step[i];
-                }
-                exact_dual_update(w, q, t2, -1);
-                lam_p += t2;
-                exact_copy(w->wa + q * nv, w->wp, nv);
-                if (exact_push(w, p, lam_p, w->y, MPCG_EXACT_SQRT(d2)) != 0) {
-                    status = MPCG_EXACT_NUMERICAL_ERROR;
-                }
-                break;
-            }
-            /* Partial step: row kd (0 <= kd < q) leaves the active set. */
-            for (i = 0; i < nv; ++i) {
-                z[i] += t1 * w->step[i];
+        ++*iter;
+        dep = exact_step_direction(w, prob, p, &d2);
+        t1 = exact_dual_step_length(w, q, &kd);
+        if (dep) {
+            /* Pure dual step: z does not move, a row of the foot leaves. */
+            if (kd < 0) {
+                return MPCG_EXACT_NUMERICAL_ERROR; /* would be infeasible */
             }
             exact_dual_update(w, q, t1, kd);
             lam_p += t1;
-            (void)exact_drop(w, &prob, kd);
+            if (exact_drop(w, prob, kd) != 0) {
+                return MPCG_EXACT_NUMERICAL_ERROR;
+            }
+            continue;
         }
-        if (status != MPCG_EXACT_SOLVED) {
-            break;
+        if (exact_primal_step_length(w, prob, p, z, &t2) != 0) {
+            return MPCG_EXACT_NUMERICAL_ERROR;
         }
+        if (kd < 0 || t2 <= t1) {
+            /* Full step: p becomes active (also when no multiplier blocks, however
+             * long the step: t1 = big then only marks "no blocking row"). */
+            lam_p += t2;
+            return exact_full_step_add(w, prob, p, t2, lam_p, d2, z);
+        }
+        exact_partial_step_drop(w, prob, t1, kd, z);
+        lam_p += t1;
     }
+}
 
-    /* ---- finish: recompute z from the multipliers (removes drift) ---- */
+/* Finish and refine: recompute z from the multipliers (removes drift) and refine once,
+ * zero a non-finite z, check every row, and keep the active set for the next warm start.
+ * Returns the final status. */
+static int exact_finish(mpcg_exact_work *w, const exact_prob *prob, mpcg_real tol_primal,
+                        int status, mpcg_real *z)
+{
+    const int nv = prob->nv;
+    int i, bad = 0;
     if (status == MPCG_EXACT_SOLVED) {
         exact_z_from_lam(w, nv, z);
-        exact_refine(w, &prob, z);
+        exact_refine(w, prob, z);
     }
-    {
-        int bad = 0;
+    for (i = 0; i < nv; ++i) {
+        bad |= !exact_is_finite(z[i]);
+    }
+    if (bad) {
+        w->n_active = 0;
+        w->n_guess = 0;
+        status = MPCG_EXACT_NUMERICAL_ERROR;
         for (i = 0; i < nv; ++i) {
-            bad |= !exact_is_finite(z[i]);
-        }
-        if (bad) {
-            w->n_active = 0;
-            w->n_guess = 0;
-            status = MPCG_EXACT_NUMERICAL_ERROR;
-            for (i = 0; i < nv; ++i) {
-                z[i] = 0;
-            }
+            z[i] = 0;
         }
     }
-    if (status == MPCG_EXACT_SOLVED && !exact_accept(&prob, z, set.tol_primal)) {
+    if (status == MPCG_EXACT_SOLVED && !exact_accept(prob, z, tol_primal)) {
         status = MPCG_EXACT_NUMERICAL_ERROR; /* the answer does not satisfy every row */
     }
-    /* Keep the active set for the next warm start. */
     if (status == MPCG_EXACT_NUMERICAL_ERROR) {
         w->n_guess = 0;
     } else {
@@ -1034,6 +1088,38 @@ static int exact_core(mpcg_exact_work *w, const exact_prob *pr, const mpcg_real 
         }
         w->n_guess = w->n_active;
     }
+    return status;
+}
+
+/* The dual active-set loop and the report, once H's factor (dense or stage-wise) is in
+ * place. */
+static int exact_core(mpcg_exact_work *w, const exact_prob *pr, const mpcg_real *H,
+                      const mpcg_real *g, const mpcg_exact_settings *sp, mpcg_real *z,
+                      mpcg_exact_info *info)
+{
+    const exact_prob prob = *pr;
+    const mpcg_exact_settings set = *sp;
+    int iter, status = MPCG_EXACT_SOLVED;
+    int pend_id = -1;          /* row being added when the budget ran out */
+    mpcg_real pend_lam = 0;
+
+    iter = exact_start(w, &prob, g, set.warm_start, z);
+    /* ---- dual active-set loop: pick the most violated row, add it ---- */
+    for (;;) {
+        const int p = exact_most_violated(w, &prob, z, set.tol_primal);
+        if (p < 0) {
+            break; /* termination: every row holds */
+        }
+        if (iter >= set.max_iter) {
+            status = MPCG_EXACT_MAX_ITER; /* termination: budget spent */
+            break;
+        }
+        status = exact_add_row(w, &prob, set.max_iter, p, z, &iter, &pend_id, &pend_lam);
+        if (status != MPCG_EXACT_SOLVED) {
+            break;
+        }
+    }
+    status = exact_finish(w, &prob, set.tol_primal, status, z);
     if (info != 0) {
         exact_report(w, &prob, set.compute_residuals, H, g, z, pend_id, pend_lam, info);
         info->status = status;

@@ -277,21 +277,112 @@ int mpcg_get_reduced_qp(mpcg_workspace *ws, int *foot, double *h, double *g)
     return m;
 }
 
+/* Empty report: invalid input, nothing solved yet. */
+static void info_reset(mpcg_info *loc)
+{
+    loc->status = MPCG_INVALID_INPUT;
+    loc->iterations = 0;
+    loc->n_stance = 0;
+    loc->n_active = 0;
+    loc->bad_param = -1;
+    loc->primal_residual = 0.0;
+    loc->dual_residual = 0.0;
+    loc->objective = 0.0;
+}
+
+#ifdef MPCG_SOLVER_ADMM
+/* QP solve (ADMM) of the condensed problem into ws->z; fills the solver part of *loc.
+ * Returns the solver's status. */
+static int solve_qp(mpcg_workspace *ws, const mpcg_settings *s, int m, mpcg_real mu, mpcg_info *loc)
+{
+    mpcg_admm_settings as;
+    mpcg_admm_info ai;
+    int st;
+    mpcg_admm_default_settings(&as);
+    if (s->max_iter > 0) as.max_iter = s->max_iter;
+    as.warm_start = s->warm_start && ws->prev_m == m;
+    st = mpcg_admm_solve(&ws->solver, m, ws->qp.h, ws->qp.g, mu, ws->qp.fmax, &as, ws->z, &ai);
+    loc->iterations = ai.iterations;
+    loc->primal_residual = (double)ai.primal_residual;
+    loc->dual_residual = (double)ai.dual_residual;
+    loc->objective = (double)ai.objective;
+    return st;
+}
+#else
+/* QP solve (exact active set, warm started from the shifted previous active set) of the
+ * condensed problem into ws->z; fills the solver part of *loc. Returns the solver's
+ * status (MPCG_INVALID_INPUT / _NUMERICAL_ERROR when the stage-wise factor fails). */
+static int solve_qp(mpcg_workspace *ws, const mpcg_settings *s, int m, mpcg_real mu, mpcg_info *loc)
+{
+    mpcg_exact_settings es;
+    mpcg_exact_info ei;
+    int st;
+    mpcg_exact_default_settings(&es);
+    if (s->max_iter > 0) es.max_iter = s->max_iter;
+    es.warm_start = 0;
+    if (s->warm_start && ws->prev_m > 0) {
+        seed_active(ws, s->warm_shift);
+        es.warm_start = 1;
+    }
+#ifdef MPCG_EXACT_RICCATI
+    (void)m; /* the stage data know their feet */
+    if (mpcg_ric_factor(&ws->ric) != 0) {
+        /* finite parameters can still overflow in the model (e.g. a huge alpha or dt):
+         * invalid input, as the dense build reports a non-finite H */
+        mpcg_exact_init(&ws->solver);
+        return mpcg_ric_finite(&ws->ric) ? MPCG_NUMERICAL_ERROR : MPCG_INVALID_INPUT;
+    }
+    st = mpcg_exact_solve_stagewise(&ws->solver, &ws->ric, ws->qp.g, mu, ws->qp.fmax, &es, ws->z,
+                                    &ei);
+#else
+    st = mpcg_exact_solve(&ws->solver, m, ws->qp.h, ws->qp.g, mu, ws->qp.fmax, &es, ws->z, &ei);
+#endif
+    loc->iterations = ei.iterations;
+    loc->n_active = ei.n_active;
+    loc->primal_residual = (double)ei.primal_residual;
+    loc->dual_residual = (double)ei.dual_residual;
+    loc->objective = (double)ei.objective;
+    return st;
+}
+#endif
+
+/* Output: check the solver's answer, project it on the friction cones after an iteration
+ * limit and scatter the stance-foot forces into u. Returns the MPC status. */
+static int output_forces(mpcg_workspace *ws, int st, mpcg_real mu, double *u)
+{
+    const int m = ws->qp.m;
+    int i;
+    if (st != MPCG_SOLVED && st != MPCG_MAX_ITER) {
+        ws->prev_m = 0;
+        return st == MPCG_INVALID_INPUT ? MPCG_INVALID_INPUT : MPCG_NUMERICAL_ERROR;
+    }
+    for (i = 0; i < 3 * m; ++i) {
+        if (!isfinite((double)ws->z[i])) {
+            zero(u, MPCG_NU);
+            ws->prev_m = 0;
+            return MPCG_NUMERICAL_ERROR;
+        }
+    }
+    if (st == MPCG_MAX_ITER) {
+        project_feet(ws->z, m, mu, ws->qp.fmax);
+    }
+    for (i = 0; i < m; ++i) {
+        const int k = ws->qp.foot[i];
+        u[3 * k] = (double)ws->z[3 * i];
+        u[3 * k + 1] = (double)ws->z[3 * i + 1];
+        u[3 * k + 2] = (double)ws->z[3 * i + 2];
+    }
+    return st;
+}
+
 int mpcg_solve(mpcg_workspace *ws, const double *p, const mpcg_settings *s, double *u, mpcg_info *info)
 {
     mpcg_settings defaults;
     mpcg_info loc;
-    int i, st, m, nv;
+    int i, st, m;
     mpcg_real mu;
 
-    loc.status = MPCG_INVALID_INPUT;
-    loc.iterations = 0;
-    loc.n_stance = 0;
-    loc.n_active = 0;
-    loc.bad_param = -1;
-    loc.primal_residual = 0.0;
-    loc.dual_residual = 0.0;
-    loc.objective = 0.0;
+    info_reset(&loc);
     if (!ws || !p || !u) {
         if (u) zero(u, MPCG_NU);
         return finish(info, &loc, MPCG_INVALID_INPUT);
@@ -307,80 +398,16 @@ int mpcg_solve(mpcg_workspace *ws, const double *p, const mpcg_settings *s, doub
         return finish(info, &loc, st);
     }
     m = ws->qp.m;
-    nv = 3 * m;
     loc.n_stance = m;
     if (m == 0) { /* all feet in swing over the whole horizon: nothing to decide */
         ws->prev_m = 0;
         return finish(info, &loc, MPCG_SOLVED);
     }
     mu = (mpcg_real)p[MPCG_P_MU];
-#ifdef MPCG_SOLVER_ADMM
-    {
-        mpcg_admm_settings as;
-        mpcg_admm_info ai;
-        mpcg_admm_default_settings(&as);
-        if (s->max_iter > 0) as.max_iter = s->max_iter;
-        as.warm_start = s->warm_start && ws->prev_m == m;
-        st = mpcg_admm_solve(&ws->solver, m, ws->qp.h, ws->qp.g, mu, ws->qp.fmax, &as, ws->z, &ai);
-        loc.iterations = ai.iterations;
-        loc.primal_residual = (double)ai.primal_residual;
-        loc.dual_residual = (double)ai.dual_residual;
-        loc.objective = (double)ai.objective;
-    }
-#else
-    {
-        mpcg_exact_settings es;
-        mpcg_exact_info ei;
-        mpcg_exact_default_settings(&es);
-        if (s->max_iter > 0) es.max_iter = s->max_iter;
-        es.warm_start = 0;
-        if (s->warm_start && ws->prev_m > 0) {
-            seed_active(ws, s->warm_shift);
-            es.warm_start = 1;
-        }
-#ifdef MPCG_EXACT_RICCATI
-        if (mpcg_ric_factor(&ws->ric) != 0) {
-            /* finite parameters can still overflow in the model (e.g. a huge alpha or dt):
-             * invalid input, as the dense build reports a non-finite H */
-            ws->prev_m = 0;
-            mpcg_exact_init(&ws->solver);
-            return finish(info, &loc, mpcg_ric_finite(&ws->ric) ? MPCG_NUMERICAL_ERROR : MPCG_INVALID_INPUT);
-        }
-        st = mpcg_exact_solve_stagewise(&ws->solver, &ws->ric, ws->qp.g, mu, ws->qp.fmax, &es, ws->z,
-                                        &ei);
-#else
-        st = mpcg_exact_solve(&ws->solver, m, ws->qp.h, ws->qp.g, mu, ws->qp.fmax, &es, ws->z, &ei);
-#endif
-        loc.iterations = ei.iterations;
-        loc.n_active = ei.n_active;
-        loc.primal_residual = (double)ei.primal_residual;
-        loc.dual_residual = (double)ei.dual_residual;
-        loc.objective = (double)ei.objective;
-    }
-#endif
+    st = solve_qp(ws, s, m, mu, &loc);
     ws->prev_m = m;
     for (i = 0; i < m; ++i) {
         ws->prev_foot[i] = ws->qp.foot[i];
     }
-    if (st != MPCG_SOLVED && st != MPCG_MAX_ITER) {
-        ws->prev_m = 0;
-        return finish(info, &loc, st == MPCG_INVALID_INPUT ? MPCG_INVALID_INPUT : MPCG_NUMERICAL_ERROR);
-    }
-    for (i = 0; i < nv; ++i) {
-        if (!isfinite((double)ws->z[i])) {
-            zero(u, MPCG_NU);
-            ws->prev_m = 0;
-            return finish(info, &loc, MPCG_NUMERICAL_ERROR);
-        }
-    }
-    if (st == MPCG_MAX_ITER) {
-        project_feet(ws->z, m, mu, ws->qp.fmax);
-    }
-    for (i = 0; i < m; ++i) {
-        const int k = ws->qp.foot[i];
-        u[3 * k] = (double)ws->z[3 * i];
-        u[3 * k + 1] = (double)ws->z[3 * i + 1];
-        u[3 * k + 2] = (double)ws->z[3 * i + 2];
-    }
-    return finish(info, &loc, st);
+    return finish(info, &loc, output_forces(ws, st, mu, u));
 }
