@@ -79,7 +79,9 @@ extern "C" {
 #define MINI_CHEETAH_N10_P_DT 211 /**< dt: 1 */
 
 /* ---- Accepted parameter ranges and constants ---- */
-#define MINI_CHEETAH_N10_MODEL_NOUT 7 /**< outputs of the generated model function */
+/** Entries of b_d, p1 and p2 (NX x 12 S, S = N_FEET_SETS). */
+#define MINI_CHEETAH_N10_B_SIZE \
+    (MINI_CHEETAH_N10_NX * MINI_CHEETAH_N10_NU_STEP * MINI_CHEETAH_N10_N_FEET_SETS)
 
 /* Accepted parameter ranges (mini_cheetah_n10_check_params; anything outside is invalid input, u =
  * 0).
@@ -131,11 +133,9 @@ typedef enum mini_cheetah_n10_status {
 typedef struct mini_cheetah_n10_settings {
     int max_iter;   /**< iteration budget of the QP solver, 0 = its default. */
     int warm_start; /**< 1: seed the solver from the previous update's active set, shifted by
-                         warm_shift. Default 0. Measured on MuJoCo trots: where lateral
-                         pushes on a mu = 0.3 floor make friction rows bind across the
-                         horizon, 13% fewer iterations (1431 vs 1639 over 251 ticks); where
-                         only step-0 rows bind (2.5 m/s) the shifted guess is wrong and costs
-                         more (160 vs 82); the smooth 1 m/s trot binds nothing. */
+                         warm_shift. Default 0: it saves iterations only where active
+                         rows persist across the shift (measured warm against cold: see
+                         bench/README.md and docs/FORMULATION.md, warm start). */
     int warm_shift; /**< MPC steps the horizon advanced since that update: the active
                          set of foot (step i, leg) seeds (i - warm_shift, leg). Default 1
                          (consecutive MPC ticks); 0 for the same problem again. */
@@ -158,13 +158,13 @@ typedef struct mini_cheetah_n10_info {
 
 /** @brief Everything an update needs; declare one (static is fine). */
 typedef struct mini_cheetah_n10_workspace {
-    double x0[13];                              /**< 13 */
-    double a_d[13 * 13];                        /**< 13 x 13, column-major */
-    double b_d[13 * 12 * MINI_CHEETAH_N10_N_FEET_SETS];     /**< 13 x 12 S, column-major */
-    double p1[13 * 12 * MINI_CHEETAH_N10_N_FEET_SETS];      /**< 13 x 12 S */
-    double p2[13 * 12 * MINI_CHEETAH_N10_N_FEET_SETS];      /**< 13 x 12 S */
-    double q[13];                               /**< 13 */
-    double x_ref[13 * MINI_CHEETAH_N10_N];                  /**< 13 x N */
+    double x0[MINI_CHEETAH_N10_NX];                         /**< NX */
+    double a_d[MINI_CHEETAH_N10_NX * MINI_CHEETAH_N10_NX]; /**< NX x NX, column-major */
+    double b_d[MINI_CHEETAH_N10_B_SIZE];                    /**< NX x 12 S, column-major */
+    double p1[MINI_CHEETAH_N10_B_SIZE];                     /**< NX x 12 S */
+    double p2[MINI_CHEETAH_N10_B_SIZE];                     /**< NX x 12 S */
+    double q[MINI_CHEETAH_N10_NX];                          /**< NX */
+    double x_ref[MINI_CHEETAH_N10_NX * MINI_CHEETAH_N10_N];             /**< NX x N */
     double model_w[MINI_CHEETAH_N10_MODEL_SZ_W + 1];        /**< CasADi work */
     int model_iw[MINI_CHEETAH_N10_MODEL_SZ_IW + 1];         /**< CasADi int work */
     mini_cheetah_n10_condensed qp;                          /**< reduced QP of the last update */

@@ -6,7 +6,7 @@
 
 #include <math.h>
 
-#define NXS 13
+#define NXS MINI_CHEETAH_N10_NX
 
 static const int p1_rows[MINI_CHEETAH_N10_P1_NROWS] = MINI_CHEETAH_N10_P1_ROWS;
 static const int p2_rows[MINI_CHEETAH_N10_P2_NROWS] = MINI_CHEETAH_N10_P2_ROWS;

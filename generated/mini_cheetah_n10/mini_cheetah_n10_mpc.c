@@ -6,6 +6,8 @@
 
 #include <math.h>
 
+#define MINI_CHEETAH_N10_MODEL_NOUT 7 /* outputs of the generated model function */
+
 void mini_cheetah_n10_default_settings(mini_cheetah_n10_settings *s)
 {
     s->max_iter = 0;

@@ -13,12 +13,12 @@
 #define MINI_CHEETAH_N10_RIC_SQRT(x) sqrt(x)
 #endif
 #define NX MINI_CHEETAH_N10_RIC_NX
-#define NXS 13 /* rows of the generated a_d / b_d (12 states + gravity) */
+#define NXS MINI_CHEETAH_N10_NX /* rows of the generated a_d / b_d (12 states + gravity) */
 
 /* The 12 states split as [first-order (roll, pitch, yaw, p) | their rates (w, v)]:
  * A = [I F; 0 I] with F = dt [R_z^T 0; 0 I] (6 x 6), exactly, for both discretisations
  * (A_c^2 vanishes on the physical states; codegen checks the structure of A_d). */
-#define NH 6
+#define NH MINI_CHEETAH_N10_RIC_NF
 
 /* acc[0..11] += a x[0..11] (or 0..5), written out with constant indices so that the
  * accumulator stays in registers (scalar replacement) and GCC's SLP vectoriser pairs

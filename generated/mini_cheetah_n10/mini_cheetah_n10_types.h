@@ -48,13 +48,16 @@ typedef struct {
      * */
     mini_cheetah_n10_real fmax[MINI_CHEETAH_N10_NFEET_MAX];
     /* scratch */
-    mini_cheetah_n10_real e_sum[MINI_CHEETAH_N10_N + 1][13];   /**< E_j */
-    mini_cheetah_n10_real f_sum[MINI_CHEETAH_N10_N + 1][13];   /**< F_j */
+    mini_cheetah_n10_real e_sum[MINI_CHEETAH_N10_N + 1][MINI_CHEETAH_N10_NX];   /**< E_j */
+    mini_cheetah_n10_real f_sum[MINI_CHEETAH_N10_N + 1][MINI_CHEETAH_N10_NX];   /**< F_j */
 } mini_cheetah_n10_condensed;
 
 /* ---- riccati ---- */
 #define MINI_CHEETAH_N10_RIC_NX 12       /**< physical states (gravity state dropped) */
 #define MINI_CHEETAH_N10_RIC_NU_MAX 12   /**< inputs of one stage (four stance feet) */
+#define MINI_CHEETAH_N10_RIC_NF 6        /**< F is NF x NF (the velocity-to-pose block of A) */
+/** Entries of F. */
+#define MINI_CHEETAH_N10_RIC_F_SIZE (MINI_CHEETAH_N10_RIC_NF * MINI_CHEETAH_N10_RIC_NF)
 
 /** @brief A factorised stage-wise Hessian. Declare one (static is fine). */
 typedef struct mini_cheetah_n10_ric {
@@ -64,7 +67,7 @@ typedef struct mini_cheetah_n10_ric {
     int nu[MINI_CHEETAH_N10_N];                         /**< inputs of stage t (3 x stance feet) */
     int off[MINI_CHEETAH_N10_N + 1];                    /**< offset of stage t in z; off[n] = 3 m */
     int fstage[MINI_CHEETAH_N10_NFEET_MAX];             /**< stage of each stance foot */
-    mini_cheetah_n10_real f[36];                        /**< F, 6 x 6 row-major: A = [I F; 0 I] */
+    mini_cheetah_n10_real f[MINI_CHEETAH_N10_RIC_F_SIZE]; /**< F, 6 x 6 row-major: A = [I F; 0 I] */
     mini_cheetah_n10_real q2[MINI_CHEETAH_N10_RIC_NX];              /**< 2 Q (diagonal) */
     mini_cheetah_n10_real alpha2;                       /**< 2 alpha */
     /** B_t^T, nu_t x 12 row-major

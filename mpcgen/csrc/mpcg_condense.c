@@ -6,7 +6,7 @@
 
 #include <math.h>
 
-#define NXS 13
+#define NXS MPCG_NX
 
 static const int p1_rows[MPCG_P1_NROWS] = MPCG_P1_ROWS;
 static const int p2_rows[MPCG_P2_NROWS] = MPCG_P2_ROWS;

@@ -24,6 +24,12 @@
 #ifndef MPCG_N_FEET_SETS
 #define MPCG_N_FEET_SETS 1
 #endif
+#ifndef MPCG_NX
+#define MPCG_NX 13 /**< state size: 12 states + gravity (the generated header sets it) */
+#endif
+#ifndef MPCG_NU_STEP
+#define MPCG_NU_STEP 12 /**< forces per step (the generated header sets it) */
+#endif
 #ifndef MPCG_ZOH_OFFSET
 #define MPCG_ZOH_OFFSET 0.5
 #endif
@@ -73,8 +79,8 @@ typedef struct {
     mpcg_real k11[16][9];              /**< fixed feet: K11 per leg pair, row-major 3 x 3 */
     mpcg_real k22[16][9];              /**< fixed feet: K22 per leg pair */
 #endif
-    mpcg_real e_sum[MPCG_N + 1][13];   /**< E_j */
-    mpcg_real f_sum[MPCG_N + 1][13];   /**< F_j */
+    mpcg_real e_sum[MPCG_N + 1][MPCG_NX];   /**< E_j */
+    mpcg_real f_sum[MPCG_N + 1][MPCG_NX];   /**< F_j */
 } mpcg_condensed;
 
 /**

@@ -6,6 +6,8 @@
 
 #include <math.h>
 
+#define MPCG_MODEL_NOUT 7 /* outputs of the generated model function */
+
 void mpcg_default_settings(mpcg_settings *s)
 {
     s->max_iter = 0;

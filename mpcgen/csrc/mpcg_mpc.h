@@ -34,11 +34,9 @@ typedef enum mpcg_status {
 typedef struct mpcg_settings {
     int max_iter;   /**< iteration budget of the QP solver, 0 = its default. */
     int warm_start; /**< 1: seed the solver from the previous update's active set, shifted by
-                         warm_shift. Default 0. Measured on MuJoCo trots: where lateral
-                         pushes on a mu = 0.3 floor make friction rows bind across the
-                         horizon, 13% fewer iterations (1431 vs 1639 over 251 ticks); where
-                         only step-0 rows bind (2.5 m/s) the shifted guess is wrong and costs
-                         more (160 vs 82); the smooth 1 m/s trot binds nothing. */
+                         warm_shift. Default 0: it saves iterations only where active
+                         rows persist across the shift (measured warm against cold: see
+                         bench/README.md and docs/FORMULATION.md, warm start). */
     int warm_shift; /**< MPC steps the horizon advanced since that update: the active
                          set of foot (step i, leg) seeds (i - warm_shift, leg). Default 1
                          (consecutive MPC ticks); 0 for the same problem again. */
@@ -56,17 +54,18 @@ typedef struct mpcg_info {
     double objective;          /**< 1/2 z'Hz + g'z of the reduced QP */
 } mpcg_info;
 
-#define MPCG_MODEL_NOUT 7 /**< outputs of the generated model function */
+/** Entries of b_d, p1 and p2 (NX x 12 S, S = N_FEET_SETS). */
+#define MPCG_B_SIZE (MPCG_NX * MPCG_NU_STEP * MPCG_N_FEET_SETS)
 
 /** @brief Everything an update needs; declare one (static is fine). */
 typedef struct mpcg_workspace {
-    double x0[13];                              /**< 13 */
-    double a_d[13 * 13];                        /**< 13 x 13, column-major */
-    double b_d[13 * 12 * MPCG_N_FEET_SETS];     /**< 13 x 12 S, column-major */
-    double p1[13 * 12 * MPCG_N_FEET_SETS];      /**< 13 x 12 S */
-    double p2[13 * 12 * MPCG_N_FEET_SETS];      /**< 13 x 12 S */
-    double q[13];                               /**< 13 */
-    double x_ref[13 * MPCG_N];                  /**< 13 x N */
+    double x0[MPCG_NX];                         /**< NX */
+    double a_d[MPCG_NX * MPCG_NX];              /**< NX x NX, column-major */
+    double b_d[MPCG_B_SIZE];                    /**< NX x 12 S, column-major */
+    double p1[MPCG_B_SIZE];                     /**< NX x 12 S */
+    double p2[MPCG_B_SIZE];                     /**< NX x 12 S */
+    double q[MPCG_NX];                          /**< NX */
+    double x_ref[MPCG_NX * MPCG_N];             /**< NX x N */
     double model_w[MPCG_MODEL_SZ_W + 1];        /**< CasADi work */
     int model_iw[MPCG_MODEL_SZ_IW + 1];         /**< CasADi int work */
     mpcg_condensed qp;                          /**< reduced QP of the last update */

@@ -40,6 +40,9 @@
 
 #define MPCG_RIC_NX 12       /**< physical states (gravity state dropped) */
 #define MPCG_RIC_NU_MAX 12   /**< inputs of one stage (four stance feet) */
+#define MPCG_RIC_NF 6        /**< F is NF x NF (the velocity-to-pose block of A) */
+/** Entries of F. */
+#define MPCG_RIC_F_SIZE (MPCG_RIC_NF * MPCG_RIC_NF)
 
 /** @brief A factorised stage-wise Hessian. Declare one (static is fine). */
 typedef struct mpcg_ric {
@@ -49,7 +52,7 @@ typedef struct mpcg_ric {
     int nu[MPCG_N];                         /**< inputs of stage t (3 x stance feet) */
     int off[MPCG_N + 1];                    /**< offset of stage t in z; off[n] = 3 m */
     int fstage[MPCG_NFEET_MAX];             /**< stage of each stance foot */
-    mpcg_real f[36];                        /**< F, 6 x 6 row-major: A = [I F; 0 I] */
+    mpcg_real f[MPCG_RIC_F_SIZE];           /**< F, 6 x 6 row-major: A = [I F; 0 I] */
     mpcg_real q2[MPCG_RIC_NX];              /**< 2 Q (diagonal) */
     mpcg_real alpha2;                       /**< 2 alpha */
     mpcg_real bt[MPCG_N][MPCG_RIC_NU_MAX * MPCG_RIC_NX]; /**< B_t^T, nu_t x 12 row-major */
