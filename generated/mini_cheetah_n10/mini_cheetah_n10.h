@@ -229,6 +229,13 @@ const char *mini_cheetah_n10_status_message(int status);
 /** @brief sizeof(mini_cheetah_n10_workspace), for bindings that allocate it themselves. */
 unsigned long mini_cheetah_n10_workspace_size(void);
 
+/** @brief sizeof(mini_cheetah_n10_info), for bindings that mirror the struct (checked at load). */
+unsigned long mini_cheetah_n10_info_size(void);
+
+/** @brief sizeof(mini_cheetah_n10_settings), for bindings that mirror the struct (checked at load).
+ * */
+unsigned long mini_cheetah_n10_settings_size(void);
+
 #ifdef __cplusplus
 }
 #endif

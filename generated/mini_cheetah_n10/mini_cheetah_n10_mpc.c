@@ -140,6 +140,16 @@ unsigned long mini_cheetah_n10_workspace_size(void)
     return (unsigned long)sizeof(mini_cheetah_n10_workspace);
 }
 
+unsigned long mini_cheetah_n10_info_size(void)
+{
+    return (unsigned long)sizeof(mini_cheetah_n10_info);
+}
+
+unsigned long mini_cheetah_n10_settings_size(void)
+{
+    return (unsigned long)sizeof(mini_cheetah_n10_settings);
+}
+
 static void zero(double *u, int n)
 {
     int i;

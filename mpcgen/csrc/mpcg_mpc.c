@@ -128,6 +128,16 @@ unsigned long mpcg_workspace_size(void)
     return (unsigned long)sizeof(mpcg_workspace);
 }
 
+unsigned long mpcg_info_size(void)
+{
+    return (unsigned long)sizeof(mpcg_info);
+}
+
+unsigned long mpcg_settings_size(void)
+{
+    return (unsigned long)sizeof(mpcg_settings);
+}
+
 static void zero(double *u, int n)
 {
     int i;

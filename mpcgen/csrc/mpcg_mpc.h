@@ -157,4 +157,10 @@ const char *mpcg_status_message(int status);
 /** @brief sizeof(mpcg_workspace), for bindings that allocate it themselves. */
 unsigned long mpcg_workspace_size(void);
 
+/** @brief sizeof(mpcg_info), for bindings that mirror the struct (checked at load). */
+unsigned long mpcg_info_size(void);
+
+/** @brief sizeof(mpcg_settings), for bindings that mirror the struct (checked at load). */
+unsigned long mpcg_settings_size(void);
+
 #endif /* MPCG_MPC_H */
