@@ -394,8 +394,8 @@ def _row_other(key: str, e: dict) -> str:
             f"{e['not_solved']} | {n} |")
 
 
-def render_readme(results: dict) -> str:
-    meta = results["meta"]
+def _readme_intro(meta: dict) -> list[str]:
+    """Title, how the bench was run, what the times and tolerances mean."""
     lines = [
         "# mpcgen bench results",
         "",
@@ -424,6 +424,13 @@ def render_readme(results: dict) -> str:
         "dense forms, sparse multistage on the sparse ones); qpOASES MPC preset (`setToMPC`, as MIT); DAQP and "
         "ours exact.",
         "",
+    ]
+    return lines
+
+
+def _readme_targets(results: dict) -> list[str]:
+    """The targets table."""
+    lines = [
         "## Targets",
         "",
         "| target | met | numbers |",
@@ -432,7 +439,12 @@ def render_readme(results: dict) -> str:
     for t in results["targets"]:
         met = "n/a" if t["met"] is None else ("yes" if t["met"] else "**no**")
         lines.append(f"| {t['target']} | {met} | {t['detail']} |")
-    hz = results["horizons"]
+    return lines
+
+
+def _readme_horizon_tables(hz: dict) -> list[str]:
+    """Per horizon and set: ours and every other solver, with the reference check."""
+    lines: list[str] = []
     for n in sorted(hz, key=int):
         for kind in ("trot", "random"):
             r = hz[n].get(kind)
@@ -459,6 +471,12 @@ def render_readme(results: dict) -> str:
                 lines.append(f"qpOASES repeated call (CasADi plugin, same Function, same reduced QP): "
                              f"{qc['first_iterations']} then {qc['repeat_iterations']} iterations "
                              f"({'hotstarts' if qc['hotstarts'] else 'does not hotstart'}).")
+    return lines
+
+
+def _readme_hard(results: dict, meta: dict) -> list[str]:
+    """The hard-problem section, when the run has one."""
+    lines: list[str] = []
     if results.get("hard"):
         lines += hard.render(results["hard"])
         hr = meta.get("hard_run")
@@ -466,6 +484,12 @@ def render_readme(results: dict) -> str:
             lines += [f"This section was re-run alone (`--hard-only`, {hr['config']} config, {hr['wall_s']:.0f} s, "
                       f"load average {hr['loadavg_end']} at its end); the sections above are from the run described "
                       "at the top.", ""]
+    return lines
+
+
+def _readme_scaling(hz: dict) -> list[str]:
+    """Time, sizes and instructions against the horizon (trot set)."""
+    lines: list[str] = []
     lines += ["", "## Scaling with the horizon (trot set)", "",
               "| N | ours update us | ours solve us | fastest other (reduced) us | qpOASES reduced warm us | "
               "workspace bytes | update code text / data / bss (linked) | objects text / data / bss | "
@@ -495,6 +519,13 @@ def render_readme(results: dict) -> str:
               "in with `--gc-sections` (bss = the static workspace). Instructions: callgrind, `<name>_solve` "
               "over a warm-started sequence of trot problems, exact solver, -O2.", "",
               "![time against horizon](time_vs_horizon.png)", ""]
+    return lines
+
+
+def render_readme(results: dict) -> str:
+    meta, hz = results["meta"], results["horizons"]
+    lines = [*_readme_intro(meta), *_readme_targets(results), *_readme_horizon_tables(hz),
+             *_readme_hard(results, meta), *_readme_scaling(hz)]
     return "\n".join(lines)
 
 

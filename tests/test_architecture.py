@@ -137,14 +137,12 @@ def test_import_graph_is_built_from_the_source():
     assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
 
 
-@pytest.mark.xfail(strict=False, reason="#11 in progress")
 def test_no_import_cycle():
     cycles = _cycles(import_graph())
     assert not cycles, "import cycles (imports inside functions count):\n" + "\n".join(
         " <-> ".join(c) for c in cycles)
 
 
-@pytest.mark.xfail(strict=False, reason="#11 in progress")
 def test_no_import_of_a_cli_module():
     g = import_graph()
     bad = sorted(f"{src} imports {dst}" for src, dsts in g.items() if src not in ENTRY_POINTS
@@ -212,7 +210,6 @@ def test_length_scans_see_functions():
     assert not any("casadi" in f for f, _, _ in c)
 
 
-@pytest.mark.xfail(strict=False, reason="#11 in progress")
 def test_no_long_function():
     long = sorted(f"{f}:{n}:{k}" for f, n, k in python_function_lengths() + c_function_lengths()
                   if k > MAX_FUNCTION_NLOC)

@@ -115,6 +115,12 @@ static double fz_foot_violation(const double *f, double mu, double fmax, double 
     return worst;
 }
 
+#ifdef FZ_ADMM
+/* white-box: the ADMM tolerances come from the solver's own default settings, which the
+ * public header does not declare (they live in the folder's internal header) */
+#include MPC_STR_(MPC_CAT_(MPC_PROBLEM, _internal).h)
+#endif
+
 static double fz_tolerance(double fmax, double az_norm)
 {
 #ifdef FZ_ADMM
