@@ -9,7 +9,6 @@ import tokenize
 from pathlib import Path
 
 import lizard
-import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 #: import name -> source folder (pyproject's package-dir)
