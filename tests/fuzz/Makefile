@@ -64,6 +64,14 @@ $(ADMM_DIR)/manifest.json: $(wildcard $(ROOT)/mpcgen/csrc/*)
 	$(PY) -m mpcgen.cli generate --robot mini_cheetah --horizon 10 --dt 0.026 --solver admm \
 	  --name $(ADMM_NAME) --out $(ADMM_DIR)
 
+# The ADMM problem's sources are known only once it is generated, and the object lists
+# below are read from its folder: so the public targets first generate it, then run the
+# real build in a second make that sees the folder.
+ifndef FZ_STAGE2
+.PHONY: fuzzers replays run replay
+fuzzers replays run replay: $(ADMM_DIR)/manifest.json
+	@$(MAKE) --no-print-directory -f $(HERE)/Makefile FZ_STAGE2=1 $@
+else
 # Objects of one (flavour, problem): problem sources (not the QP-data file, which _solve
 # never calls), runtime, fuzz_common and the target sources, all with the problem's macros.
 # $(1) flavour, $(2) problem name
@@ -117,6 +125,7 @@ run: $(FUZZERS)
 	  grep -E '^(stat::number_of_executed_units|Done|SUMMARY|fuzz invariant)' $(BUILD_DIR)/work/$$t.log | head -n 20; \
 	  if [ $$rc != 0 ]; then tail -n 40 $(BUILD_DIR)/work/$$t.log; exit $$rc; fi; \
 	done
+endif
 
 clean:
 	rm -rf $(BUILD_DIR)
