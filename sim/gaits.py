@@ -38,11 +38,23 @@ class GaitProfile:
     mu: float | None = None  # MPC friction coefficient (None: the scenario's)
     go1_natural_vx: float | None = None
     go1_alpha: float | None = None  # MPC force weight on go1 (None: SIM_COST's)
+    go1_mu: float | None = None  # MPC friction coefficient on go1 (None: ``mu``)
 
 
 # roll weight 2 and roll-rate weight 0.2 (trot: 0.25, 0): pace and gallop stand on one
 # side or one leg for 2-5 segments, and the trot's weak roll weight lets roll build up
 _ROLL_STIFF = ((0, 2.0), (6, 0.2))
+# pace and gallop also take the Mini Cheetah's pitch 3, height 100 and yaw-rate 2
+# (its SIM_COST values: no change there) on go1, whose MIT weights (0.25, 50, 0.3) let
+# the pace's pitch swing +-25 deg at ~1.2 Hz with vx 0 .. 1.1 m/s, and the gallop's
+# pitch reach 42 deg and roll run away at 5 s (after the roll inertia fix,
+# mpcgen.sim.simulate.MPC_INERTIA_SCALE)
+_STIFF_WEIGHTS = _ROLL_STIFF + ((1, 3.0), (5, 100.0), (8, 2.0))
+# go1's pace starts on one lateral pair at the standing feet's |y| 0.126 m, 0.255 m below
+# the CoM: a force through the CoM needs |f_y| / f_z = 0.49 > MIT's mu 0.4, so the MPC
+# can only stop the roll by lifting off (forces 0, roll 8 deg at 0.1 s, fall at 0.46 s);
+# it plans with mu 0.5 (the validation floor's friction is 0.9)
+_GO1_PACE_MU = 0.5
 
 GAIT_PROFILES: dict[str, GaitProfile] = {
     "standing": GaitProfile(natural_vx=0.0, low_vx=0.0),
@@ -52,8 +64,9 @@ GAIT_PROFILES: dict[str, GaitProfile] = {
     "trot_running": GaitProfile(natural_vx=2.0, low_vx=0.5, go1_natural_vx=1.5, go1_alpha=4e-5),
     "bounding": GaitProfile(natural_vx=1.5, low_vx=0.5, go1_natural_vx=1.0),
     "pronking": GaitProfile(natural_vx=1.0, low_vx=0.3),
-    "pacing": GaitProfile(natural_vx=0.5, low_vx=0.2, foot_y=0.08, weight_changes=_ROLL_STIFF),
-    "galloping": GaitProfile(natural_vx=2.0, low_vx=0.5, foot_y=0.04, weight_changes=_ROLL_STIFF),
+    "pacing": GaitProfile(natural_vx=0.5, low_vx=0.2, foot_y=0.08, weight_changes=_STIFF_WEIGHTS,
+                          go1_mu=_GO1_PACE_MU),
+    "galloping": GaitProfile(natural_vx=2.0, low_vx=0.5, foot_y=0.04, weight_changes=_STIFF_WEIGHTS),
     "walking": GaitProfile(natural_vx=0.5, low_vx=0.2),
 }
 

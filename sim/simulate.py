@@ -94,6 +94,17 @@ SIM_COST: dict[str, tuple[tuple[float, ...], float]] = {
     "mini_cheetah": ((0.25, 3.0, 10.0, 2.0, 2.0, 100.0, 0.0, 0.0, 2.0, 0.2, 0.2, 0.1), 4e-5),
     "go1": (MIT_WEIGHTS, 1e-5),
 }
+# Scale of the MPC's roll, pitch, yaw inertia (the robot spec's composite inertia of the
+# standing robot; scaled as D^1/2 I D^1/2). go1's legs are 57 % of its mass (7.5 of
+# 13.1 kg; the Mini Cheetah's 40 %) and its standing roll inertia 0.128 kg m^2 is mostly
+# theirs (trunk alone 0.020): with the stance feet held on the ground the legs do not
+# roll with the trunk, and the trunk rolls about 3 x faster under the MPC's forces than
+# the MPC predicts (measured with the Smith predictor's prediction against the state one
+# MPC step later: roll-rate changes of 1.3 / 7.7 / 7.5 rad/s where it predicted 0.4 / 2.6 /
+# 2.0). The MPC's roll gain is then ~3 x too high: with one MPC step of latency roll
+# oscillates at ~10 Hz while standing (+-43 deg, go1 non-ideal trot 1). Roll x 0.4
+# (0.051 kg m^2) matches the measured response; pitch and yaw stay.
+MPC_INERTIA_SCALE: dict[str, tuple[float, float, float]] = {"go1": (0.4, 1.0, 1.0)}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -237,9 +248,10 @@ def _ramp(current: float, target: float, rate: float, dt: float) -> float:
 
 def _robot_mpc_params(scenario: Scenario, spec) -> dict:
     """MPC robot/cost parameters: the spec's mass and inertia (MIT's for the Mini
-    Cheetah, Pinocchio's otherwise), the scenario's weights (else the robot's with the
-    gait's changes), alpha (on go1 the gait's if it has one) and mu (the gait's if it
-    has one; / sqrt 2 for the inscribed pyramid); f_max MIT's 120 N scaled with mass for heavier robots."""
+    Cheetah, Pinocchio's otherwise; the inertia scaled by MPC_INERTIA_SCALE), the
+    scenario's weights (else the robot's with the gait's changes), alpha and mu (the
+    gait's if it has them, on go1 its go1_* ones first; mu / sqrt 2 for the inscribed
+    pyramid); f_max MIT's 120 N scaled with mass for heavier robots."""
     f_max = scenario.f_max if scenario.f_max is not None else 120.0 * max(1.0, spec.mass / 9.0)
     weights, alpha = SIM_COST.get(scenario.robot, MIT_COST)
     weights = list(weights)
@@ -249,12 +261,14 @@ def _robot_mpc_params(scenario: Scenario, spec) -> dict:
         for k, value in profile.weight_changes:
             weights[k] = value
         mu = profile.mu if profile.mu is not None else mu
-        if scenario.robot == "go1" and profile.go1_alpha is not None:
-            alpha = profile.go1_alpha
+        if scenario.robot == "go1":
+            alpha = profile.go1_alpha if profile.go1_alpha is not None else alpha
+            mu = profile.go1_mu if profile.go1_mu is not None else mu
     if scenario.inscribed_pyramid:
         mu /= np.sqrt(2.0)
+    d = np.diag(np.sqrt(MPC_INERTIA_SCALE.get(scenario.robot, (1.0, 1.0, 1.0))))
     return {
-        "mass": spec.mass, "inertia": np.array(spec.inertia), "mu": mu, "f_max": f_max,
+        "mass": spec.mass, "inertia": d @ np.array(spec.inertia) @ d, "mu": mu, "f_max": f_max,
         "weights": np.array(scenario.weights if scenario.weights is not None else weights),
         "alpha": scenario.alpha if scenario.alpha is not None else alpha, "dt": scenario.dt_mpc,
     }

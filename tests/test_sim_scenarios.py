@@ -161,3 +161,46 @@ def test_go1_trot_running_gets_its_gait_alpha():
     assert _robot_mpc_params(run.with_(alpha=2e-5), go1)["alpha"] == 2e-5
     mc = spec_for_robot("mini_cheetah", horizon=10, dt=0.026)
     assert _robot_mpc_params(run.with_(robot="mini_cheetah"), mc)["alpha"] == SIM_COST["mini_cheetah"][1]
+
+
+def test_go1_mpc_roll_inertia_is_scaled_and_the_mini_cheetahs_is_not():
+    """The MPC (and its Smith predictor) gets go1's composite inertia with the roll
+    axis scaled by MPC_INERTIA_SCALE (D^1/2 I D^1/2: still symmetric positive definite);
+    the Mini Cheetah's is the spec's."""
+    from mpcgen.sim.simulate import MPC_INERTIA_SCALE
+
+    go1 = spec_for_robot("go1", horizon=10, dt=0.026)
+    inertia = np.asarray(_robot_mpc_params(SCENARIOS["trot"].with_(robot="go1"), go1)["inertia"])
+    spec_inertia = np.asarray(go1.inertia)
+    scale = np.asarray(MPC_INERTIA_SCALE["go1"])
+    np.testing.assert_allclose(np.diag(inertia), scale * np.diag(spec_inertia))
+    assert inertia[0, 0] < 0.5 * spec_inertia[0, 0]
+    np.testing.assert_allclose(inertia, inertia.T)
+    assert np.all(np.linalg.eigvalsh(inertia) > 0.0)
+    mc = spec_for_robot("mini_cheetah", horizon=10, dt=0.026)
+    np.testing.assert_array_equal(_robot_mpc_params(SCENARIOS["trot"], mc)["inertia"], np.asarray(mc.inertia))
+
+
+def test_pace_and_gallop_settings_change_go1_but_not_the_mini_cheetah():
+    """Pace and gallop weights are the Mini Cheetah's own SIM_COST values apart from the
+    stiff roll (so its rows do not change); go1's pace plans with its go1_mu."""
+    from mpcgen.sim.gaits import GAIT_PROFILES
+    from mpcgen.sim.simulate import SIM_COST
+
+    mc = spec_for_robot("mini_cheetah", horizon=10, dt=0.026)
+    go1 = spec_for_robot("go1", horizon=10, dt=0.026)
+    for gait in ("pacing", "galloping"):
+        sc = SCENARIOS["trot"].with_(gait=gait)
+        weights = np.asarray(_robot_mpc_params(sc, mc)["weights"])
+        expected = np.asarray(SIM_COST["mini_cheetah"][0])
+        expected[[0, 6]] = 2.0, 0.2
+        np.testing.assert_array_equal(weights, expected)
+        assert _robot_mpc_params(sc, mc)["mu"] == sc.mu
+        go1_weights = np.asarray(_robot_mpc_params(sc.with_(robot="go1"), go1)["weights"])
+        np.testing.assert_array_equal(go1_weights, expected)
+        assert not np.array_equal(go1_weights, np.asarray(SIM_COST["go1"][0]))
+    pace = SCENARIOS["trot"].with_(robot="go1", gait="pacing")
+    assert _robot_mpc_params(pace, go1)["mu"] == GAIT_PROFILES["pacing"].go1_mu > pace.mu
+    assert _robot_mpc_params(pace.with_(gait_settings=False), go1)["mu"] == pace.mu
+    assert _robot_mpc_params(pace.with_(inscribed_pyramid=True), go1)["mu"] == pytest.approx(
+        GAIT_PROFILES["pacing"].go1_mu / np.sqrt(2.0))
