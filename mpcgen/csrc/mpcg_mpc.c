@@ -11,8 +11,7 @@
 void mpcg_default_settings(mpcg_settings *s)
 {
     s->max_iter = 0;
-    s->warm_start = 0; /* measured (see mpcg_settings): saves iterations only when active rows
-                          persist across the shift */
+    s->warm_start = 1; /* measured on the recorded hard sets (see mpcg_settings) */
     s->warm_shift = 1;
 }
 
