@@ -522,10 +522,48 @@ def _readme_scaling(hz: dict) -> list[str]:
     return lines
 
 
+#: The Cortex-M results (issue #13), written by ``embedded/run.py report``.
+EMBEDDED_RESULTS = Path(__file__).resolve().parent.parent / "embedded" / "RESULTS.json"
+def _embedded_row(s: dict, runs: list[dict], clock_mhz: dict[str, int]) -> str:
+    """One size row and the instructions of the recorded sets at the same target, opt and N."""
+    sec = s["sections"]
+    rec = [r for r in runs if (r["target"], r["opt"], r["horizon"]) == (s["target"], s["opt"], s["horizon"])
+           and r["dataset"] in ("binding", "trot")]
+    med = max((r["insn_median"] for r in rec), default=None)
+    mx = max((r["insn_max"] for r in rec), default=None)
+    mhz = clock_mhz[s["target"]]
+    insn = f"{med:,.0f} / {mx:,} ({med / mhz / 1e3:.2f} / {mx / mhz / 1e3:.2f} ms)" if rec else "-"
+    ram = sec.get(".data", 0) + sec.get(".bss", 0)
+    return (f"| {s['target']} | {'float' if s['target'] == 'm4f' else 'double'} | {s['opt']} | {s['horizon']} | "
+            f"{sec.get('.text', 0):,} | {sec.get('.rodata', 0):,} | {ram:,} ({ram / 1024:.1f} KiB) | "
+            f"{s['workspace']:,} ({s['workspace'] / 1024:.1f} KiB) | {insn} |")
+
+
+def _readme_embedded(path: Path = EMBEDDED_RESULTS) -> list[str]:
+    """Cortex-M sizes and QEMU instruction counts (from embedded/RESULTS.json, if present)."""
+    if not path.exists():
+        return []
+    emb = json.loads(path.read_text())
+    lines = ["", "## Embedded: Cortex-M sizes and instructions (issue #13)", "",
+             "From `embedded/RESULTS.json` (`python embedded/run.py report`; method, accuracy in QEMU and the "
+             "full tables: [embedded/RESULTS.md](../embedded/RESULTS.md)). Problem + runtime + bare-metal "
+             "harness linked with `--gc-sections`; static RAM = .data + .bss; workspace = "
+             "`sizeof(<name>_workspace)` in the least-RAM layout (`--exact-w-rows 0`). Instructions per "
+             "`mpc_solve` (cold) over the recorded closed-loop sets (MuJoCo trot with binding friction rows, "
+             "bench trot), counted by QEMU (`-icount shift=0`): **executed instructions, not cycles**; the ms "
+             "assume 1 instruction per cycle at " + ", ".join(f"{mhz} MHz ({t})" for t, mhz in emb["clock_mhz"].items())
+             + ", zero wait states.", "",
+             "| target | scalar | opt | N | .text | .rodata | static RAM | workspace | "
+             "instructions median / max (ms) |", "|---|---|---|---|---|---|---|---|---|"]
+    lines += [_embedded_row(s, emb["runs"], emb["clock_mhz"]) for s in sorted(emb["sizes"], key=lambda s: (s["horizon"], s["target"],
+                                                                                       s["opt"]))]
+    return lines + [""]
+
+
 def render_readme(results: dict) -> str:
     meta, hz = results["meta"], results["horizons"]
     lines = [*_readme_intro(meta), *_readme_targets(results), *_readme_horizon_tables(hz),
-             *_readme_hard(results, meta), *_readme_scaling(hz)]
+             *_readme_hard(results, meta), *_readme_scaling(hz), *_readme_embedded()]
     return "\n".join(lines)
 
 

@@ -90,10 +90,17 @@ def toolchain_missing() -> list[str]:
 
 
 # ----------------------------------------------------------------------------- problems
+#: Rows of W = H^-1 N_A the boards' exact solver keeps: none, the least-RAM layout
+#: (``ProblemSpec.exact_w_rows``; hosted builds keep every row, the fastest).
+EXACT_W_ROWS = 0
+
+
 def problem_spec(*, horizon: int, scalar: Scalar) -> ProblemSpec:
-    """The Mini Cheetah problem of ``horizon`` (MIT defaults), named emb_n<N>_d|f."""
+    """The Mini Cheetah problem of ``horizon`` (MIT defaults) in the least-RAM layout,
+    named emb_n<N>_d|f."""
     suffix = "f" if scalar is Scalar.FLOAT else "d"
-    return ProblemSpec(name=f"emb_n{horizon}_{suffix}", horizon=horizon, scalar=scalar)
+    return ProblemSpec(name=f"emb_n{horizon}_{suffix}", horizon=horizon, scalar=scalar,
+                       exact_w_rows=EXACT_W_ROWS)
 
 
 def _digest(paths: Sequence[Path], extra: str = "") -> str:

@@ -234,7 +234,12 @@ def _method(root: Path) -> str:
             "branches, flash wait states; the M7's dual issue can be faster than 1 IPC).\n\n"
             f"Double-precision comparisons: the x86-64 host build (gcc, the project's strict flags, -O2) of the "
             f"same problem through `mpcgen.binding.Solver`, cold. Problems: Mini Cheetah, dt 0.026, exact solver "
-            f"(Riccati), generated as `emb_n<N>_d|f` (e.g. {b.spec.name}).\n")
+            f"(Riccati), generated as `emb_n<N>_d|f` (e.g. {b.spec.name}) with `exact_w_rows = "
+            f"{emb.EXACT_W_ROWS}` (`mpcgen generate --exact-w-rows {emb.EXACT_W_ROWS}`): the workspace keeps no row "
+            "of W = H^-1 N_A (q x nv reals, 57.6 KB of the float build at N = 10 otherwise) and applies W by one "
+            "more stage-wise solve per product instead; the x86 builds (bench, tests) keep every row, the "
+            "fastest (on x86 the least-RAM layout costs 15-35 % more instructions on binding sets, nothing "
+            "where no constraint binds).\n")
 
 
 def _ram_section(rows: list[SizeRow], root: Path) -> str:
@@ -269,7 +274,7 @@ def collect(root: Path, *, quick: bool) -> dict:
         runs += [r for r in run_rows(t, emb.Opt.OS, 10, root, quick=quick) if r.dataset != "mit"]
     promo = double_promotion(_build(emb.Target.M4F, emb.Opt.O2, 10, root))
     return {"sizes": [dataclasses.asdict(r) for r in sizes], "runs": [dataclasses.asdict(r) for r in runs],
-            "double_promotion": promo}
+            "double_promotion": promo, "clock_mhz": {t.value: t.clock_mhz for t in emb.Target}}
 
 
 def _summary(sizes: list[SizeRow], runs: list[RunRow]) -> str:

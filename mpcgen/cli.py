@@ -42,17 +42,23 @@ def _add_problem_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--export-full-qp", action="store_true",
                    help="also emit *_qp_data.c: the full condensed and sparse QP as C functions "
                         "(for your own QP solver; the MPC update never calls it)")
+    p.add_argument("--exact-w-rows", type=int, default=None, metavar="ROWS",
+                   help="exact solver: rows of W = H^-1 N_A the workspace keeps (default: all, the "
+                        "fastest; 0: none, the least RAM, for microcontrollers: each product with the "
+                        "rows not kept costs one more stage-wise solve)")
 
 
 def _spec_from_args(a: argparse.Namespace) -> ProblemSpec:
     if a.solver == "admm" and a.factorization == "riccati":
         raise SystemExit("mpcgen: --factorization riccati is for the exact solver (ADMM factorises H densely)")
+    if a.solver == "admm" and a.exact_w_rows is not None:
+        raise SystemExit("mpcgen: --exact-w-rows is for the exact solver")
     return api.spec_for_robot(a.robot, horizon=a.horizon, dt=a.dt, name=a.name, urdf=a.urdf, srdf=a.srdf,
                               discretization=Discretization(a.discretization), feet=FeetMode(a.feet),
                               scalar=a.scalar, solver=SolverKind(a.solver),
                               factorization=None if a.factorization is None else Factorization(a.factorization),
                               mass=a.mass, inertia=a.inertia, q_standing=a.q_standing,
-                              export_full_qp=a.export_full_qp)
+                              export_full_qp=a.export_full_qp, exact_w_rows=a.exact_w_rows)
 
 
 def cmd_generate(a: argparse.Namespace) -> int:

@@ -461,6 +461,9 @@ def _option_macros(spec: ProblemSpec, up: str) -> list[str]:
         lines.append(_define(up, "SOLVER_ADMM", 1, "QP solver: ADMM (else exact active set)"))
     if spec.scalar is Scalar.FLOAT:
         lines.append(_define(up, "USE_FLOAT", 1, "solver arithmetic in float"))
+    if spec.w_rows is not None:
+        lines.append(_define(up, "EXACT_W_ROWS", spec.w_rows,
+                             "rows of W = H^-1 N_A kept (the rest: one more solve each)"))
     dims: list[tuple[str, object, str]] = [
         ("N", spec.horizon, "horizon length"),
         ("NX", NX, "state size"),

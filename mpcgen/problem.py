@@ -185,6 +185,10 @@ class ProblemSpec:
     #: also emit ``*_qp_data.c``: the full condensed and sparse QP as CasADi C functions
     #: (for users' own solvers and for tests; the MPC update never calls them)
     export_full_qp: bool = False
+    #: exact solver: rows of W = H^-1 N_A its workspace keeps (the first active rows; products
+    #: with the others cost one more solve with H each). None: every row (the fastest);
+    #: 0: none (the least RAM, as the Cortex-M builds use).
+    exact_w_rows: int | None = None
 
     def __post_init__(self) -> None:
         check_horizon(self.horizon)
@@ -208,10 +212,22 @@ class ProblemSpec:
         else:
             fact = Factorization(self.factorization)
         object.__setattr__(self, "factorization", fact)
+        if self.exact_w_rows is not None:
+            w = self.exact_w_rows
+            if isinstance(w, bool) or not isinstance(w, int) or not 0 <= w <= self.nu:
+                raise ValueError(f"exact_w_rows must be an integer in 0..{self.nu} (12 N), got {w!r}")
         object.__setattr__(self, "inertia", tuple(tuple(float(v) for v in row) for row in self.inertia))
         object.__setattr__(self, "weights", tuple(float(w) for w in self.weights))
 
     # Dimensions ---------------------------------------------------------------
+    @property
+    def w_rows(self) -> int | None:
+        """Rows of W the exact solver keeps (``exact_w_rows``, None meaning all: 12 N);
+        None for ADMM."""
+        if self.solver is not SolverKind.EXACT:
+            return None
+        return self.nu if self.exact_w_rows is None else self.exact_w_rows
+
     @property
     def nu(self) -> int:
         """Number of condensed QP variables (12 N)."""
@@ -274,6 +290,7 @@ class ProblemSpec:
             "solver": self.solver.value,
             "factorization": self.factorization.value,
             "export_full_qp": bool(self.export_full_qp),
+            "exact_w_rows": self.w_rows,
         }
 
     def options_hash(self) -> str:

@@ -26,6 +26,9 @@ extern "C" {
 
 /* ---- Problem options and dimensions ---- */
 #define MINI_CHEETAH_N10_EXACT_RICCATI 1 /**< H factorised stage-wise, never formed */
+/** rows of W = H^-1 N_A kept (the rest: one more solve each)
+ * */
+#define MINI_CHEETAH_N10_EXACT_W_ROWS 120
 #define MINI_CHEETAH_N10_N 10 /**< horizon length */
 #define MINI_CHEETAH_N10_NX 13 /**< state size */
 #define MINI_CHEETAH_N10_NU_STEP 12 /**< forces per step (4 legs x 3, leg-major) */

@@ -131,22 +131,97 @@ static mini_cheetah_n10_real exact_rhs(const exact_prob *p, int id)
         : (mini_cheetah_n10_real)0;
 }
 
-/** out = H^-1 n_id: forward solve from the foot's first index, then back solve. */
+/** v <- H^-1 v in place, v non-zero only on the forces of feet kf..kl: a stage-wise solve
+ *  whose backward sweep starts at foot kl's stage, or a dense forward solve from foot kf's
+ *  first index and a back solve. */
+static void exact_hinv(const mini_cheetah_n10_exact_work *w, const exact_prob *p, int kf, int kl,
+                       mini_cheetah_n10_real *v)
+{
+#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
+    (void)w;
+    (void)kf;
+    mini_cheetah_n10_ric_solve(p->ric, v, p->ric->fstage[kl]);
+#else
+    (void)kl;
+    mini_cheetah_n10_trsv_upper_t(w->u, w->udinv, p->nv, 3 * kf, v);
+    mini_cheetah_n10_trsv_upper(w->u, w->udinv, p->nv, v);
+#endif
+}
+
+/** out = H^-1 n_id. */
 static void exact_hinv_normal(const mini_cheetah_n10_exact_work *w, const exact_prob *p, int id,
                               mini_cheetah_n10_real *out)
 {
-    const int base = 3 * (id / MINI_CHEETAH_N10_EXACT_ROWS);
+    const int k = id / MINI_CHEETAH_N10_EXACT_ROWS;
     int i;
     for (i = 0; i < p->nv; ++i) {
         out[i] = 0;
     }
-    exact_row_axpy(id % MINI_CHEETAH_N10_EXACT_ROWS, p->c, (mini_cheetah_n10_real)1, out + base);
-#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
-    (void)w;
-    mini_cheetah_n10_ric_solve(p->ric, out, p->ric->fstage[id / MINI_CHEETAH_N10_EXACT_ROWS]);
+    exact_row_axpy(id % MINI_CHEETAH_N10_EXACT_ROWS, p->c, (mini_cheetah_n10_real)1, out + 3 * k);
+    exact_hinv(w, p, k, k, out);
+}
+
+/**
+ * The part of W^T x that `wa` does not hold (active rows qs..q-1, see
+ * MINI_CHEETAH_N10_EXACT_W_ROWS), by
+ * one solve: out = H^-1 (n_pid - sum_{i >= qs} x_i n_active[i]); pid < 0: no n_pid term.
+ */
+static void exact_hinv_rest(const mini_cheetah_n10_exact_work *w, const exact_prob *p,
+                            const mini_cheetah_n10_real *x,
+                            int qs, int pid, mini_cheetah_n10_real *out)
+{
+    int i, kf = p->m, kl = 0;
+    for (i = 0; i < p->nv; ++i) {
+        out[i] = 0;
+    }
+    if (pid >= 0) {
+        kf = kl = pid / MINI_CHEETAH_N10_EXACT_ROWS;
+        exact_row_axpy(pid % MINI_CHEETAH_N10_EXACT_ROWS, p->c, (mini_cheetah_n10_real)1,
+                       out + 3 * kf);
+    }
+    for (i = qs; i < w->n_active && i < MINI_CHEETAH_N10_EXACT_NACT_MAX; ++i) {
+        const int id = w->active[i], k = id / MINI_CHEETAH_N10_EXACT_ROWS;
+        exact_row_axpy(id % MINI_CHEETAH_N10_EXACT_ROWS, p->c, -x[i], out + 3 * k);
+        kf = (k < kf) ? k : kf;
+        kl = (k > kl) ? k : kl;
+    }
+    exact_hinv(w, p, kf, kl, out);
+}
+
+/** y -= W^T x over the active rows whose W row is stored (the first min(q, W_ROWS)). */
+static void exact_sub_wstored(const mini_cheetah_n10_exact_work *w, int nv,
+                              const mini_cheetah_n10_real *x,
+                              mini_cheetah_n10_real *y)
+{
+#if MINI_CHEETAH_N10_EXACT_W_ROWS > 0
+    const int q = w->n_active;
+    mini_cheetah_n10_gemtv_sub(w->wa,
+                               (q < MINI_CHEETAH_N10_EXACT_W_ROWS) ? q
+                                   : MINI_CHEETAH_N10_EXACT_W_ROWS, nv, x, y);
 #else
-    mini_cheetah_n10_trsv_upper_t(w->u, w->udinv, p->nv, base, out);
-    mini_cheetah_n10_trsv_upper(w->u, w->udinv, p->nv, out);
+    (void)w;
+    (void)nv;
+    (void)x;
+    (void)y;
+#endif
+}
+
+/** Stores H^-1 n_id (in v) as row q of W if `wa` has room for it. */
+static void exact_store_w(mini_cheetah_n10_exact_work *w, int q, int nv,
+                          const mini_cheetah_n10_real *v)
+{
+#if MINI_CHEETAH_N10_EXACT_W_ROWS > 0
+    int i;
+    if (q < MINI_CHEETAH_N10_EXACT_W_ROWS) {
+        for (i = 0; i < nv; ++i) {
+            w->wa[q * nv + i] = v[i];
+        }
+    }
+#else
+    (void)w;
+    (void)q;
+    (void)nv;
+    (void)v;
 #endif
 }
 
@@ -159,15 +234,23 @@ static void exact_copy(mini_cheetah_n10_real *dst, const mini_cheetah_n10_real *
 }
 
 /** z = z0 + W^T lambda (uses rdir as scratch). */
-static void exact_z_from_lam(mini_cheetah_n10_exact_work *w, int nv, mini_cheetah_n10_real *z)
+static void exact_z_from_lam(mini_cheetah_n10_exact_work *w, const exact_prob *p,
+                             mini_cheetah_n10_real *z)
 {
-    const int q = w->n_active;
+    const int q = w->n_active, nv = p->nv;
     int i;
     for (i = 0; i < q; ++i) {
         w->rdir[i] = -w->lam[i];
     }
-    exact_copy(z, w->z0, nv);
-    mini_cheetah_n10_gemtv_sub(w->wa, q, nv, w->rdir, z);
+    if (q > MINI_CHEETAH_N10_EXACT_W_ROWS) {
+        exact_hinv_rest(w, p, w->rdir, MINI_CHEETAH_N10_EXACT_W_ROWS, -1, z);
+        for (i = 0; i < nv; ++i) {
+            z[i] += w->z0[i];
+        }
+    } else {
+        exact_copy(z, w->z0, nv);
+    }
+    exact_sub_wstored(w, nv, w->rdir, z);
 }
 
 /* ---- R (packed by columns): R^T R = S ---------------------------------- */
@@ -204,7 +287,7 @@ static void exact_r_solve(const mini_cheetah_n10_exact_work *w, int q, mini_chee
 
 /**
  * Appends row @p id at position q = w->n_active: R gets the column [y; d],
- * `wa` row q must already hold H^-1 n_id.
+ * `wa` row q must already hold H^-1 n_id (if q < MINI_CHEETAH_N10_EXACT_W_ROWS).
  */
 static int exact_push(mini_cheetah_n10_exact_work *w, int id, mini_cheetah_n10_real lam,
                       const mini_cheetah_n10_real *y,
@@ -229,13 +312,13 @@ static int exact_push(mini_cheetah_n10_exact_work *w, int id, mini_cheetah_n10_r
 
 /**
  * Removes the active row at position @p kd: shifts ids, multipliers and the
- * rows of `wa`, and re-triangularises R with Givens rotations (O(q^2)).
+ * rows of `wa`, and re-triangularises R with Givens rotations (O(q^2)). A row that
+ * moves into the last stored row of `wa` gets its H^-1 n (one solve).
  * Returns -1 (and changes nothing) unless 0 <= kd < q.
  */
 static int exact_drop(mini_cheetah_n10_exact_work *w, const exact_prob *p, int kd)
 {
     const int q = w->n_active;
-    const int nv = p->nv;
     int id, j, l, i;
     mini_cheetah_n10_real *col = w->col;
 
@@ -277,7 +360,15 @@ static int exact_drop(mini_cheetah_n10_exact_work *w, const exact_prob *p, int k
         /* Shift the matching id, multiplier and row of W. */
         w->active[c] = w->active[j];
         w->lam[c] = w->lam[j];
-        exact_copy(w->wa + c * nv, w->wa + j * nv, nv);
+#if MINI_CHEETAH_N10_EXACT_W_ROWS > 0
+        if (j < MINI_CHEETAH_N10_EXACT_W_ROWS) {
+            exact_copy(w->wa + c * p->nv, w->wa + j * p->nv, p->nv);
+        } else if (c == MINI_CHEETAH_N10_EXACT_W_ROWS - 1) {
+            exact_hinv_normal(w, p, w->active[c], w->wa + c * p->nv);
+        }
+#else
+        (void)p;
+#endif
     }
     w->n_active = q - 1;
     return 0;
@@ -514,12 +605,14 @@ static int exact_fail(int status, int nv, mini_cheetah_n10_real *z,
  * independent) joins the active set with multiplier 0. */
 static void exact_warm_add_guess(mini_cheetah_n10_exact_work *w, const exact_prob *p)
 {
-    const int nv = p->nv;
     int gi, i;
     for (gi = 0; gi < w->n_guess; ++gi) {
         const int id = w->guess[gi];
         const int q = w->n_active;
-        mini_cheetah_n10_real *wrow = w->wa + q * nv;
+        /* H^-1 n_id, then kept as row q of W if there is room
+         * */
+        mini_cheetah_n10_real *wrow
+            = w->step;
         mini_cheetah_n10_real spp, d2;
         if (id >= MINI_CHEETAH_N10_EXACT_ROWS * p->m) {
             continue;
@@ -544,6 +637,7 @@ static void exact_warm_add_guess(mini_cheetah_n10_exact_work *w, const exact_pro
         if (!(d2 > MINI_CHEETAH_N10_EXACT_TOL_PIVOT * spp)) {
             continue; /* numerically dependent: leave it out */
         }
+        exact_store_w(w, q, p->nv, wrow);
         if (exact_push(w, id, (mini_cheetah_n10_real)0, w->y,
                        MINI_CHEETAH_N10_EXACT_SQRT(d2)) != 0) {
             break;
@@ -616,7 +710,7 @@ static int exact_warm_start(mini_cheetah_n10_exact_work *w, const exact_prob *p,
         return 0;
     }
     iters = exact_warm_drop_negative(w, p);
-    exact_z_from_lam(w, nv, z);
+    exact_z_from_lam(w, p, z);
     return iters;
 }
 
@@ -646,7 +740,13 @@ static void exact_refine(mini_cheetah_n10_exact_work *w, const exact_prob *p,
         w->lam[i] = (l > (mini_cheetah_n10_real)0) ? l : (mini_cheetah_n10_real)0;
         w->rdir[i] = l0 - w->lam[i];
     }
-    mini_cheetah_n10_gemtv_sub(w->wa, q, p->nv, w->rdir, z);
+    if (q > MINI_CHEETAH_N10_EXACT_W_ROWS) {
+        exact_hinv_rest(w, p, w->rdir, MINI_CHEETAH_N10_EXACT_W_ROWS, -1, w->step);
+        for (i = 0; i < p->nv; ++i) {
+            z[i] += w->step[i];
+        }
+    }
+    exact_sub_wstored(w, p->nv, w->rdir, z);
 }
 
 /**
@@ -986,15 +1086,20 @@ static mini_cheetah_n10_real exact_dual_step_length(const mini_cheetah_n10_exact
     return t1;
 }
 
-/* Primal step length: step = H^-1 (n_p - N_A rdir) = wp - W^T rdir and the t2 >= 0 that
- * makes row p hold with equality. Returns 0, or MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR. */
+/* Primal step length: step = H^-1 (n_p - N_A rdir) = wp - W^T rdir (the rows of W not
+ * stored by one solve of n_p minus their part) and the t2 >= 0 that makes row p hold with
+ * equality. Returns 0, or MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR. */
 static int exact_primal_step_length(mini_cheetah_n10_exact_work *w, const exact_prob *prob, int p,
                                     const mini_cheetah_n10_real *z, mini_cheetah_n10_real *t2)
 {
     const int nv = prob->nv;
     mini_cheetah_n10_real ns, viol, t;
-    exact_copy(w->step, w->wp, nv);
-    mini_cheetah_n10_gemtv_sub(w->wa, w->n_active, nv, w->rdir, w->step);
+    if (w->n_active > MINI_CHEETAH_N10_EXACT_W_ROWS) {
+        exact_hinv_rest(w, prob, w->rdir, MINI_CHEETAH_N10_EXACT_W_ROWS, p, w->step);
+    } else {
+        exact_copy(w->step, w->wp, nv);
+    }
+    exact_sub_wstored(w, nv, w->rdir, w->step);
     ns = exact_cdot(prob, p, w->step);
     if (!(ns > (mini_cheetah_n10_real)0)) {
         return MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR;
@@ -1025,7 +1130,7 @@ static int exact_full_step_add(mini_cheetah_n10_exact_work *w, const exact_prob 
         z[i] += t2 * w->step[i];
     }
     exact_dual_update(w, q, t2, -1);
-    exact_copy(w->wa + q * nv, w->wp, nv);
+    exact_store_w(w, q, nv, w->wp);
     if (exact_push(w, p, lam_p, w->y, MINI_CHEETAH_N10_EXACT_SQRT(d2)) != 0) {
         return MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR;
     }
@@ -1106,7 +1211,7 @@ static int exact_finish(mini_cheetah_n10_exact_work *w, const exact_prob *prob,
     const int nv = prob->nv;
     int i, bad = 0;
     if (status == MINI_CHEETAH_N10_EXACT_SOLVED) {
-        exact_z_from_lam(w, nv, z);
+        exact_z_from_lam(w, prob, z);
         exact_refine(w, prob, z);
     }
     for (i = 0; i < nv; ++i) {

@@ -46,6 +46,24 @@ static mini_cheetah_n10_real ric_dot12(const mini_cheetah_n10_real *x,
         RIC_AXPY6(acc, a, x);                                                            \
         RIC_AXPY6((acc) + 6, a, (x) + 6);                                                \
     } while (0)
+/* L_t packed by rows: entry (j, e), e <= j. */
+#define RIC_L(j, e) ((j) * ((j) + 1) / 2 + (e))
+
+/* B^T of every leg for stage t's foot set; row j of B_t^T is at ric_bt(r, t) + boff[t][j]. */
+static const mini_cheetah_n10_real *ric_bt(const mini_cheetah_n10_ric *r, int t)
+{
+    return r->bt[MINI_CHEETAH_N10_N_FEET_SETS == 1 ? 0 : t];
+}
+
+/* b[j] = row j of B_t^T (the input j of stage t), j < nu_t. */
+static void ric_rows(const mini_cheetah_n10_ric *r, int t, const mini_cheetah_n10_real **b)
+{
+    const mini_cheetah_n10_real *bt = ric_bt(r, t);
+    int j;
+    for (j = 0; j < r->nu[t]; ++j) {
+        b[j] = bt + r->boff[t][j];
+    }
+}
 
 int mini_cheetah_n10_ric_setup(mini_cheetah_n10_ric *r, const double *a_d, const double *b_d,
                                const double *q,
@@ -88,18 +106,21 @@ int mini_cheetah_n10_ric_setup(mini_cheetah_n10_ric *r, const double *a_d, const
     for (t = 0; t < n; ++t) {
         r->off[t + 1] = r->off[t] + r->nu[t];
     }
-    /* B_t^T: one row per stance input. */
+    /* B^T of every leg per foot set, and which row each stance input reads. */
+    for (t = 0; t < MINI_CHEETAH_N10_N_FEET_SETS; ++t) {
+        for (c = 0; c < MINI_CHEETAH_N10_RIC_NU_MAX; ++c) {
+            const double *col = b_d + NXS * (12 * t + c);
+            for (i = 0; i < NX; ++i) {
+                r->bt[t][NX * c + i] = (mini_cheetah_n10_real)col[i];
+            }
+        }
+    }
     for (f = 0; f < m; ++f) {
         const int st = foot[f] / 4, leg = foot[f] % 4;
-        const int set = MINI_CHEETAH_N10_N_FEET_SETS == 1 ? 0 : st;
         const int j0 = 3 * f - r->off[st];
         int axis;
         for (axis = 0; axis < 3; ++axis) {
-            const double *col = b_d + NXS * (12 * set + 3 * leg + axis);
-            mini_cheetah_n10_real *row = r->bt[st] + NX * (j0 + axis);
-            for (i = 0; i < NX; ++i) {
-                row[i] = (mini_cheetah_n10_real)col[i];
-            }
+            r->boff[st][j0 + axis] = (unsigned char)(NX * (3 * leg + axis));
         }
     }
     return 0;
@@ -132,17 +153,18 @@ static void ric_bp_row(const mini_cheetah_n10_real *bj, const mini_cheetah_n10_r
 
 /* Row j (columns 0..j) of the Cholesky factor L of the stage Gram matrix G = 2 alpha I + B^T P B,
  * with 1 / L_jj in ld[j], from bp = B_j^T P; -1 if the pivot is <= 0, inf or NaN. */
-static int ric_gram_row(mini_cheetah_n10_real alpha2, const mini_cheetah_n10_real *bt,
-                        const mini_cheetah_n10_real *bp, int nu, int j,
+static int ric_gram_row(mini_cheetah_n10_real alpha2, const mini_cheetah_n10_real *const *b,
+                        const mini_cheetah_n10_real *bp, int j,
                         mini_cheetah_n10_real *l, mini_cheetah_n10_real *ld)
 {
+    mini_cheetah_n10_real *lj = l + RIC_L(j, 0);
     int c, e;
     for (c = 0; c <= j; ++c) {
-        const mini_cheetah_n10_real *bc = bt + NX * c;
+        const mini_cheetah_n10_real *lc = l + RIC_L(c, 0);
         mini_cheetah_n10_real s = ric_dot12(bp,
-                                            bc) + ((j == c) ? alpha2 : (mini_cheetah_n10_real)0);
+                                            b[c]) + ((j == c) ? alpha2 : (mini_cheetah_n10_real)0);
         for (e = 0; e < c; ++e) {
-            s -= l[nu * j + e] * l[nu * c + e];
+            s -= lj[e] * lc[e];
         }
         if (j == c) {
             /* <= 0, inf or NaN
@@ -152,9 +174,9 @@ static int ric_gram_row(mini_cheetah_n10_real alpha2, const mini_cheetah_n10_rea
                 return -1;
             }
             ld[j] = (mini_cheetah_n10_real)1 / MINI_CHEETAH_N10_RIC_SQRT(s);
-            l[nu * j + j] = s * ld[j];
+            lj[j] = s * ld[j];
         } else {
-            l[nu * j + c] = s * ld[c];
+            lj[c] = s * ld[c];
         }
     }
     return 0;
@@ -188,16 +210,17 @@ static void ric_gain_row(const mini_cheetah_n10_real *f, const mini_cheetah_n10_
 static int ric_stage_factor(mini_cheetah_n10_ric *r, int t, const mini_cheetah_n10_real *P)
 {
     const int nu = r->nu[t];
-    const mini_cheetah_n10_real *bt = r->bt[t];
+    const mini_cheetah_n10_real *b[MINI_CHEETAH_N10_RIC_NU_MAX];
     mini_cheetah_n10_real *l = r->l[t], *kt = r->k[t], *ld = r->ldinv[t];
     int j;
+    ric_rows(r, t, b);
     for (j = 0; j < nu; ++j) {
         mini_cheetah_n10_real bp[NX];
-        ric_bp_row(bt + NX * j, P, bp);
-        if (ric_gram_row(r->alpha2, bt, bp, nu, j, l, ld) != 0) {
+        ric_bp_row(b[j], P, bp);
+        if (ric_gram_row(r->alpha2, b, bp, j, l, ld) != 0) {
             return -1;
         }
-        ric_gain_row(r->f, bp, l + nu * j, ld[j], j, kt);
+        ric_gain_row(r->f, bp, l + RIC_L(j, 0), ld[j], j, kt);
     }
     return 0;
 }
@@ -350,12 +373,15 @@ void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *
     /* Backward: y_t = L_t^-1 (B_t^T p_{t+1} - v_t) into v_t; p_t = A^T p_{t+1} - K_t^T y_t. */
     for (t = last; t >= 0; --t) {
         const int nu = r->nu[t];
-        const mini_cheetah_n10_real *bt = r->bt[t], *l = r->l[t], *ld = r->ldinv[t], *kt = r->k[t];
+        const mini_cheetah_n10_real *l = r->l[t], *ld = r->ldinv[t], *kt = r->k[t],
+            *bt = ric_bt(r, t);
+        const unsigned char *bo = r->boff[t];
         mini_cheetah_n10_real *vt = v + r->off[t];
         for (j = 0; j < nu; ++j) {
-            mini_cheetah_n10_real s = ric_dot12(bt + NX * j, p) - vt[j];
+            const mini_cheetah_n10_real *lj = l + RIC_L(j, 0);
+            mini_cheetah_n10_real s = ric_dot12(bt + bo[j], p) - vt[j];
             for (e = 0; e < j; ++e) {
-                s -= l[nu * j + e] * vt[e];
+                s -= lj[e] * vt[e];
             }
             vt[j] = s * ld[j];
         }
@@ -373,7 +399,9 @@ void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *
     /* Forward: u_t = -L_t^-T (K_t x_t + y_t); x_{t+1} = A x_t + B_t u_t. */
     for (t = 0; t < r->n; ++t) {
         const int nu = r->nu[t];
-        const mini_cheetah_n10_real *bt = r->bt[t], *l = r->l[t], *ld = r->ldinv[t], *kt = r->k[t];
+        const mini_cheetah_n10_real *l = r->l[t], *ld = r->ldinv[t], *kt = r->k[t],
+            *bt = ric_bt(r, t);
+        const unsigned char *bo = r->boff[t];
         mini_cheetah_n10_real *vt = v + r->off[t];
         if (nu > 0) {
             for (j = 0; j < nu; ++j) { /* stages after `last` hold y = 0 already */
@@ -381,8 +409,10 @@ void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *
             }
             for (j = nu - 1; j >= 0; --j) {
                 mini_cheetah_n10_real s = vt[j];
+                int le = RIC_L(j + 1, j); /* L(e, j), e = j + 1 ...: steps of e + 1 */
                 for (e = j + 1; e < nu; ++e) {
-                    s -= l[nu * e + j] * vt[e];
+                    s -= l[le] * vt[e];
+                    le += e + 1;
                 }
                 vt[j] = s * ld[j];
             }
@@ -395,7 +425,7 @@ void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *
         }
         ric_ax(r, x, xn);
         for (j = 0; j < nu; ++j) {
-            RIC_AXPY12(xn, vt[j], bt + NX * j);
+            RIC_AXPY12(xn, vt[j], bt + bo[j]);
         }
         for (i = 0; i < NX; ++i) {
             x[i] = xn[i];
@@ -414,11 +444,12 @@ void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n
         r->x[i] = 0;
     }
     for (t = 0; t < n; ++t) {
-        const mini_cheetah_n10_real *bt = r->bt[t], *zt = z + r->off[t];
+        const mini_cheetah_n10_real *zt = z + r->off[t], *bt = ric_bt(r, t);
+        const unsigned char *bo = r->boff[t];
         mini_cheetah_n10_real *xn = r->x + NX * (t + 1);
         ric_ax(r, r->x + NX * t, xn);
         for (j = 0; j < r->nu[t]; ++j) {
-            RIC_AXPY12(xn, zt[j], bt + NX * j);
+            RIC_AXPY12(xn, zt[j], bt + bo[j]);
         }
     }
     /* Backward (adjoint): lam_{t+1} = 2 Q x_{t+1} + A^T lam_{t+2};
@@ -427,10 +458,11 @@ void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n
         lam[i] = r->q2[i] * r->x[NX * n + i];
     }
     for (t = n - 1; t >= 0; --t) {
-        const mini_cheetah_n10_real *bt = r->bt[t], *zt = z + r->off[t];
+        const mini_cheetah_n10_real *zt = z + r->off[t], *bt = ric_bt(r, t);
+        const unsigned char *bo = r->boff[t];
         mini_cheetah_n10_real *ot = out + r->off[t];
         for (j = 0; j < r->nu[t]; ++j) {
-            ot[j] = r->alpha2 * zt[j] + ric_dot12(bt + NX * j, lam);
+            ot[j] = r->alpha2 * zt[j] + ric_dot12(bt + bo[j], lam);
         }
         if (t == 0) {
             break;
@@ -452,8 +484,8 @@ int mini_cheetah_n10_ric_finite(const mini_cheetah_n10_ric *r)
     for (i = 0; i < NH * NH; ++i) {
         acc += r->f[i] - r->f[i];
     }
-    for (t = 0; t < r->n; ++t) {
-        for (i = 0; i < r->nu[t] * NX; ++i) {
+    for (t = 0; t < MINI_CHEETAH_N10_N_FEET_SETS; ++t) {
+        for (i = 0; i < MINI_CHEETAH_N10_RIC_NU_MAX * NX; ++i) {
             acc += r->bt[t][i] - r->bt[t][i];
         }
     }

@@ -58,6 +58,9 @@ typedef struct {
 #define MINI_CHEETAH_N10_RIC_NF 6        /**< F is NF x NF (the velocity-to-pose block of A) */
 /** Entries of F. */
 #define MINI_CHEETAH_N10_RIC_F_SIZE (MINI_CHEETAH_N10_RIC_NF * MINI_CHEETAH_N10_RIC_NF)
+/** Entries of a packed lower-triangular L_t. */
+#define MINI_CHEETAH_N10_RIC_L_SIZE \
+    (MINI_CHEETAH_N10_RIC_NU_MAX * (MINI_CHEETAH_N10_RIC_NU_MAX + 1) / 2)
 
 /** @brief A factorised stage-wise Hessian. Declare one (static is fine). */
 typedef struct mini_cheetah_n10_ric {
@@ -70,14 +73,19 @@ typedef struct mini_cheetah_n10_ric {
     mini_cheetah_n10_real f[MINI_CHEETAH_N10_RIC_F_SIZE]; /**< F, 6 x 6 row-major: A = [I F; 0 I] */
     mini_cheetah_n10_real q2[MINI_CHEETAH_N10_RIC_NX];              /**< 2 Q (diagonal) */
     mini_cheetah_n10_real alpha2;                       /**< 2 alpha */
-    /** B_t^T, nu_t x 12 row-major
-     * */
-    mini_cheetah_n10_real bt[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_NU_MAX
-                                                 * MINI_CHEETAH_N10_RIC_NX];
-    /** L_t, row-major, lower
-     * */
-    mini_cheetah_n10_real l[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_NU_MAX
-                                                * MINI_CHEETAH_N10_RIC_NU_MAX];
+    mini_cheetah_n10_real bt[MINI_CHEETAH_N10_N_FEET_SETS][MINI_CHEETAH_N10_RIC_NU_MAX
+                                                           * MINI_CHEETAH_N10_RIC_NX];
+        /**< B^T of every leg, one
+            per
+                                                 foot set: row 3 leg + axis, 12 row-major */
+    unsigned char boff[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_NU_MAX];
+        /**< offset in bt[set of t] of input j
+            of
+                                                 stage t (12 (3 leg + axis)) */
+    mini_cheetah_n10_real l[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_L_SIZE];
+        /**< L_t, lower, packed by rows: L(j, e)
+            at
+                                                 j (j + 1) / 2 + e, e <= j */
     /** 1 / L_t(i, i)
      * */
     mini_cheetah_n10_real ldinv[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_NU_MAX];
@@ -103,6 +111,19 @@ typedef struct mini_cheetah_n10_ric {
 /** Most ids a warm-start guess holds (every row of every foot). */
 #define MINI_CHEETAH_N10_EXACT_NGUESS_MAX \
     (MINI_CHEETAH_N10_EXACT_ROWS_PER_FOOT * MINI_CHEETAH_N10_EXACT_M_MAX)
+/**
+ * Rows of W = H^-1 N_A the workspace keeps (`wa`, nv reals each): the first
+ * min(q, MINI_CHEETAH_N10_EXACT_W_ROWS) active rows. Products with the other rows cost one more
+ * solve
+ * with H (stage-wise: O(N)) each, so fewer stored rows trade speed on large active sets for
+ * RAM: 0 keeps none (the least RAM, for microcontrollers), MINI_CHEETAH_N10_EXACT_NACT_MAX (the
+ * default) every one. The answer does not depend on it (up to rounding). Generated
+ * problems fix it (`mpcgen generate --exact-w-rows`); in the source tree, -D sets it.
+ */
+#if MINI_CHEETAH_N10_EXACT_W_ROWS < 0 \
+    || MINI_CHEETAH_N10_EXACT_W_ROWS > MINI_CHEETAH_N10_EXACT_NACT_MAX
+#error "MINI_CHEETAH_N10_EXACT_W_ROWS must be in 0..MINI_CHEETAH_N10_EXACT_NACT_MAX"
+#endif
 
 /** Default settings.tol_primal (N).
  * */
@@ -190,18 +211,20 @@ typedef struct mini_cheetah_n10_exact_info {
  * @brief Workspace. Declare one per problem (static is fine); no other memory
  *        is used. q = number of active rows (<= nv), nv = 3 m.
  *
- * Size, with NV = MINI_CHEETAH_N10_NV_MAX a multiple of 3:
- *   (2 NV^2 + NV (NV + 1) / 2 + 10 NV + 1) sizeof(mini_cheetah_n10_real)
+ * Size, with NV = MINI_CHEETAH_N10_NV_MAX (a multiple of 3)
+ * and W = MINI_CHEETAH_N10_EXACT_W_ROWS:
+ *   (W NV + NV (NV + 1) / 2 + 9 NV + 1) sizeof(mini_cheetah_n10_real)
+ *   + (NV^2 + NV) sizeof(mini_cheetah_n10_real)    (dense builds only: U and 1 / diag U)
  *   + (3 NV + NV / 3 + 4) sizeof(int)
- * e.g. NV = 60: 78 KB, NV = 120: 300 KB, NV = 600: 7.3 MB in double (about half
- * in float); sizeof(mini_cheetah_n10_exact_work) is authoritative.
+ * e.g. NV = 120 (N = 10), stage-wise, double: 183,544 bytes with W = NV (the default),
+ * 68,344 with W = 0 (half in float); sizeof(mini_cheetah_n10_exact_work) is authoritative.
  */
 typedef struct mini_cheetah_n10_exact_work {
-    mini_cheetah_n10_real wa[MINI_CHEETAH_N10_EXACT_NACT_MAX
-                             * MINI_CHEETAH_N10_NV_MAX];
-        /**< q x nv, row-major, leading
-            dim
-                                                  nv: row i = H^-1 n_{active[i]}. */
+#if MINI_CHEETAH_N10_EXACT_W_ROWS > 0
+    /** min(q, MINI_CHEETAH_N10_EXACT_W_ROWS) x nv, row-major, leading dim nv:
+     *  row i = H^-1 n_{active[i]}. */
+    mini_cheetah_n10_real wa[MINI_CHEETAH_N10_EXACT_W_ROWS * MINI_CHEETAH_N10_NV_MAX];
+#endif
     mini_cheetah_n10_real r[MINI_CHEETAH_N10_EXACT_NACT_MAX * (MINI_CHEETAH_N10_EXACT_NACT_MAX + 1)
                             / 2];
                                              /**< q x q upper triangular, packed by

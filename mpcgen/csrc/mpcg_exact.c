@@ -128,22 +128,90 @@ static mpcg_real exact_rhs(const exact_prob *p, int id)
     return (id % MPCG_EXACT_ROWS == 5) ? -p->fmax[id / MPCG_EXACT_ROWS] : (mpcg_real)0;
 }
 
-/** out = H^-1 n_id: forward solve from the foot's first index, then back solve. */
+/** v <- H^-1 v in place, v non-zero only on the forces of feet kf..kl: a stage-wise solve
+ *  whose backward sweep starts at foot kl's stage, or a dense forward solve from foot kf's
+ *  first index and a back solve. */
+static void exact_hinv(const mpcg_exact_work *w, const exact_prob *p, int kf, int kl,
+                       mpcg_real *v)
+{
+#ifdef MPCG_EXACT_RICCATI
+    (void)w;
+    (void)kf;
+    mpcg_ric_solve(p->ric, v, p->ric->fstage[kl]);
+#else
+    (void)kl;
+    mpcg_trsv_upper_t(w->u, w->udinv, p->nv, 3 * kf, v);
+    mpcg_trsv_upper(w->u, w->udinv, p->nv, v);
+#endif
+}
+
+/** out = H^-1 n_id. */
 static void exact_hinv_normal(const mpcg_exact_work *w, const exact_prob *p, int id,
                               mpcg_real *out)
 {
-    const int base = 3 * (id / MPCG_EXACT_ROWS);
+    const int k = id / MPCG_EXACT_ROWS;
     int i;
     for (i = 0; i < p->nv; ++i) {
         out[i] = 0;
     }
-    exact_row_axpy(id % MPCG_EXACT_ROWS, p->c, (mpcg_real)1, out + base);
-#ifdef MPCG_EXACT_RICCATI
-    (void)w;
-    mpcg_ric_solve(p->ric, out, p->ric->fstage[id / MPCG_EXACT_ROWS]);
+    exact_row_axpy(id % MPCG_EXACT_ROWS, p->c, (mpcg_real)1, out + 3 * k);
+    exact_hinv(w, p, k, k, out);
+}
+
+/**
+ * The part of W^T x that `wa` does not hold (active rows qs..q-1, see MPCG_EXACT_W_ROWS), by
+ * one solve: out = H^-1 (n_pid - sum_{i >= qs} x_i n_active[i]); pid < 0: no n_pid term.
+ */
+static void exact_hinv_rest(const mpcg_exact_work *w, const exact_prob *p, const mpcg_real *x,
+                            int qs, int pid, mpcg_real *out)
+{
+    int i, kf = p->m, kl = 0;
+    for (i = 0; i < p->nv; ++i) {
+        out[i] = 0;
+    }
+    if (pid >= 0) {
+        kf = kl = pid / MPCG_EXACT_ROWS;
+        exact_row_axpy(pid % MPCG_EXACT_ROWS, p->c, (mpcg_real)1, out + 3 * kf);
+    }
+    for (i = qs; i < w->n_active && i < MPCG_EXACT_NACT_MAX; ++i) {
+        const int id = w->active[i], k = id / MPCG_EXACT_ROWS;
+        exact_row_axpy(id % MPCG_EXACT_ROWS, p->c, -x[i], out + 3 * k);
+        kf = (k < kf) ? k : kf;
+        kl = (k > kl) ? k : kl;
+    }
+    exact_hinv(w, p, kf, kl, out);
+}
+
+/** y -= W^T x over the active rows whose W row is stored (the first min(q, W_ROWS)). */
+static void exact_sub_wstored(const mpcg_exact_work *w, int nv, const mpcg_real *x,
+                              mpcg_real *y)
+{
+#if MPCG_EXACT_W_ROWS > 0
+    const int q = w->n_active;
+    mpcg_gemtv_sub(w->wa, (q < MPCG_EXACT_W_ROWS) ? q : MPCG_EXACT_W_ROWS, nv, x, y);
 #else
-    mpcg_trsv_upper_t(w->u, w->udinv, p->nv, base, out);
-    mpcg_trsv_upper(w->u, w->udinv, p->nv, out);
+    (void)w;
+    (void)nv;
+    (void)x;
+    (void)y;
+#endif
+}
+
+/** Stores H^-1 n_id (in v) as row q of W if `wa` has room for it. */
+static void exact_store_w(mpcg_exact_work *w, int q, int nv, const mpcg_real *v)
+{
+#if MPCG_EXACT_W_ROWS > 0
+    int i;
+    if (q < MPCG_EXACT_W_ROWS) {
+        for (i = 0; i < nv; ++i) {
+            w->wa[q * nv + i] = v[i];
+        }
+    }
+#else
+    (void)w;
+    (void)q;
+    (void)nv;
+    (void)v;
 #endif
 }
 
@@ -156,15 +224,22 @@ static void exact_copy(mpcg_real *dst, const mpcg_real *src, int n)
 }
 
 /** z = z0 + W^T lambda (uses rdir as scratch). */
-static void exact_z_from_lam(mpcg_exact_work *w, int nv, mpcg_real *z)
+static void exact_z_from_lam(mpcg_exact_work *w, const exact_prob *p, mpcg_real *z)
 {
-    const int q = w->n_active;
+    const int q = w->n_active, nv = p->nv;
     int i;
     for (i = 0; i < q; ++i) {
         w->rdir[i] = -w->lam[i];
     }
-    exact_copy(z, w->z0, nv);
-    mpcg_gemtv_sub(w->wa, q, nv, w->rdir, z);
+    if (q > MPCG_EXACT_W_ROWS) {
+        exact_hinv_rest(w, p, w->rdir, MPCG_EXACT_W_ROWS, -1, z);
+        for (i = 0; i < nv; ++i) {
+            z[i] += w->z0[i];
+        }
+    } else {
+        exact_copy(z, w->z0, nv);
+    }
+    exact_sub_wstored(w, nv, w->rdir, z);
 }
 
 /* ---- R (packed by columns): R^T R = S ---------------------------------- */
@@ -201,7 +276,7 @@ static void exact_r_solve(const mpcg_exact_work *w, int q, mpcg_real *b)
 
 /**
  * Appends row @p id at position q = w->n_active: R gets the column [y; d],
- * `wa` row q must already hold H^-1 n_id.
+ * `wa` row q must already hold H^-1 n_id (if q < MPCG_EXACT_W_ROWS).
  */
 static int exact_push(mpcg_exact_work *w, int id, mpcg_real lam, const mpcg_real *y,
                       mpcg_real d)
@@ -225,13 +300,13 @@ static int exact_push(mpcg_exact_work *w, int id, mpcg_real lam, const mpcg_real
 
 /**
  * Removes the active row at position @p kd: shifts ids, multipliers and the
- * rows of `wa`, and re-triangularises R with Givens rotations (O(q^2)).
+ * rows of `wa`, and re-triangularises R with Givens rotations (O(q^2)). A row that
+ * moves into the last stored row of `wa` gets its H^-1 n (one solve).
  * Returns -1 (and changes nothing) unless 0 <= kd < q.
  */
 static int exact_drop(mpcg_exact_work *w, const exact_prob *p, int kd)
 {
     const int q = w->n_active;
-    const int nv = p->nv;
     int id, j, l, i;
     mpcg_real *col = w->col;
 
@@ -273,7 +348,15 @@ static int exact_drop(mpcg_exact_work *w, const exact_prob *p, int kd)
         /* Shift the matching id, multiplier and row of W. */
         w->active[c] = w->active[j];
         w->lam[c] = w->lam[j];
-        exact_copy(w->wa + c * nv, w->wa + j * nv, nv);
+#if MPCG_EXACT_W_ROWS > 0
+        if (j < MPCG_EXACT_W_ROWS) {
+            exact_copy(w->wa + c * p->nv, w->wa + j * p->nv, p->nv);
+        } else if (c == MPCG_EXACT_W_ROWS - 1) {
+            exact_hinv_normal(w, p, w->active[c], w->wa + c * p->nv);
+        }
+#else
+        (void)p;
+#endif
     }
     w->n_active = q - 1;
     return 0;
@@ -503,12 +586,11 @@ static int exact_fail(int status, int nv, mpcg_real *z, mpcg_exact_info *info)
  * independent) joins the active set with multiplier 0. */
 static void exact_warm_add_guess(mpcg_exact_work *w, const exact_prob *p)
 {
-    const int nv = p->nv;
     int gi, i;
     for (gi = 0; gi < w->n_guess; ++gi) {
         const int id = w->guess[gi];
         const int q = w->n_active;
-        mpcg_real *wrow = w->wa + q * nv;
+        mpcg_real *wrow = w->step; /* H^-1 n_id, then kept as row q of W if there is room */
         mpcg_real spp, d2;
         if (id >= MPCG_EXACT_ROWS * p->m) {
             continue;
@@ -532,6 +614,7 @@ static void exact_warm_add_guess(mpcg_exact_work *w, const exact_prob *p)
         if (!(d2 > MPCG_EXACT_TOL_PIVOT * spp)) {
             continue; /* numerically dependent: leave it out */
         }
+        exact_store_w(w, q, p->nv, wrow);
         if (exact_push(w, id, (mpcg_real)0, w->y, MPCG_EXACT_SQRT(d2)) != 0) {
             break;
         }
@@ -602,7 +685,7 @@ static int exact_warm_start(mpcg_exact_work *w, const exact_prob *p, mpcg_real *
         return 0;
     }
     iters = exact_warm_drop_negative(w, p);
-    exact_z_from_lam(w, nv, z);
+    exact_z_from_lam(w, p, z);
     return iters;
 }
 
@@ -631,7 +714,13 @@ static void exact_refine(mpcg_exact_work *w, const exact_prob *p, mpcg_real *z)
         w->lam[i] = (l > (mpcg_real)0) ? l : (mpcg_real)0;
         w->rdir[i] = l0 - w->lam[i];
     }
-    mpcg_gemtv_sub(w->wa, q, p->nv, w->rdir, z);
+    if (q > MPCG_EXACT_W_ROWS) {
+        exact_hinv_rest(w, p, w->rdir, MPCG_EXACT_W_ROWS, -1, w->step);
+        for (i = 0; i < p->nv; ++i) {
+            z[i] += w->step[i];
+        }
+    }
+    exact_sub_wstored(w, p->nv, w->rdir, z);
 }
 
 /**
@@ -950,15 +1039,20 @@ static mpcg_real exact_dual_step_length(const mpcg_exact_work *w, int q, int *kd
     return t1;
 }
 
-/* Primal step length: step = H^-1 (n_p - N_A rdir) = wp - W^T rdir and the t2 >= 0 that
- * makes row p hold with equality. Returns 0, or MPCG_EXACT_NUMERICAL_ERROR. */
+/* Primal step length: step = H^-1 (n_p - N_A rdir) = wp - W^T rdir (the rows of W not
+ * stored by one solve of n_p minus their part) and the t2 >= 0 that makes row p hold with
+ * equality. Returns 0, or MPCG_EXACT_NUMERICAL_ERROR. */
 static int exact_primal_step_length(mpcg_exact_work *w, const exact_prob *prob, int p,
                                     const mpcg_real *z, mpcg_real *t2)
 {
     const int nv = prob->nv;
     mpcg_real ns, viol, t;
-    exact_copy(w->step, w->wp, nv);
-    mpcg_gemtv_sub(w->wa, w->n_active, nv, w->rdir, w->step);
+    if (w->n_active > MPCG_EXACT_W_ROWS) {
+        exact_hinv_rest(w, prob, w->rdir, MPCG_EXACT_W_ROWS, p, w->step);
+    } else {
+        exact_copy(w->step, w->wp, nv);
+    }
+    exact_sub_wstored(w, nv, w->rdir, w->step);
     ns = exact_cdot(prob, p, w->step);
     if (!(ns > (mpcg_real)0)) {
         return MPCG_EXACT_NUMERICAL_ERROR;
@@ -986,7 +1080,7 @@ static int exact_full_step_add(mpcg_exact_work *w, const exact_prob *prob, int p
         z[i] += t2 * w->step[i];
     }
     exact_dual_update(w, q, t2, -1);
-    exact_copy(w->wa + q * nv, w->wp, nv);
+    exact_store_w(w, q, nv, w->wp);
     if (exact_push(w, p, lam_p, w->y, MPCG_EXACT_SQRT(d2)) != 0) {
         return MPCG_EXACT_NUMERICAL_ERROR;
     }
@@ -1063,7 +1157,7 @@ static int exact_finish(mpcg_exact_work *w, const exact_prob *prob, mpcg_real to
     const int nv = prob->nv;
     int i, bad = 0;
     if (status == MPCG_EXACT_SOLVED) {
-        exact_z_from_lam(w, nv, z);
+        exact_z_from_lam(w, prob, z);
         exact_refine(w, prob, z);
     }
     for (i = 0; i < nv; ++i) {

@@ -55,6 +55,21 @@
 #define MPCG_EXACT_NACT_MAX (3 * MPCG_EXACT_M_MAX)
 /** Most ids a warm-start guess holds (every row of every foot). */
 #define MPCG_EXACT_NGUESS_MAX (MPCG_EXACT_ROWS_PER_FOOT * MPCG_EXACT_M_MAX)
+/**
+ * Rows of W = H^-1 N_A the workspace keeps (`wa`, nv reals each): the first
+ * min(q, MPCG_EXACT_W_ROWS) active rows. Products with the other rows cost one more solve
+ * with H (stage-wise: O(N)) each, so fewer stored rows trade speed on large active sets for
+ * RAM: 0 keeps none (the least RAM, for microcontrollers), MPCG_EXACT_NACT_MAX (the
+ * default) every one. The answer does not depend on it (up to rounding). Generated
+ * problems fix it (`mpcgen generate --exact-w-rows`); in the source tree, -D sets it.
+ */
+#ifndef MPCG_EXACT_W_ROWS
+#define MPCG_EXACT_W_ROWS MPCG_EXACT_NACT_MAX
+#endif
+#if MPCG_EXACT_W_ROWS < 0 \
+    || MPCG_EXACT_W_ROWS > MPCG_EXACT_NACT_MAX
+#error "MPCG_EXACT_W_ROWS must be in 0..MPCG_EXACT_NACT_MAX"
+#endif
 
 #ifdef MPCG_USE_FLOAT
 #define MPCG_EXACT_TOL_PRIMAL_DEFAULT ((mpcg_real)1e-3) /**< Default settings.tol_primal (N). */
@@ -141,11 +156,13 @@ typedef struct mpcg_exact_info {
  * @brief Workspace. Declare one per problem (static is fine); no other memory
  *        is used. q = number of active rows (<= nv), nv = 3 m.
  *
- * Size, with NV = MPCG_NV_MAX a multiple of 3:
- *   (2 NV^2 + NV (NV + 1) / 2 + 10 NV + 1) sizeof(mpcg_real)
+ * Size, with NV = MPCG_NV_MAX (a multiple of 3)
+ * and W = MPCG_EXACT_W_ROWS:
+ *   (W NV + NV (NV + 1) / 2 + 9 NV + 1) sizeof(mpcg_real)
+ *   + (NV^2 + NV) sizeof(mpcg_real)    (dense builds only: U and 1 / diag U)
  *   + (3 NV + NV / 3 + 4) sizeof(int)
- * e.g. NV = 60: 78 KB, NV = 120: 300 KB, NV = 600: 7.3 MB in double (about half
- * in float); sizeof(mpcg_exact_work) is authoritative.
+ * e.g. NV = 120 (N = 10), stage-wise, double: 183,544 bytes with W = NV (the default),
+ * 68,344 with W = 0 (half in float); sizeof(mpcg_exact_work) is authoritative.
  */
 typedef struct mpcg_exact_work {
 #ifndef MPCG_EXACT_RICCATI
@@ -154,8 +171,11 @@ typedef struct mpcg_exact_work {
                                                   (Stage-wise builds keep H's factor in
                                                   an ::mpcg_ric instead.) */
 #endif
-    mpcg_real wa[MPCG_EXACT_NACT_MAX * MPCG_NV_MAX]; /**< q x nv, row-major, leading dim
-                                                  nv: row i = H^-1 n_{active[i]}. */
+#if MPCG_EXACT_W_ROWS > 0
+    /** min(q, MPCG_EXACT_W_ROWS) x nv, row-major, leading dim nv:
+     *  row i = H^-1 n_{active[i]}. */
+    mpcg_real wa[MPCG_EXACT_W_ROWS * MPCG_NV_MAX];
+#endif
     mpcg_real r[MPCG_EXACT_NACT_MAX * (MPCG_EXACT_NACT_MAX + 1) / 2];
                                              /**< q x q upper triangular, packed by
                                                   columns (R(i,j) at j(j+1)/2 + i):

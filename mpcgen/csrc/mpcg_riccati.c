@@ -44,6 +44,24 @@ static mpcg_real ric_dot12(const mpcg_real *x, const mpcg_real *y)
         RIC_AXPY6(acc, a, x);                                                            \
         RIC_AXPY6((acc) + 6, a, (x) + 6);                                                \
     } while (0)
+/* L_t packed by rows: entry (j, e), e <= j. */
+#define RIC_L(j, e) ((j) * ((j) + 1) / 2 + (e))
+
+/* B^T of every leg for stage t's foot set; row j of B_t^T is at ric_bt(r, t) + boff[t][j]. */
+static const mpcg_real *ric_bt(const mpcg_ric *r, int t)
+{
+    return r->bt[MPCG_N_FEET_SETS == 1 ? 0 : t];
+}
+
+/* b[j] = row j of B_t^T (the input j of stage t), j < nu_t. */
+static void ric_rows(const mpcg_ric *r, int t, const mpcg_real **b)
+{
+    const mpcg_real *bt = ric_bt(r, t);
+    int j;
+    for (j = 0; j < r->nu[t]; ++j) {
+        b[j] = bt + r->boff[t][j];
+    }
+}
 
 int mpcg_ric_setup(mpcg_ric *r, const double *a_d, const double *b_d, const double *q,
                    double alpha, const int *foot, int m)
@@ -85,18 +103,21 @@ int mpcg_ric_setup(mpcg_ric *r, const double *a_d, const double *b_d, const doub
     for (t = 0; t < n; ++t) {
         r->off[t + 1] = r->off[t] + r->nu[t];
     }
-    /* B_t^T: one row per stance input. */
+    /* B^T of every leg per foot set, and which row each stance input reads. */
+    for (t = 0; t < MPCG_N_FEET_SETS; ++t) {
+        for (c = 0; c < MPCG_RIC_NU_MAX; ++c) {
+            const double *col = b_d + NXS * (12 * t + c);
+            for (i = 0; i < NX; ++i) {
+                r->bt[t][NX * c + i] = (mpcg_real)col[i];
+            }
+        }
+    }
     for (f = 0; f < m; ++f) {
         const int st = foot[f] / 4, leg = foot[f] % 4;
-        const int set = MPCG_N_FEET_SETS == 1 ? 0 : st;
         const int j0 = 3 * f - r->off[st];
         int axis;
         for (axis = 0; axis < 3; ++axis) {
-            const double *col = b_d + NXS * (12 * set + 3 * leg + axis);
-            mpcg_real *row = r->bt[st] + NX * (j0 + axis);
-            for (i = 0; i < NX; ++i) {
-                row[i] = (mpcg_real)col[i];
-            }
+            r->boff[st][j0 + axis] = (unsigned char)(NX * (3 * leg + axis));
         }
     }
     return 0;
@@ -128,24 +149,25 @@ static void ric_bp_row(const mpcg_real *bj, const mpcg_real *P, mpcg_real *bp)
 
 /* Row j (columns 0..j) of the Cholesky factor L of the stage Gram matrix G = 2 alpha I + B^T P B,
  * with 1 / L_jj in ld[j], from bp = B_j^T P; -1 if the pivot is <= 0, inf or NaN. */
-static int ric_gram_row(mpcg_real alpha2, const mpcg_real *bt, const mpcg_real *bp, int nu, int j,
+static int ric_gram_row(mpcg_real alpha2, const mpcg_real *const *b, const mpcg_real *bp, int j,
                         mpcg_real *l, mpcg_real *ld)
 {
+    mpcg_real *lj = l + RIC_L(j, 0);
     int c, e;
     for (c = 0; c <= j; ++c) {
-        const mpcg_real *bc = bt + NX * c;
-        mpcg_real s = ric_dot12(bp, bc) + ((j == c) ? alpha2 : (mpcg_real)0);
+        const mpcg_real *lc = l + RIC_L(c, 0);
+        mpcg_real s = ric_dot12(bp, b[c]) + ((j == c) ? alpha2 : (mpcg_real)0);
         for (e = 0; e < c; ++e) {
-            s -= l[nu * j + e] * l[nu * c + e];
+            s -= lj[e] * lc[e];
         }
         if (j == c) {
             if (!(s > (mpcg_real)0) || !(s - s == (mpcg_real)0)) { /* <= 0, inf or NaN */
                 return -1;
             }
             ld[j] = (mpcg_real)1 / MPCG_RIC_SQRT(s);
-            l[nu * j + j] = s * ld[j];
+            lj[j] = s * ld[j];
         } else {
-            l[nu * j + c] = s * ld[c];
+            lj[c] = s * ld[c];
         }
     }
     return 0;
@@ -178,16 +200,17 @@ static void ric_gain_row(const mpcg_real *f, const mpcg_real *bp, const mpcg_rea
 static int ric_stage_factor(mpcg_ric *r, int t, const mpcg_real *P)
 {
     const int nu = r->nu[t];
-    const mpcg_real *bt = r->bt[t];
+    const mpcg_real *b[MPCG_RIC_NU_MAX];
     mpcg_real *l = r->l[t], *kt = r->k[t], *ld = r->ldinv[t];
     int j;
+    ric_rows(r, t, b);
     for (j = 0; j < nu; ++j) {
         mpcg_real bp[NX];
-        ric_bp_row(bt + NX * j, P, bp);
-        if (ric_gram_row(r->alpha2, bt, bp, nu, j, l, ld) != 0) {
+        ric_bp_row(b[j], P, bp);
+        if (ric_gram_row(r->alpha2, b, bp, j, l, ld) != 0) {
             return -1;
         }
-        ric_gain_row(r->f, bp, l + nu * j, ld[j], j, kt);
+        ric_gain_row(r->f, bp, l + RIC_L(j, 0), ld[j], j, kt);
     }
     return 0;
 }
@@ -335,12 +358,14 @@ void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
     /* Backward: y_t = L_t^-1 (B_t^T p_{t+1} - v_t) into v_t; p_t = A^T p_{t+1} - K_t^T y_t. */
     for (t = last; t >= 0; --t) {
         const int nu = r->nu[t];
-        const mpcg_real *bt = r->bt[t], *l = r->l[t], *ld = r->ldinv[t], *kt = r->k[t];
+        const mpcg_real *l = r->l[t], *ld = r->ldinv[t], *kt = r->k[t], *bt = ric_bt(r, t);
+        const unsigned char *bo = r->boff[t];
         mpcg_real *vt = v + r->off[t];
         for (j = 0; j < nu; ++j) {
-            mpcg_real s = ric_dot12(bt + NX * j, p) - vt[j];
+            const mpcg_real *lj = l + RIC_L(j, 0);
+            mpcg_real s = ric_dot12(bt + bo[j], p) - vt[j];
             for (e = 0; e < j; ++e) {
-                s -= l[nu * j + e] * vt[e];
+                s -= lj[e] * vt[e];
             }
             vt[j] = s * ld[j];
         }
@@ -358,7 +383,8 @@ void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
     /* Forward: u_t = -L_t^-T (K_t x_t + y_t); x_{t+1} = A x_t + B_t u_t. */
     for (t = 0; t < r->n; ++t) {
         const int nu = r->nu[t];
-        const mpcg_real *bt = r->bt[t], *l = r->l[t], *ld = r->ldinv[t], *kt = r->k[t];
+        const mpcg_real *l = r->l[t], *ld = r->ldinv[t], *kt = r->k[t], *bt = ric_bt(r, t);
+        const unsigned char *bo = r->boff[t];
         mpcg_real *vt = v + r->off[t];
         if (nu > 0) {
             for (j = 0; j < nu; ++j) { /* stages after `last` hold y = 0 already */
@@ -366,8 +392,10 @@ void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
             }
             for (j = nu - 1; j >= 0; --j) {
                 mpcg_real s = vt[j];
+                int le = RIC_L(j + 1, j); /* L(e, j), e = j + 1 ...: steps of e + 1 */
                 for (e = j + 1; e < nu; ++e) {
-                    s -= l[nu * e + j] * vt[e];
+                    s -= l[le] * vt[e];
+                    le += e + 1;
                 }
                 vt[j] = s * ld[j];
             }
@@ -380,7 +408,7 @@ void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
         }
         ric_ax(r, x, xn);
         for (j = 0; j < nu; ++j) {
-            RIC_AXPY12(xn, vt[j], bt + NX * j);
+            RIC_AXPY12(xn, vt[j], bt + bo[j]);
         }
         for (i = 0; i < NX; ++i) {
             x[i] = xn[i];
@@ -398,11 +426,12 @@ void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out)
         r->x[i] = 0;
     }
     for (t = 0; t < n; ++t) {
-        const mpcg_real *bt = r->bt[t], *zt = z + r->off[t];
+        const mpcg_real *zt = z + r->off[t], *bt = ric_bt(r, t);
+        const unsigned char *bo = r->boff[t];
         mpcg_real *xn = r->x + NX * (t + 1);
         ric_ax(r, r->x + NX * t, xn);
         for (j = 0; j < r->nu[t]; ++j) {
-            RIC_AXPY12(xn, zt[j], bt + NX * j);
+            RIC_AXPY12(xn, zt[j], bt + bo[j]);
         }
     }
     /* Backward (adjoint): lam_{t+1} = 2 Q x_{t+1} + A^T lam_{t+2};
@@ -411,10 +440,11 @@ void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out)
         lam[i] = r->q2[i] * r->x[NX * n + i];
     }
     for (t = n - 1; t >= 0; --t) {
-        const mpcg_real *bt = r->bt[t], *zt = z + r->off[t];
+        const mpcg_real *zt = z + r->off[t], *bt = ric_bt(r, t);
+        const unsigned char *bo = r->boff[t];
         mpcg_real *ot = out + r->off[t];
         for (j = 0; j < r->nu[t]; ++j) {
-            ot[j] = r->alpha2 * zt[j] + ric_dot12(bt + NX * j, lam);
+            ot[j] = r->alpha2 * zt[j] + ric_dot12(bt + bo[j], lam);
         }
         if (t == 0) {
             break;
@@ -436,8 +466,8 @@ int mpcg_ric_finite(const mpcg_ric *r)
     for (i = 0; i < NH * NH; ++i) {
         acc += r->f[i] - r->f[i];
     }
-    for (t = 0; t < r->n; ++t) {
-        for (i = 0; i < r->nu[t] * NX; ++i) {
+    for (t = 0; t < MPCG_N_FEET_SETS; ++t) {
+        for (i = 0; i < MPCG_RIC_NU_MAX * NX; ++i) {
             acc += r->bt[t][i] - r->bt[t][i];
         }
     }

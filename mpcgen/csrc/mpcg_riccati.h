@@ -43,6 +43,8 @@
 #define MPCG_RIC_NF 6        /**< F is NF x NF (the velocity-to-pose block of A) */
 /** Entries of F. */
 #define MPCG_RIC_F_SIZE (MPCG_RIC_NF * MPCG_RIC_NF)
+/** Entries of a packed lower-triangular L_t. */
+#define MPCG_RIC_L_SIZE (MPCG_RIC_NU_MAX * (MPCG_RIC_NU_MAX + 1) / 2)
 
 /** @brief A factorised stage-wise Hessian. Declare one (static is fine). */
 typedef struct mpcg_ric {
@@ -55,8 +57,12 @@ typedef struct mpcg_ric {
     mpcg_real f[MPCG_RIC_F_SIZE];           /**< F, 6 x 6 row-major: A = [I F; 0 I] */
     mpcg_real q2[MPCG_RIC_NX];              /**< 2 Q (diagonal) */
     mpcg_real alpha2;                       /**< 2 alpha */
-    mpcg_real bt[MPCG_N][MPCG_RIC_NU_MAX * MPCG_RIC_NX]; /**< B_t^T, nu_t x 12 row-major */
-    mpcg_real l[MPCG_N][MPCG_RIC_NU_MAX * MPCG_RIC_NU_MAX]; /**< L_t, row-major, lower */
+    mpcg_real bt[MPCG_N_FEET_SETS][MPCG_RIC_NU_MAX * MPCG_RIC_NX]; /**< B^T of every leg, one per
+                                                 foot set: row 3 leg + axis, 12 row-major */
+    unsigned char boff[MPCG_N][MPCG_RIC_NU_MAX]; /**< offset in bt[set of t] of input j of
+                                                 stage t (12 (3 leg + axis)) */
+    mpcg_real l[MPCG_N][MPCG_RIC_L_SIZE];   /**< L_t, lower, packed by rows: L(j, e) at
+                                                 j (j + 1) / 2 + e, e <= j */
     mpcg_real ldinv[MPCG_N][MPCG_RIC_NU_MAX];  /**< 1 / L_t(i, i) */
     mpcg_real k[MPCG_N][MPCG_RIC_NU_MAX * MPCG_RIC_NX]; /**< K_t, nu_t x 12 row-major */
     /* scratch */
