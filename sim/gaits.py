@@ -39,6 +39,7 @@ class GaitProfile:
     go1_natural_vx: float | None = None
     go1_alpha: float | None = None  # MPC force weight on go1 (None: SIM_COST's)
     go1_mu: float | None = None  # MPC friction coefficient on go1 (None: ``mu``)
+    go1_foot_y: float | None = None  # m, ``foot_y`` on go1 (None: ``foot_y``)
 
 
 # roll weight 2 and roll-rate weight 0.2 (trot: 0.25, 0): pace and gallop stand on one
@@ -53,8 +54,12 @@ _STIFF_WEIGHTS = _ROLL_STIFF + ((1, 3.0), (5, 100.0), (8, 2.0))
 # go1's pace starts on one lateral pair at the standing feet's |y| 0.126 m, 0.255 m below
 # the CoM: a force through the CoM needs |f_y| / f_z = 0.49 > MIT's mu 0.4, so the MPC
 # can only stop the roll by lifting off (forces 0, roll 8 deg at 0.1 s, fall at 0.46 s);
-# it plans with mu 0.5 (the validation floor's friction is 0.9)
+# it plans with mu 0.5 (the validation floor's friction is 0.9). Its footholds go to
+# |y| 0.05 m (the Mini Cheetah's 0.08): pace 0.5 with 0.08 / 0.07 hops (trunk 5-8 cm
+# high, f_max on the pair, vx 0.55 / 0.56 m/s, roll to 40 deg); 0.04-0.06 keeps it at
+# vx 0.500, roll 11-14 deg, height error 7 mm; with noise 1, only 0.04-0.05 do
 _GO1_PACE_MU = 0.5
+_GO1_PACE_FOOT_Y = 0.05
 
 GAIT_PROFILES: dict[str, GaitProfile] = {
     "standing": GaitProfile(natural_vx=0.0, low_vx=0.0),
@@ -65,7 +70,7 @@ GAIT_PROFILES: dict[str, GaitProfile] = {
     "bounding": GaitProfile(natural_vx=1.5, low_vx=0.5, go1_natural_vx=1.0),
     "pronking": GaitProfile(natural_vx=1.0, low_vx=0.3),
     "pacing": GaitProfile(natural_vx=0.5, low_vx=0.2, foot_y=0.08, weight_changes=_STIFF_WEIGHTS,
-                          go1_mu=_GO1_PACE_MU),
+                          go1_mu=_GO1_PACE_MU, go1_foot_y=_GO1_PACE_FOOT_Y),
     "galloping": GaitProfile(natural_vx=2.0, low_vx=0.5, foot_y=0.04, weight_changes=_STIFF_WEIGHTS),
     "walking": GaitProfile(natural_vx=0.5, low_vx=0.2),
 }

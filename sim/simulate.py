@@ -275,13 +275,15 @@ def _robot_mpc_params(scenario: Scenario, spec) -> dict:
 
 
 def _controller_config(scenario: Scenario, base_height: float) -> ControllerConfig:
-    """The scenario's controller config, else the robot's default with the gait's stance width."""
+    """The scenario's controller config, else the robot's default with the gait's stance
+    width (on go1 its ``go1_foot_y`` first)."""
     if scenario.controller is not None:
         return scenario.controller
     config = default_config(scenario.robot, base_height)
     profile = gait_profile(gait_name(scenario.gait))
-    if scenario.gait_settings and profile.foot_y is not None:
-        config = config.scaled(foot_y=profile.foot_y)
+    foot_y = profile.go1_foot_y if scenario.robot == "go1" and profile.go1_foot_y is not None else profile.foot_y
+    if scenario.gait_settings and foot_y is not None:
+        config = config.scaled(foot_y=foot_y)
     return config
 
 

@@ -204,3 +204,16 @@ def test_pace_and_gallop_settings_change_go1_but_not_the_mini_cheetah():
     assert _robot_mpc_params(pace.with_(gait_settings=False), go1)["mu"] == pace.mu
     assert _robot_mpc_params(pace.with_(inscribed_pyramid=True), go1)["mu"] == pytest.approx(
         GAIT_PROFILES["pacing"].go1_mu / np.sqrt(2.0))
+
+
+def test_go1_pace_footholds_use_its_go1_foot_y():
+    """go1's pace puts its footholds at go1_foot_y; the Mini Cheetah's pace and go1's
+    gallop (no go1_foot_y) use foot_y, gait_settings=False the standing feet."""
+    from mpcgen.sim.gaits import GAIT_PROFILES
+    from mpcgen.sim.simulate import _controller_config
+
+    pace = SCENARIOS["trot"].with_(robot="go1", gait="pacing")
+    assert _controller_config(pace, 0.27).foot_y == GAIT_PROFILES["pacing"].go1_foot_y != GAIT_PROFILES["pacing"].foot_y
+    assert _controller_config(pace.with_(robot="mini_cheetah"), 0.29).foot_y == GAIT_PROFILES["pacing"].foot_y
+    assert _controller_config(pace.with_(gait="galloping"), 0.27).foot_y == GAIT_PROFILES["galloping"].foot_y
+    assert _controller_config(pace.with_(gait_settings=False), 0.27).foot_y is None
