@@ -40,6 +40,7 @@ class GaitProfile:
     go1_alpha: float | None = None  # MPC force weight on go1 (None: SIM_COST's)
     go1_mu: float | None = None  # MPC friction coefficient on go1 (None: ``mu``)
     go1_foot_y: float | None = None  # m, ``foot_y`` on go1 (None: ``foot_y``)
+    go1_weight_changes: tuple[tuple[int, float], ...] = ()  # on go1, after ``weight_changes``
 
 
 # roll weight 2 and roll-rate weight 0.2 (trot: 0.25, 0): pace and gallop stand on one
@@ -60,6 +61,10 @@ _STIFF_WEIGHTS = _ROLL_STIFF + ((1, 3.0), (5, 100.0), (8, 2.0))
 # vx 0.500, roll 11-14 deg, height error 7 mm; with noise 1, only 0.04-0.05 do
 _GO1_PACE_MU = 0.5
 _GO1_PACE_FOOT_Y = 0.05
+# go1's gallop 2 m/s with roll weight 2 rolls up to 48 deg (the fall limit is 57) and
+# falls with noise 1 (7.2 s); roll weight 3 / 4 / 6 / 8 / 10: roll max 25 / 20 / 15 / 16 /
+# 11 deg; with noise 1, 4 falls at 9.5 s, 6 and 8 hold (roll 21 / 13 deg; 8 also with seed 3)
+_GO1_GALLOP_WEIGHTS = ((0, 8.0),)
 
 GAIT_PROFILES: dict[str, GaitProfile] = {
     "standing": GaitProfile(natural_vx=0.0, low_vx=0.0),
@@ -71,7 +76,8 @@ GAIT_PROFILES: dict[str, GaitProfile] = {
     "pronking": GaitProfile(natural_vx=1.0, low_vx=0.3),
     "pacing": GaitProfile(natural_vx=0.5, low_vx=0.2, foot_y=0.08, weight_changes=_STIFF_WEIGHTS,
                           go1_mu=_GO1_PACE_MU, go1_foot_y=_GO1_PACE_FOOT_Y),
-    "galloping": GaitProfile(natural_vx=2.0, low_vx=0.5, foot_y=0.04, weight_changes=_STIFF_WEIGHTS),
+    "galloping": GaitProfile(natural_vx=2.0, low_vx=0.5, foot_y=0.04, weight_changes=_STIFF_WEIGHTS,
+                             go1_weight_changes=_GO1_GALLOP_WEIGHTS),
     "walking": GaitProfile(natural_vx=0.5, low_vx=0.2),
 }
 

@@ -258,7 +258,7 @@ def _robot_mpc_params(scenario: Scenario, spec) -> dict:
     mu = scenario.mu
     if scenario.gait_settings:
         profile = gait_profile(gait_name(scenario.gait))
-        for k, value in profile.weight_changes:
+        for k, value in profile.weight_changes + (profile.go1_weight_changes if scenario.robot == "go1" else ()):
             weights[k] = value
         mu = profile.mu if profile.mu is not None else mu
         if scenario.robot == "go1":

@@ -183,7 +183,8 @@ def test_go1_mpc_roll_inertia_is_scaled_and_the_mini_cheetahs_is_not():
 
 def test_pace_and_gallop_settings_change_go1_but_not_the_mini_cheetah():
     """Pace and gallop weights are the Mini Cheetah's own SIM_COST values apart from the
-    stiff roll (so its rows do not change); go1's pace plans with its go1_mu."""
+    stiff roll (so its rows do not change); go1 gets them with its go1_weight_changes
+    on top (the gallop's roll 8) and its pace plans with its go1_mu."""
     from mpcgen.sim.gaits import GAIT_PROFILES
     from mpcgen.sim.simulate import SIM_COST
 
@@ -197,8 +198,11 @@ def test_pace_and_gallop_settings_change_go1_but_not_the_mini_cheetah():
         np.testing.assert_array_equal(weights, expected)
         assert _robot_mpc_params(sc, mc)["mu"] == sc.mu
         go1_weights = np.asarray(_robot_mpc_params(sc.with_(robot="go1"), go1)["weights"])
+        for k, value in GAIT_PROFILES[gait].go1_weight_changes:  # go1's gallop: a stiffer roll
+            expected[k] = value
         np.testing.assert_array_equal(go1_weights, expected)
         assert not np.array_equal(go1_weights, np.asarray(SIM_COST["go1"][0]))
+    assert GAIT_PROFILES["galloping"].go1_weight_changes
     pace = SCENARIOS["trot"].with_(robot="go1", gait="pacing")
     assert _robot_mpc_params(pace, go1)["mu"] == GAIT_PROFILES["pacing"].go1_mu > pace.mu
     assert _robot_mpc_params(pace.with_(gait_settings=False), go1)["mu"] == pace.mu
