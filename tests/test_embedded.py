@@ -25,10 +25,21 @@ def root() -> Path:
     return build.cache_dir() / "embedded"
 
 
+#: Issue #13's RAM budget at N = 10: static RAM of the whole M4F float build (problem +
+#: runtime + harness), and the double workspace (M7).
+M4F_STATIC_RAM_MAX = 64 * 1024
+DOUBLE_WORKSPACE_MAX = 100 * 1024
+
+
 def _run(target: emb.Target, horizon: int, params: np.ndarray, root: Path) -> emb.Run:
+    return _run_and_sizes(target, horizon, params, root)[0]
+
+
+def _run_and_sizes(target: emb.Target, horizon: int, params: np.ndarray, root: Path) -> tuple[emb.Run, dict]:
     spec = emb.problem_spec(horizon=horizon, scalar=target.scalar)
     b = emb.make_build(target=target, opt=emb.Opt.O2, spec=spec, folder=emb.generate(spec, root), root=root)
-    return emb.run_elf(target, emb.link(b, params, jobs=emb.env_jobs()), timeout=300)
+    elf = emb.link(b, params, jobs=emb.env_jobs())
+    return emb.run_elf(target, elf, timeout=300), emb.section_sizes(elf)
 
 
 def _x86_double(horizon: int, params: np.ndarray, root: Path) -> tuple[list[str], np.ndarray]:
@@ -76,8 +87,13 @@ def test_recorded_binding_trot_on_the_board(target, root):
     """The 251 updates of the pushed MuJoCo trot on a mu = 0.3 floor (friction rows bind)."""
     params = emb.recorded_params("binding")
     statuses, ref = _x86_double(10, params, root)
-    run = _run(target, 10, params, root)
+    run, sections = _run_and_sizes(target, 10, params, root)
     worst = _check(target, run, statuses, ref)
     assert max(c.n_active for c in run.cases) > 0  # the set exercises the active set on the board too
+    # the RAM budget (the case table is in its own flash section, not in .data/.bss)
+    if target is emb.Target.M4F:
+        assert sections.get(".data", 0) + sections.get(".bss", 0) <= M4F_STATIC_RAM_MAX
+    else:
+        assert run.workspace_bytes <= DOUBLE_WORKSPACE_MAX
     print(f"{target.value}: {len(params)} updates, worst {worst:.2e}, instructions median "
           f"{np.median(run.instructions):,.0f} max {run.instructions.max():,}")

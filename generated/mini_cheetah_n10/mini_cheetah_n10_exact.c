@@ -692,25 +692,89 @@ static int exact_warm_drop_negative(mini_cheetah_n10_exact_work *w, const exact_
     return iters;
 }
 
+/* Warm start, the rows violated at z: for each foot, its most violated row that is not
+ * active (a distance below -tol, as exact_most_violated measures it), appended to the
+ * guess after its first n ids, in foot order. Returns the guess's new length. */
+static int exact_warm_violated(mini_cheetah_n10_exact_work *w, const exact_prob *p,
+                               const mini_cheetah_n10_real *z,
+                               mini_cheetah_n10_real tol, int n)
+{
+    const mini_cheetah_n10_real c = p->c;
+    const mini_cheetah_n10_real ps = p->pscale;
+    int k, r;
+    for (k = 0; k < p->m && n < MINI_CHEETAH_N10_EXACT_NGUESS_MAX; ++k) {
+        const mini_cheetah_n10_real *f = z + 3 * k;
+        const mini_cheetah_n10_real cx = c * f[0];
+        const mini_cheetah_n10_real cy = c * f[1];
+        const mini_cheetah_n10_real v[MINI_CHEETAH_N10_EXACT_ROWS] = {
+            (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
+            f[2], p->fmax[k] - f[2]
+        };
+        const int mask = w->amask[k];
+        mini_cheetah_n10_real best = -tol;
+        int best_r = -1;
+        for (r = 0; r < MINI_CHEETAH_N10_EXACT_ROWS; ++r) {
+            if (v[r] < best && !((mask >> r) & 1)) {
+                best = v[r];
+                best_r = r;
+            }
+        }
+        if (best_r >= 0) {
+            w->guess[n++] = MINI_CHEETAH_N10_EXACT_ROWS * k + best_r;
+        }
+    }
+    return n;
+}
+
 /**
- * Warm start: adds the stored guess (filtered), solves for the multipliers of
- * the equality-constrained problem, drops rows with negative multipliers until
- * lambda >= 0, and sets z = z0 + W^T lambda. Returns the iterations used.
+ * Warm start in rounds from z = z0. A round adds, as one batch with multiplier 0, rows
+ * violated at z (round 0: the stored rows when @p own, else the stored rows violated at
+ * z0 and then each foot's most violated row; later rounds: each foot's most violated row
+ * at the new z), solves for the multipliers of the equality-constrained problem, drops
+ * the most negative multiplier until lambda >= 0 and sets z = z0 + W^T lambda. Rounds
+ * stop when nothing new joins, the objective does not grow or the budget is spent; the
+ * start is dual feasible, so the dual loop takes over from there. Each round counts one
+ * iteration plus one per row it drops. Returns the iterations used.
  */
 static int exact_warm_start(mini_cheetah_n10_exact_work *w, const exact_prob *p,
-                            mini_cheetah_n10_real *z)
+                            const mini_cheetah_n10_exact_settings *set, int own,
+                                mini_cheetah_n10_real *z)
 {
     const int nv = p->nv;
-    int i, iters;
-    exact_warm_add_guess(w, p);
-    if (w->n_active == 0) { /* nothing of the guess was kept: a cold start */
-        for (i = 0; i < nv; ++i) {
-            z[i] = w->z0[i];
+    int i, n = 0, iters = 0;
+    mini_cheetah_n10_real gain = -1;
+    for (i = 0; i < w->n_guess; ++i) { /* the stored rows (violated at z0), in order */
+        const int id = w->guess[i];
+        if (id < MINI_CHEETAH_N10_EXACT_ROWS * p->m) {
+            const mini_cheetah_n10_real v = exact_cdot(p, id, w->z0) - exact_rhs(p, id);
+            if (own
+                || ((id % MINI_CHEETAH_N10_EXACT_ROWS) < 4 ? v * p->pscale
+                    : v) < -set->tol_primal) {
+                w->guess[n++] = id;
+            }
         }
-        return 0;
     }
-    iters = exact_warm_drop_negative(w, p);
-    exact_z_from_lam(w, p, z);
+    exact_copy(z, w->z0, nv);
+    while (iters < set->max_iter) {
+        const int q0 = w->n_active;
+        mini_cheetah_n10_real f = 0; /* 2 (f(z) - f(z0)) = lambda^T (b_A - N_A^T z0) */
+        w->n_guess = (own && n > 0) ? n : exact_warm_violated(w, p, z, set->tol_primal, n);
+        n = 0;
+        exact_warm_add_guess(w, p);
+        if (w->n_active == q0) {
+            break; /* nothing (new) violated, or only dependent rows */
+        }
+        iters += exact_warm_drop_negative(w, p);
+        exact_z_from_lam(w, p, z);
+        for (i = 0; i < w->n_active; ++i) {
+            const int id = w->active[i];
+            f += w->lam[i] * (exact_rhs(p, id) - exact_cdot(p, id, w->z0));
+        }
+        if (!(f > gain)) {
+            break; /* no progress: the dual loop goes on from here */
+        }
+        gain = f;
+    }
     return iters;
 }
 
@@ -1007,14 +1071,20 @@ int mini_cheetah_n10_exact_solve_stagewise(mini_cheetah_n10_exact_work *w, mini_
 }
 #endif
 
-/* Start: the unconstrained minimiser z0 = -H^-1 g, then a warm (stored active set) or
- * cold (z = z0) start. Returns the iterations used. */
+/* Start: the unconstrained minimiser z0 = -H^-1 g, then a warm (rows violated at z0 and
+ * the stored active set, exact_warm_start) or cold (z = z0) start. The stored set is taken
+ * whole when it is this solver's own last active set (a re-solve or a slowly varying
+ * problem with the same rows), else only its rows violated at z0 (a set mapped from
+ * another problem, e.g. the MPC shift). Returns the iterations used. */
 static int exact_start(mini_cheetah_n10_exact_work *w, const exact_prob *prob,
                        const mini_cheetah_n10_real *g,
-                       int warm_start, mini_cheetah_n10_real *z)
+                       const mini_cheetah_n10_exact_settings *set, mini_cheetah_n10_real *z)
 {
     const int m = prob->m, nv = prob->nv;
-    int i, k;
+    int i, k, own = w->n_guess == w->n_active;
+    for (i = 0; i < w->n_guess && own; ++i) {
+        own = w->guess[i] == w->active[i];
+    }
     for (i = 0; i < nv; ++i) {
         w->z0[i] = -g[i];
     }
@@ -1028,8 +1098,8 @@ static int exact_start(mini_cheetah_n10_exact_work *w, const exact_prob *prob,
     for (k = 0; k < m; ++k) {
         w->amask[k] = 0;
     }
-    if (warm_start && w->n_guess > 0) {
-        return exact_warm_start(w, prob, z);
+    if (set->warm_start) {
+        return exact_warm_start(w, prob, set, own, z);
     }
     for (i = 0; i < nv; ++i) {
         z[i] = w->z0[i];
@@ -1253,7 +1323,7 @@ static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr,
     int pend_id = -1;          /* row being added when the budget ran out */
     mini_cheetah_n10_real pend_lam = 0;
 
-    iter = exact_start(w, &prob, g, set.warm_start, z);
+    iter = exact_start(w, &prob, g, &set, z);
     /* ---- dual active-set loop: pick the most violated row, add it ---- */
     for (;;) {
         const int p = exact_most_violated(w, &prob, z, set.tol_primal);

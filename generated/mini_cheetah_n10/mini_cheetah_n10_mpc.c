@@ -11,11 +11,7 @@
 void mini_cheetah_n10_default_settings(mini_cheetah_n10_settings *s)
 {
     s->max_iter = 0;
-    s->warm_start
-        = 0;
-        /* measured (see mini_cheetah_n10_settings): saves iterations only when active
-            rows
-                          persist across the shift */
+    s->warm_start = 1; /* measured on the recorded hard sets (see mini_cheetah_n10_settings) */
     s->warm_shift = 1;
 }
 

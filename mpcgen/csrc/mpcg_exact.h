@@ -120,12 +120,15 @@ typedef enum mpcg_exact_status {
 /** @brief Solver settings; fill with mpcg_exact_default_settings(). */
 typedef struct mpcg_exact_settings {
     int max_iter;          /**< Most iterations (active-set changes) of the dual loop.
-                                The warm start's own iterations always run (at most
-                                1 + the number of guessed rows) and count toward it.
+                                The warm start's rounds count toward it: a round starts
+                                only while iterations remain, and its drops complete.
                                 Default 1000 (>= 3 nv for nv <= 333). */
-    int warm_start;        /**< 1: start from the active set stored in the work
-                                (previous solve or mpcg_exact_set_active()). 0: cold.
-                                Default 1. */
+    int warm_start;        /**< 1: start in rounds from the rows violated at the
+                                unconstrained minimiser z0 and the active set stored in
+                                the work (previous solve or mpcg_exact_set_active(); taken
+                                whole if it is this solver's own last active set, else
+                                only its rows violated at z0), each round adding the rows
+                                violated at its start as one batch. 0: cold. Default 1. */
     int reuse_factor;      /**< 1: H is unchanged since the last call that factored
                                 it with the same m, so the stored Cholesky factor is
                                 reused (H is then read only for the residuals).
@@ -144,7 +147,8 @@ typedef struct mpcg_exact_info {
     int status;               /**< ::mpcg_exact_status. */
     int iterations;           /**< Iterations used: one per constraint added or dropped
                                    in the dual active-set loop; a warm start counts one
-                                   for building the start plus one per row it drops. */
+                                   per round (building a batch of rows) plus one per row
+                                   it drops. */
     int n_active;             /**< Rows in the final active set. */
     mpcg_real primal_residual;/**< max over rows of max(0, b - n^T f) (N). */
     mpcg_real dual_residual;  /**< max_i |(H z + g - sum lambda_id n_id)_i|, or -1 if

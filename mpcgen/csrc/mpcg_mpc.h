@@ -33,10 +33,12 @@ typedef enum mpcg_status {
 /** @brief Settings of one update; fill with mpcg_default_settings(). */
 typedef struct mpcg_settings {
     int max_iter;   /**< iteration budget of the QP solver, 0 = its default. */
-    int warm_start; /**< 1: seed the solver from the previous update's active set, shifted by
-                         warm_shift. Default 0: it saves iterations only where active
-                         rows persist across the shift (measured warm against cold: see
-                         bench/README.md and docs/FORMULATION.md, warm start). */
+    int warm_start; /**< 1 (default): seed the solver from the previous update's active set,
+                         shifted by warm_shift; the solver keeps its rows violated at the
+                         new unconstrained minimiser and adds violated rows in rounds
+                         (mpcg_exact_settings.warm_start). On every recorded hard set of
+                         the bench it takes fewer iterations in total than cold and the
+                         same forces (bench/README.md). 0: cold. */
     int warm_shift; /**< MPC steps the horizon advanced since that update: the active
                          set of foot (step i, leg) seeds (i - warm_shift, leg). Default 1
                          (consecutive MPC ticks); 0 for the same problem again. */
