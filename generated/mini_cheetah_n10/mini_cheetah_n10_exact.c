@@ -692,35 +692,45 @@ static int exact_warm_drop_negative(mini_cheetah_n10_exact_work *w, const exact_
     return iters;
 }
 
+/**
+ * The most violated inactive row of foot k at z whose violation, as a distance
+ * (n^T f - b) / |n|, is below *best: its row (and *best lowered to its distance), or -1.
+ */
+static int exact_foot_violated(const mini_cheetah_n10_exact_work *w, const exact_prob *p,
+                               const mini_cheetah_n10_real *z, int k, mini_cheetah_n10_real *best)
+{
+    const mini_cheetah_n10_real ps = p->pscale;
+    const mini_cheetah_n10_real *f = z + 3 * k;
+    const mini_cheetah_n10_real cx = p->c * f[0];
+    const mini_cheetah_n10_real cy = p->c * f[1];
+    const mini_cheetah_n10_real v[MINI_CHEETAH_N10_EXACT_ROWS] = {
+        (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
+        f[2], p->fmax[k] - f[2]
+    };
+    const int mask = w->amask[k];
+    int r, best_r = -1;
+    for (r = 0; r < MINI_CHEETAH_N10_EXACT_ROWS; ++r) {
+        if (v[r] < *best && !((mask >> r) & 1)) {
+            *best = v[r];
+            best_r = r;
+        }
+    }
+    return best_r;
+}
+
 /* Warm start, the rows violated at z: for each foot, its most violated row that is not
- * active (a distance below -tol, as exact_most_violated measures it), appended to the
- * guess after its first n ids, in foot order. Returns the guess's new length. */
+ * active (a distance below -tol), appended to the guess after its first n ids, in foot
+ * order. Returns the guess's new length. */
 static int exact_warm_violated(mini_cheetah_n10_exact_work *w, const exact_prob *p,
                                const mini_cheetah_n10_real *z,
                                mini_cheetah_n10_real tol, int n)
 {
-    const mini_cheetah_n10_real c = p->c;
-    const mini_cheetah_n10_real ps = p->pscale;
-    int k, r;
+    int k;
     for (k = 0; k < p->m && n < MINI_CHEETAH_N10_EXACT_NGUESS_MAX; ++k) {
-        const mini_cheetah_n10_real *f = z + 3 * k;
-        const mini_cheetah_n10_real cx = c * f[0];
-        const mini_cheetah_n10_real cy = c * f[1];
-        const mini_cheetah_n10_real v[MINI_CHEETAH_N10_EXACT_ROWS] = {
-            (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
-            f[2], p->fmax[k] - f[2]
-        };
-        const int mask = w->amask[k];
         mini_cheetah_n10_real best = -tol;
-        int best_r = -1;
-        for (r = 0; r < MINI_CHEETAH_N10_EXACT_ROWS; ++r) {
-            if (v[r] < best && !((mask >> r) & 1)) {
-                best = v[r];
-                best_r = r;
-            }
-        }
-        if (best_r >= 0) {
-            w->guess[n++] = MINI_CHEETAH_N10_EXACT_ROWS * k + best_r;
+        const int r = exact_foot_violated(w, p, z, k, &best);
+        if (r >= 0) {
+            w->guess[n++] = MINI_CHEETAH_N10_EXACT_ROWS * k + r;
         }
     }
     return n;
@@ -820,26 +830,13 @@ static void exact_refine(mini_cheetah_n10_exact_work *w, const exact_prob *p,
 static int exact_most_violated(const mini_cheetah_n10_exact_work *w, const exact_prob *p,
                                const mini_cheetah_n10_real *z, mini_cheetah_n10_real tol)
 {
-    const mini_cheetah_n10_real c = p->c;
-    const mini_cheetah_n10_real ps = p->pscale;
     mini_cheetah_n10_real best = -tol;
     int best_id = -1;
     int k;
     for (k = 0; k < p->m; ++k) {
-        const mini_cheetah_n10_real *f = z + 3 * k;
-        const mini_cheetah_n10_real cx = c * f[0];
-        const mini_cheetah_n10_real cy = c * f[1];
-        const mini_cheetah_n10_real v[MINI_CHEETAH_N10_EXACT_ROWS] = {
-            (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
-            f[2], p->fmax[k] - f[2]
-        };
-        const int mask = w->amask[k];
-        int r;
-        for (r = 0; r < MINI_CHEETAH_N10_EXACT_ROWS; ++r) {
-            if (v[r] < best && !((mask >> r) & 1)) {
-                best = v[r];
-                best_id = MINI_CHEETAH_N10_EXACT_ROWS * k + r;
-            }
+        const int r = exact_foot_violated(w, p, z, k, &best);
+        if (r >= 0) {
+            best_id = MINI_CHEETAH_N10_EXACT_ROWS * k + r;
         }
     }
     return best_id;

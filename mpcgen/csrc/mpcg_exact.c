@@ -668,34 +668,44 @@ static int exact_warm_drop_negative(mpcg_exact_work *w, const exact_prob *p)
     return iters;
 }
 
+/**
+ * The most violated inactive row of foot k at z whose violation, as a distance
+ * (n^T f - b) / |n|, is below *best: its row (and *best lowered to its distance), or -1.
+ */
+static int exact_foot_violated(const mpcg_exact_work *w, const exact_prob *p,
+                               const mpcg_real *z, int k, mpcg_real *best)
+{
+    const mpcg_real ps = p->pscale;
+    const mpcg_real *f = z + 3 * k;
+    const mpcg_real cx = p->c * f[0];
+    const mpcg_real cy = p->c * f[1];
+    const mpcg_real v[MPCG_EXACT_ROWS] = {
+        (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
+        f[2], p->fmax[k] - f[2]
+    };
+    const int mask = w->amask[k];
+    int r, best_r = -1;
+    for (r = 0; r < MPCG_EXACT_ROWS; ++r) {
+        if (v[r] < *best && !((mask >> r) & 1)) {
+            *best = v[r];
+            best_r = r;
+        }
+    }
+    return best_r;
+}
+
 /* Warm start, the rows violated at z: for each foot, its most violated row that is not
- * active (a distance below -tol, as exact_most_violated measures it), appended to the
- * guess after its first n ids, in foot order. Returns the guess's new length. */
+ * active (a distance below -tol), appended to the guess after its first n ids, in foot
+ * order. Returns the guess's new length. */
 static int exact_warm_violated(mpcg_exact_work *w, const exact_prob *p, const mpcg_real *z,
                                mpcg_real tol, int n)
 {
-    const mpcg_real c = p->c;
-    const mpcg_real ps = p->pscale;
-    int k, r;
+    int k;
     for (k = 0; k < p->m && n < MPCG_EXACT_NGUESS_MAX; ++k) {
-        const mpcg_real *f = z + 3 * k;
-        const mpcg_real cx = c * f[0];
-        const mpcg_real cy = c * f[1];
-        const mpcg_real v[MPCG_EXACT_ROWS] = {
-            (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
-            f[2], p->fmax[k] - f[2]
-        };
-        const int mask = w->amask[k];
         mpcg_real best = -tol;
-        int best_r = -1;
-        for (r = 0; r < MPCG_EXACT_ROWS; ++r) {
-            if (v[r] < best && !((mask >> r) & 1)) {
-                best = v[r];
-                best_r = r;
-            }
-        }
-        if (best_r >= 0) {
-            w->guess[n++] = MPCG_EXACT_ROWS * k + best_r;
+        const int r = exact_foot_violated(w, p, z, k, &best);
+        if (r >= 0) {
+            w->guess[n++] = MPCG_EXACT_ROWS * k + r;
         }
     }
     return n;
@@ -791,26 +801,13 @@ static void exact_refine(mpcg_exact_work *w, const exact_prob *p, mpcg_real *z)
 static int exact_most_violated(const mpcg_exact_work *w, const exact_prob *p,
                                const mpcg_real *z, mpcg_real tol)
 {
-    const mpcg_real c = p->c;
-    const mpcg_real ps = p->pscale;
     mpcg_real best = -tol;
     int best_id = -1;
     int k;
     for (k = 0; k < p->m; ++k) {
-        const mpcg_real *f = z + 3 * k;
-        const mpcg_real cx = c * f[0];
-        const mpcg_real cy = c * f[1];
-        const mpcg_real v[MPCG_EXACT_ROWS] = {
-            (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
-            f[2], p->fmax[k] - f[2]
-        };
-        const int mask = w->amask[k];
-        int r;
-        for (r = 0; r < MPCG_EXACT_ROWS; ++r) {
-            if (v[r] < best && !((mask >> r) & 1)) {
-                best = v[r];
-                best_id = MPCG_EXACT_ROWS * k + r;
-            }
+        const int r = exact_foot_violated(w, p, z, k, &best);
+        if (r >= 0) {
+            best_id = MPCG_EXACT_ROWS * k + r;
         }
     }
     return best_id;
