@@ -18,6 +18,7 @@ Examples::
     mpcgen sim --gait gallop                      # the gallop at its natural speed (2 m/s)
     mpcgen sim --terrain slope:15 --vx 0.5 --floor-friction 0.6
     mpcgen sim --float --scenario push           # the problem solved in float (issue 13)
+    mpcgen sim --scenario push --max-iter 3       # an iteration budget of 3 (issue 12)
     mpcgen sim --motor-model --payload 2.5 --latency-ms 2 --mpc-latency-ticks 13 --vx 2
 """
 from __future__ import annotations
@@ -75,6 +76,9 @@ def add_sim_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
                         help="C type of the generated problem (the runtime's API stays double)")
     parser.add_argument("--float", dest="scalar", action="store_const", const="float",
                         help="the problem built in float (same as --scalar float)")
+    parser.add_argument("--max-iter", type=int, default=0, metavar="N",
+                        help="solver iteration budget (default 0: the solver's own); at the budget the "
+                             "forces are projected onto the friction pyramid (status max_iter)")
     parser.add_argument("--mit-weights", action="store_true",
                         help="MIT's MPC weights and alpha instead of the simulation's tuned ones")
     parser.add_argument("--log", metavar="RUN.npz", help="save the log (documented in mpcgen.sim.simulate)")
@@ -97,7 +101,7 @@ def scenario_from_args(args: argparse.Namespace):
     Terrain.parse(args.terrain)  # fail early on a bad --terrain
     preset = args.scenario or "trot"
     sc = SCENARIOS[preset].with_(robot=args.robot, noise=args.noise, seed=args.seed, horizon=args.horizon,
-                                 scalar=args.scalar)
+                                 scalar=args.scalar, max_iter=args.max_iter)
     changes = {"terrain": args.terrain, "floor_friction": args.floor_friction,
                "inscribed_pyramid": args.inscribed_pyramid, "motor_model": args.motor_model,
                "payload": args.payload, "latency_ms": args.latency_ms,

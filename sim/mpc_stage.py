@@ -91,6 +91,11 @@ class MpcStage:
         return self._tick % self.iterations_per_step == self.iterations_per_step - 1
 
     # solve ----------------------------------------------------------------------
+    def set_solver(self, *, max_iter: int = 0, warm_start: bool = True) -> None:
+        """Iteration budget (0: the solver's default; at the budget the status is
+        ``max_iter`` and the forces are projected onto the friction pyramid) and warm start."""
+        self._rt.set_solver(max_iter=max_iter, warm_start=warm_start)
+
     def solve(self) -> str:
         t0 = time.perf_counter()
         status = self._rt.solve()

@@ -46,7 +46,8 @@ runtime's own timing of the whole update), ``solve_wall_us`` (Python call, ctype
 included); and scalars: ``robot``, ``gait``, ``scenario``, ``target`` (vx, vy, yaw
 rate), ``base_height_nominal``, ``dt``, ``wall_time`` (s, loop only), ``sim_time``,
 ``terrain`` (the ``--terrain`` text), ``conditions`` (command, terrain and imperfections
-in words, as titles show them), ``scalar`` (``double`` or ``float``: the problem's C type).
+in words, as titles show them), ``scalar`` (``double`` or ``float``: the problem's C type),
+``max_iter`` (the solver's iteration budget, 0 its default).
 """
 from __future__ import annotations
 
@@ -166,6 +167,7 @@ class Scenario:
     follow_ground: bool | None = None  # reference on the estimated ground plane (None: when terrain is not flat)
     gait_settings: bool = True  # apply the gait's settings of mpcgen.sim.gaits (stance width, weights, mu)
     scalar: str = "double"  # the generated problem's C type (mpcgen.problem.Scalar); the runtime API stays double
+    max_iter: int = 0  # the solver's iteration budget (0: its default); warm start stays on
 
     def with_(self, **changes) -> Scenario:
         return dataclasses.replace(self, **changes)
@@ -360,6 +362,8 @@ def command_text(scenario: Scenario) -> str:
         parts.append(f"{scenario.scalar} solver")
     if scenario.inscribed_pyramid:
         parts.append("inscribed pyramid")
+    if scenario.max_iter:
+        parts.append(f"max_iter {scenario.max_iter}")
     if scenario.motor_model:
         parts.append("motor model")
     if scenario.payload:
@@ -384,6 +388,8 @@ class _Loop:
         self.model, self.data = sim.model, mujoco.MjData(sim.model)
         spec = spec_for_robot(sc.robot, horizon=sc.horizon, dt=sc.dt_mpc, scalar=Scalar(sc.scalar))
         self.stage = stage_factory(spec)
+        if sc.max_iter:
+            self.stage.set_solver(max_iter=sc.max_iter, warm_start=True)
         mpc_params = _robot_mpc_params(sc, spec)
         self.stage.set_robot(**mpc_params)
         self.mpc_mass, self.mpc_inertia = float(mpc_params["mass"]), np.asarray(mpc_params["inertia"])
@@ -540,7 +546,7 @@ class _Loop:
             "target": self.target, "base_height_nominal": np.array(self.config.base_height),
             "dt": np.array(TIMESTEP), "wall_time": np.array(wall), "sim_time": np.array(self.n_total * TIMESTEP),
             "terrain": np.array(sc.terrain), "conditions": np.array(command_text(sc)),
-            "scalar": np.array(sc.scalar),
+            "scalar": np.array(sc.scalar), "max_iter": np.array(sc.max_iter),
         }
 
 
@@ -669,6 +675,8 @@ def summarize(log: dict, *, window: float | None = None) -> dict:
         "fell": fell,
         "solves": int(solve_us.size),
         "solve_failures": int(np.count_nonzero(status != 0)),
+        "solve_max_iter": int(np.count_nonzero(status == STATUS_CODES["max_iter"])),
+        "max_iter_budget": int(log["max_iter"]) if "max_iter" in log else 0,
         "solve_us_median": float(np.median(solve_us)) if solve_us.size else float("nan"),
         "solve_us_max": float(solve_us.max()) if solve_us.size else float("nan"),
         "iterations_median": float(np.median(iters)) if iters.size else float("nan"),
@@ -710,7 +718,8 @@ def format_summary(summary: dict) -> str:
         f" max {s['velocity_error_abs_max']:.3f} m/s",
         f"  height error mean {1000 * s['height_error_mean']:.1f} mm, max {1000 * s['height_error_max']:.1f} mm;"
         f" |roll| max {s['roll_max_deg']:.2f} deg, |pitch| max {s['pitch_max_deg']:.2f} deg",
-        f"  MPC: {s['solves']} solves ({s['solve_failures']} not solved), C time median {s['solve_us_median']:.0f} us,"
+        f"  MPC: {s['solves']} solves ({s['solve_failures']} not solved, {s['solve_max_iter']} of them at the"
+        f" iteration budget), C time median {s['solve_us_median']:.0f} us,"
         f" max {s['solve_us_max']:.0f} us; iterations median {s['iterations_median']:.0f}, max {s['iterations_max']}",
         f"  foot slip per stance: mean {s['slip_cm_mean']:.2f} cm, 95th percentile {s['slip_cm_p95']:.2f} cm"
         f" ({s['stances']} stances)",

@@ -10,7 +10,9 @@ allow, see :func:`rows`):
 * stand 3 s; every MIT gait (trot, trot_running, walk, bound, pronk, pace, gallop) at
   its low and natural speed (mpcgen.sim.gaits), 10 s, < 10 % velocity error; lateral
   0.4 m/s; turning at 1 and 3 rad/s (< 15 %, |vy| < 0.1 m/s); 3 N s lateral pushes at
-  1 and 2.5 m/s;
+  1 and 2.5 m/s; the 5 N s push at 1 m/s with a solver budget of 3 iterations
+  (issue 12 item 5: ``max_iter 3 push 5Ns at 1``, the count of solves at the budget shown)
+  and with a 15 N s push (where the budget binds);
 * terrain, blind, 0.5 and 1 m/s: ramp 15 deg up and down, 5 cm step up and down, rough
   +-2 cm; trot at 1 m/s on a mu = 0.3 floor with the MPC's outer and inscribed
   pyramid (foot slip per stance reported): no fall, < 15 %;
@@ -157,6 +159,13 @@ def _flat_rows(robot: str, d: Callable[[float], float]) -> list[Check]:
               _track("vx_error_rel", 0.10, drift=0.1), window=after),
         Check("push 3Ns at 2.5", mc["push"].with_(name="push 2.5", vx=2.5, duration=d(10.0), pushes=push),
               _track("vx_error_rel", 0.10, drift=0.1), window=after),
+        # issue 12 item 5: the non-ideal push row's command and push, ideal robot, a budget
+        # of 3 solver iterations (forces projected onto the pyramid when it runs out); the
+        # warm-started solver needs at most 1 iteration there, so 15 N s too, where it binds
+        *(Check(f"max_iter 3 push {impulse}Ns at 1",
+                mc["push"].with_(name=f"max_iter 3 push {impulse}", duration=d(10.0), max_iter=3,
+                                 pushes=(Push(t=push_t, force_w=(0.0, 10.0 * impulse, 0.0), duration=0.1),)),
+                _track("vx_error_rel", 0.10, drift=0.1), window=after) for impulse in (5, 15)),
     ]
 
 
@@ -258,7 +267,17 @@ def _cells(s: dict) -> tuple[str, ...]:
     return (s["check"], robot, f"{s['target_vx']:+.1f},{s['target_vy']:+.1f},{s['target_yaw_rate']:+.1f}",
             result, _tracking_text(s), f"{1000 * s['height_error_mean']:.1f}/{1000 * s['height_error_max']:.1f}",
             f"{s['roll_max_deg']:.1f}/{s['pitch_max_deg']:.1f}", f"{s['slip_cm_mean']:.2f}/{s['slip_cm_p95']:.2f}",
-            f"{s['solve_us_median']:.0f}/{s['solve_us_max']:.0f}", f"{s['real_time_factor']:.1f}")
+            _solve_text(s), f"{s['real_time_factor']:.1f}")
+
+
+def _solve_text(s: dict) -> str:
+    """C solve time median/max, and how many solves ran out of iterations if any did."""
+    text = f"{s['solve_us_median']:.0f}/{s['solve_us_max']:.0f}"
+    at_budget, budget = s.get("solve_max_iter", 0), s.get("max_iter_budget", 0)
+    if not (at_budget or budget):
+        return text
+    return text + (f" ({at_budget}/{s['solves']} at max_iter{f' {budget}' if budget else ''}, "
+                   f"max {s['iterations_max']} it)")
 
 
 def _markdown_row(cells: Sequence[str]) -> str:
@@ -280,7 +299,8 @@ def format_table(results: Sequence[dict], *, markdown: bool = False) -> str:
     lines.append("command: target vx, vy [m/s], yaw rate [rad/s]; tracking: mean over the window (relative error); "
                  "h err: |height above the ground - nominal| mean/max [mm]; roll/pitch: max |angle| [deg]; slip: "
                  "horizontal foot motion per stance, mean/95th percentile [cm]; solve: C runtime time median/max "
-                 "[us] (a busy shared CPU inflates the max); RTF: simulated / wall time.")
+                 "[us] (a busy shared CPU inflates the max), with the share of solves that stopped at the iteration "
+                 "budget (status max_iter) where any did; RTF: simulated / wall time.")
     return "\n".join(lines)
 
 

@@ -13,7 +13,8 @@ from mpcgen.api import spec_for_robot
 from mpcgen.sim.cli import add_sim_arguments, scenario_from_args
 from mpcgen.sim.models import build_sim_model
 from mpcgen.sim.motors import MOTOR_MODELS, motor_model
-from mpcgen.sim.simulate import SCENARIOS, _robot_mpc_params, simulate, summarize
+from mpcgen.sim.simulate import SCENARIOS, Push, _robot_mpc_params, simulate, summarize
+from mpcgen.status import STATUS_CODES
 from mpcgen.sim.terrain import Terrain, TerrainKind
 
 
@@ -221,3 +222,29 @@ def test_go1_pace_footholds_use_its_go1_foot_y():
     assert _controller_config(pace.with_(robot="mini_cheetah"), 0.29).foot_y == GAIT_PROFILES["pacing"].foot_y
     assert _controller_config(pace.with_(gait="galloping"), 0.27).foot_y == GAIT_PROFILES["galloping"].foot_y
     assert _controller_config(pace.with_(gait_settings=False), 0.27).foot_y is None
+
+
+def test_max_iter_budget_reaches_the_runtime_and_forces_stay_in_the_pyramid():
+    """Issue 12 item 5: ``Scenario.max_iter`` (``--max-iter``) is the solver's budget. A
+    15 N s push with a budget of 1 iteration: some solves stop at the budget (status
+    max_iter, none with the default budget), their projected forces are applied and every
+    applied force is inside the MPC's friction pyramid and force limit; no fall."""
+    assert scenario_from_args(_args("--max-iter", "3")).max_iter == 3
+    assert scenario_from_args(_args()).max_iter == 0
+    push = (Push(t=0.3, force_w=(0.0, 150.0, 0.0), duration=0.1),)
+    base = SCENARIOS["push"].with_(duration=1.2, pushes=push)
+    log, log_default = simulate(base.with_(max_iter=1)), simulate(base)
+    assert int(log["max_iter"]) == 1 and int(log_default["max_iter"]) == 0
+    status = log["solve_status"]
+    assert np.count_nonzero(status == STATUS_CODES["max_iter"]) > 0
+    assert np.all(np.isin(status, (STATUS_CODES["solved"], STATUS_CODES["max_iter"])))
+    assert np.all(log_default["solve_status"] == STATUS_CODES["solved"])
+    s = summarize(log)
+    assert s["solve_max_iter"] == np.count_nonzero(status == 1) and s["max_iter_budget"] == 1
+    assert not s["fell"]
+    p = _robot_mpc_params(base, spec_for_robot("mini_cheetah", horizon=10, dt=0.026))
+    f = log["mpc_forces_w"][log["phase"] >= 1]
+    fz = f[..., 2]
+    assert np.all(fz >= -1e-9) and np.all(fz <= p["f_max"] + 1e-9)
+    assert np.all(np.abs(f[..., 0]) <= p["mu"] * fz + 1e-9)
+    assert np.all(np.abs(f[..., 1]) <= p["mu"] * fz + 1e-9)
