@@ -4,8 +4,8 @@ Every row is one run; its figures come from :func:`~mpcgen.sim.simulate.summariz
 the run's log, and a row that fails says why: ``fell`` (trunk on the ground, tilt over
 57 degrees or base below half height), ``tracking`` (mean velocity / yaw rate error
 over the window), ``drift`` (sideways velocity while turning or after a push),
-``height`` / ``attitude`` (standing) or ``slip``. Rows (Mini Cheetah; go1 where its legs
-allow, see :func:`rows`):
+``height`` / ``attitude`` (standing) or ``slip``. Rows (Mini Cheetah, and every one of
+them again for go1, named ``go1 <row>``; the float rows are the Mini Cheetah's only):
 
 * stand 3 s; every MIT gait (trot, trot_running, walk, bound, pronk, pace, gallop) at
   its low and natural speed (mpcgen.sim.gaits), 10 s, < 10 % velocity error; lateral
@@ -50,10 +50,6 @@ __all__ = ["Check", "Criterion", "format_table", "main", "rows", "run_checks"]
 
 DEFAULT_OUT = Path(__file__).resolve().parent / "validation.md"
 GAITS = ("trotting", "trot_running", "walking", "bounding", "pronking", "pacing", "galloping")
-# go1 runs a shorter list (the machine is shared): these rows of the Mini Cheetah's
-GO1_ROWS = ("stand", "turn 1", "push 3Ns at 1", "trotting 0.3", "trotting 1", "trot_running 1.5", "walking 0.5",
-            "bounding 0.5", "bounding 1", "pronking 1", "pacing 0.5", "galloping 2", "slope 15 0.5",
-            "step 5cm 0.5", "rough 2cm 0.5", "mu 0.3 outer", "non-ideal trot 1")
 # rows of the Mini Cheetah's run again with the problem in float (issue 13: stand, trot
 # 1 m/s, bound at its natural speed, the 3 N s push), named "float <row>"
 FLOAT_ROWS = ("stand", "trotting 1", "bounding 1.5", "push 3Ns at 1")
@@ -183,7 +179,7 @@ def rows(*, robots: Sequence[str] = ("mini_cheetah", "go1"), duration_scale: flo
         if robot == "mini_cheetah":
             out += group + _float_rows(group)
         else:
-            out += [dataclasses.replace(c, name="go1 " + c.name) for c in group if c.name in GO1_ROWS]
+            out += [dataclasses.replace(c, name="go1 " + c.name) for c in group]
     return out
 
 
