@@ -238,7 +238,7 @@ def _method(root: Path) -> str:
             f"{emb.EXACT_W_ROWS}` (`mpcgen generate --exact-w-rows {emb.EXACT_W_ROWS}`): the workspace keeps no row "
             "of W = H^-1 N_A (q x nv reals, 57.6 KB of the float build at N = 10 otherwise) and applies W by one "
             "more stage-wise solve per product instead; the x86 builds (bench, tests) keep every row, the "
-            "fastest (on x86 the least-RAM layout costs 15-35 % more instructions on binding sets, nothing "
+            "fastest (on x86 the least-RAM layout costs 6-35 % more instructions on binding sets, nothing "
             "where no constraint binds).\n")
 
 
