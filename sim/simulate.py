@@ -106,6 +106,12 @@ SIM_COST: dict[str, tuple[tuple[float, ...], float]] = {
 # oscillates at ~10 Hz while standing (+-43 deg, go1 non-ideal trot 1). Roll x 0.4
 # (0.051 kg m^2) matches the measured response; pitch and yaw stay.
 MPC_INERTIA_SCALE: dict[str, tuple[float, float, float]] = {"go1": (0.4, 1.0, 1.0)}
+# Swing apex [m] per robot off flat ground (the terrain mode: ``follows_ground``, on by
+# default when the terrain is not flat; still blind, no map). go1's 7 cm apex caught the
+# 5 cm step's face at 1 m/s (front foot on the edge, pitch 57 deg, fall at 1.7 s); 9 cm
+# too (1.7 s); 10 and 11 cm take it (vx 1.006 / 0.986, roll 12.9 / 11.1 deg). The Mini
+# Cheetah keeps its 6 cm.
+TERRAIN_SWING_HEIGHT: dict[str, float] = {"go1": 0.10}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -278,10 +284,13 @@ def _robot_mpc_params(scenario: Scenario, spec) -> dict:
 
 def _controller_config(scenario: Scenario, base_height: float) -> ControllerConfig:
     """The scenario's controller config, else the robot's default with the gait's stance
-    width (on go1 its ``go1_foot_y`` first)."""
+    width (on go1 its ``go1_foot_y`` first) and, in the terrain mode, the robot's
+    :data:`TERRAIN_SWING_HEIGHT`."""
     if scenario.controller is not None:
         return scenario.controller
     config = default_config(scenario.robot, base_height)
+    if scenario.robot in TERRAIN_SWING_HEIGHT and follows_ground(scenario):
+        config = config.scaled(swing_height=TERRAIN_SWING_HEIGHT[scenario.robot])
     profile = gait_profile(gait_name(scenario.gait))
     foot_y = profile.go1_foot_y if scenario.robot == "go1" and profile.go1_foot_y is not None else profile.foot_y
     if scenario.gait_settings and foot_y is not None:

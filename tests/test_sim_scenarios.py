@@ -224,6 +224,21 @@ def test_go1_pace_footholds_use_its_go1_foot_y():
     assert _controller_config(pace.with_(gait_settings=False), 0.27).foot_y is None
 
 
+def test_go1_swing_apex_is_raised_in_the_terrain_mode_only():
+    """go1 off flat ground (the ground-following terrain mode) swings to
+    TERRAIN_SWING_HEIGHT; on flat ground, with follow_ground off, and on the Mini
+    Cheetah the robot's default apex stays."""
+    from mpcgen.sim.controller import default_config
+    from mpcgen.sim.simulate import TERRAIN_SWING_HEIGHT, _controller_config
+
+    step = SCENARIOS["trot"].with_(robot="go1", terrain="step:0.05")
+    go1_default = default_config("go1", 0.27).swing_height
+    assert _controller_config(step, 0.27).swing_height == TERRAIN_SWING_HEIGHT["go1"] > go1_default
+    assert _controller_config(step.with_(terrain="flat"), 0.27).swing_height == go1_default
+    assert _controller_config(step.with_(follow_ground=False), 0.27).swing_height == go1_default
+    mc = step.with_(robot="mini_cheetah")
+    assert _controller_config(mc, 0.29).swing_height == default_config("mini_cheetah", 0.29).swing_height
+
 def test_max_iter_budget_reaches_the_runtime_and_forces_stay_in_the_pyramid():
     """Issue 12 item 5: ``Scenario.max_iter`` (``--max-iter``) is the solver's budget. A
     15 N s push with a budget of 1 iteration: some solves stop at the budget (status
