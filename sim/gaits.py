@@ -46,10 +46,10 @@ class GaitProfile:
 # roll weight 2 and roll-rate weight 0.2 (trot: 0.25, 0): pace and gallop stand on one
 # side or one leg for 2-5 segments, and the trot's weak roll weight lets roll build up
 _ROLL_STIFF = ((0, 2.0), (6, 0.2))
-# pace and gallop also take the Mini Cheetah's pitch 3, height 100 and yaw-rate 2
-# (its SIM_COST values: no change there) on go1, whose MIT weights (0.25, 50, 0.3) let
-# the pace's pitch swing +-25 deg at ~1.2 Hz with vx 0 .. 1.1 m/s, and the gallop's
-# pitch reach 42 deg and roll run away at 5 s (after the roll inertia fix,
+# pace and gallop also take pitch 3, height 100 and yaw-rate 2 (now both robots' SIM_COST
+# values, so no change; they were added for go1 while it had MIT's 0.25, 50, 0.3, which
+# let the pace's pitch swing +-25 deg at ~1.2 Hz with vx 0 .. 1.1 m/s, and the gallop's
+# pitch reach 42 deg and roll run away at 5 s, after the roll inertia fix,
 # mpcgen.sim.simulate.MPC_INERTIA_SCALE)
 _STIFF_WEIGHTS = _ROLL_STIFF + ((1, 3.0), (5, 100.0), (8, 2.0))
 # go1's pace starts on one lateral pair at the standing feet's |y| 0.126 m, 0.255 m below

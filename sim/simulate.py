@@ -87,13 +87,18 @@ __all__ = ["Push", "Scenario", "SCENARIOS", "load_log", "save_log", "simulate", 
 # a near-deadbeat roll loop that chatters at the MPC rate (roll rate and first-step
 # forces flip sign every solve, |roll rate| ~5 rad/s at 1 m/s); roll-rate damping
 # weights (0.05-0.2) remove it without noise but it comes back with measurement noise
-# or sideways. go1 keeps MIT's weights: with raised attitude weights its trot goes
-# unstable (growing roll / height oscillation); alpha 1e-5 (MIT 4e-5) keeps it at the
-# reference height (trot-running: 4e-5, its gait profile's ``go1_alpha``). ``--mit-weights`` restores MIT's weights and alpha.
+# or sideways. go1 takes the Mini Cheetah's weights too (with MIT's, before the roll
+# inertia fix below, its trot went unstable with them; after it they are what its pace
+# and gallop needed, and with MIT's the non-ideal trot at 2 m/s rolled 29-38 deg and fell
+# at 6.4 s: with these vx 1.998, roll 17.4 deg, and every other go1 row still passes,
+# turning 3 rad/s to 2.6 % instead of 11 %); alpha 1e-5 (MIT 4e-5) keeps it at the
+# reference height (trot-running: 4e-5, its gait profile's ``go1_alpha``).
+# ``--mit-weights`` restores MIT's weights and alpha.
 MIT_COST = (MIT_WEIGHTS, MIT_ALPHA)
+_SIM_WEIGHTS = (0.25, 3.0, 10.0, 2.0, 2.0, 100.0, 0.0, 0.0, 2.0, 0.2, 0.2, 0.1)
 SIM_COST: dict[str, tuple[tuple[float, ...], float]] = {
-    "mini_cheetah": ((0.25, 3.0, 10.0, 2.0, 2.0, 100.0, 0.0, 0.0, 2.0, 0.2, 0.2, 0.1), 4e-5),
-    "go1": (MIT_WEIGHTS, 1e-5),
+    "mini_cheetah": (_SIM_WEIGHTS, 4e-5),
+    "go1": (_SIM_WEIGHTS, 1e-5),
 }
 # Scale of the MPC's roll, pitch, yaw inertia (the robot spec's composite inertia of the
 # standing robot; scaled as D^1/2 I D^1/2). go1's legs are 57 % of its mass (7.5 of
