@@ -78,6 +78,7 @@ class ControllerConfig:
     predict_yaw: bool = True  # foothold turned by the yaw to come before touchdown
     friction_compensation: float | None = None  # N m, joint dry friction fed forward (None: the model's)
     swing_height: float = 0.06  # m, Bezier apex above lift-off
+    swing_lift_clearance: float = 0.0  # m, in the first half of a swing x, y wait until the foot is this high (MIT: 0)
     foot_y: float | None = None  # m, nominal |y| of the footholds from the base centre line (None: standing feet)
     base_height: float = 0.29  # m, target base height
     # stand-up joint PD
@@ -221,6 +222,8 @@ class Controller:
                 traj.pf_w = pf
                 p_des_w[leg], v_des_w[leg], a_des_w[leg] = traj.evaluate(
                     float(gs.swing_phase[leg]), float(gs.swing_duration[leg]))
+                if _still_low(c, float(gs.swing_phase[leg]), float(ks.p_foot_w[leg, 2] - traj.p0_w[2])):
+                    p_des_w[leg, 0:2], v_des_w[leg, 0:2], a_des_w[leg, 0:2] = ks.p_foot_w[leg, 0:2], 0.0, 0.0
             p_des_b = (p_des_w - ks.p_base_w) @ R
             v_des_b = v_des_w @ R - v_base_b - omega_x_r
             F_swing = self.kp_swing_diag * (p_des_b - r_b) + self.kd_swing_diag * (v_des_b - v_b)
@@ -245,6 +248,13 @@ class Controller:
         if self.friction_comp > 0.0:
             tau += self.friction_comp * np.tanh(ks.qd_legs / FRICTION_VELOCITY)
         return LegCommand(tau=self._clip(tau), p_des_w=p_des_w, tau_unclipped=tau)
+
+
+def _still_low(config: ControllerConfig, phase: float, rise: float) -> bool:
+    """True while a swing foot risen ``rise`` above its lift-off point in the first half
+    of its swing is below ``config.swing_lift_clearance``: it gets no x, y pull yet (a
+    foot pulled forward while still on the ground is pressed on it and held by friction)."""
+    return config.swing_lift_clearance > 0.0 and phase < 0.5 and rise < config.swing_lift_clearance
 
 
 def _cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -117,6 +117,13 @@ MPC_INERTIA_SCALE: dict[str, tuple[float, float, float]] = {"go1": (0.4, 1.0, 1.
 # too (1.7 s); 10 and 11 cm take it (vx 1.006 / 0.986, roll 12.9 / 11.1 deg). The Mini
 # Cheetah keeps its 6 cm.
 TERRAIN_SWING_HEIGHT: dict[str, float] = {"go1": 0.10}
+# Lift-off clearance [m] per robot in the terrain mode (ControllerConfig.swing_lift_clearance):
+# in the first half of a swing a foot still within it of its lift-off height gets no x, y
+# pull, only the lift. go1 slope 15 1 fell where the plateau drops onto the down ramp: a
+# hind foot due to swing was pulled forward while on the ground (hip torque at its limit,
+# the foot held by friction, 0.1 s), then roll 30 deg. 2 cm: all six go1 terrain rows
+# pass; 1 and 3 cm: slope 15 1 still falls (a narrow margin, see validation.md Notes).
+TERRAIN_SWING_LIFT: dict[str, float] = {"go1": 0.02}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -295,7 +302,8 @@ def _controller_config(scenario: Scenario, base_height: float) -> ControllerConf
         return scenario.controller
     config = default_config(scenario.robot, base_height)
     if scenario.robot in TERRAIN_SWING_HEIGHT and follows_ground(scenario):
-        config = config.scaled(swing_height=TERRAIN_SWING_HEIGHT[scenario.robot])
+        config = config.scaled(swing_height=TERRAIN_SWING_HEIGHT[scenario.robot],
+                               swing_lift_clearance=TERRAIN_SWING_LIFT.get(scenario.robot, 0.0))
     profile = gait_profile(gait_name(scenario.gait))
     foot_y = profile.go1_foot_y if scenario.robot == "go1" and profile.go1_foot_y is not None else profile.foot_y
     if scenario.gait_settings and foot_y is not None:

@@ -229,7 +229,7 @@ def test_go1_swing_apex_is_raised_in_the_terrain_mode_only():
     TERRAIN_SWING_HEIGHT; on flat ground, with follow_ground off, and on the Mini
     Cheetah the robot's default apex stays."""
     from mpcgen.sim.controller import default_config
-    from mpcgen.sim.simulate import TERRAIN_SWING_HEIGHT, _controller_config
+    from mpcgen.sim.simulate import TERRAIN_SWING_HEIGHT, TERRAIN_SWING_LIFT, _controller_config
 
     step = SCENARIOS["trot"].with_(robot="go1", terrain="step:0.05")
     go1_default = default_config("go1", 0.27).swing_height
@@ -238,6 +238,43 @@ def test_go1_swing_apex_is_raised_in_the_terrain_mode_only():
     assert _controller_config(step.with_(follow_ground=False), 0.27).swing_height == go1_default
     mc = step.with_(robot="mini_cheetah")
     assert _controller_config(mc, 0.29).swing_height == default_config("mini_cheetah", 0.29).swing_height
+    assert _controller_config(step, 0.27).swing_lift_clearance == TERRAIN_SWING_LIFT["go1"] > 0.0
+    assert _controller_config(step.with_(terrain="flat"), 0.27).swing_lift_clearance == 0.0
+    assert _controller_config(mc, 0.29).swing_lift_clearance == 0.0
+
+
+def test_swing_lift_clearance_holds_x_y_until_the_foot_is_up():
+    """A go1 foot just lifted off (phase 0.25, still on the ground) gets its Bezier's x, y
+    target without a clearance (pulled forward at 1 m/s) and stays where it is with one;
+    z rises in both."""
+    import mujoco
+
+    from mpcgen.sim.controller import Controller, default_config
+    from mpcgen.sim.kinematics import LegKinematics
+    from mpcgen.sim.mpc_stage import GaitState
+    from mpcgen.sim.simulate import crouch_qpos
+
+    sim = build_sim_model("go1")
+    data = mujoco.MjData(sim.model)
+    data.qpos[:] = crouch_qpos(sim, sim.robot.q_legs_standing, clearance=0.0)
+    mujoco.mj_forward(sim.model, data)
+    ks = LegKinematics(sim).update(data.qpos, data.qvel)
+    contact = np.array([False, True, True, False])
+    z = np.zeros(4)
+    targets = {}
+    for clearance in (0.0, 0.02):
+        cfg = default_config("go1", sim.robot.base_height).scaled(swing_lift_clearance=clearance)
+        ctrl = Controller(sim, cfg, mass_total=sim.robot.mass)
+        for phase in (0.0, 0.25):
+            gs = GaitState(contact=contact, stance_phase=z, swing_phase=z + phase, stance_duration=z + 0.13,
+                           swing_duration=z + 0.13, time_remaining=z + 0.13 * (1.0 - phase), cycle_phase=0.0,
+                           segment=0)
+            cmd = ctrl.locomotion_torques(ks, gs, np.zeros((4, 3)), np.array([1.0, 0.0, 0.0]), 0.0)
+        targets[clearance] = cmd.p_des_w - ks.p_foot_w
+    for leg in (0, 3):
+        assert targets[0.0][leg, 0] > 0.005  # pulled forward
+        assert np.abs(targets[0.02][leg, 0:2]).max() < 1e-12  # held
+        assert targets[0.02][leg, 2] > 0.001 and targets[0.0][leg, 2] > 0.001  # lifting
 
 def test_max_iter_budget_reaches_the_runtime_and_forces_stay_in_the_pyramid():
     """Issue 12 item 5: ``Scenario.max_iter`` (``--max-iter``) is the solver's budget. A
