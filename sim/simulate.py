@@ -122,7 +122,7 @@ TERRAIN_SWING_HEIGHT: dict[str, float] = {"go1": 0.10}
 # pull, only the lift. go1 slope 15 1 fell where the plateau drops onto the down ramp: a
 # hind foot due to swing was pulled forward while on the ground (hip torque at its limit,
 # the foot held by friction, 0.1 s), then roll 30 deg. 2 cm: all six go1 terrain rows
-# pass; 1 and 3 cm: slope 15 1 still falls (a narrow margin, see validation.md Notes).
+# pass; 1, 1.5, 3 cm: slope 15 1 falls, 2.5 cm: vx 0.83 (a narrow margin, validation.md Notes).
 TERRAIN_SWING_LIFT: dict[str, float] = {"go1": 0.02}
 
 
