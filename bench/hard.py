@@ -22,6 +22,8 @@ from typing import Callable
 
 import numpy as np
 
+from mpcgen import DENSE_MAX_HORIZON, Factorization, auto_factorization
+
 from . import hard_sets, harness, native, others
 from .sets import ProblemSet, error_stats, problem_folder, time_stats
 
@@ -72,10 +74,11 @@ def _ours(pset: ProblemSet, robot: str, cfg: HardConfig, u_ref: np.ndarray, prog
     n = pset.spec.horizon
     entries, per = {}, {}
     ev = harness.evict_bytes()
-    for fact, suffix in ((None, ""), ("dense", "_dense")):
+    other = "riccati" if auto_factorization(n) is Factorization.DENSE else "dense"
+    for fact, suffix in ((None, ""), (other, f"_{other}")):  # ours (the default, auto), the other one
         spec = hard_sets.spec_for(robot, n, factorization=fact, suffix=suffix)
         binary = harness.compile_harness(spec, problem_folder(spec), "O2")
-        name = "exact" if fact is None else "exact_dense"
+        name = "exact" if fact is None else "exact_alt"
         runs = [("cold", "hot", 0), ("warm", "hot", 0)] if recorded else [("cold", "hot", 0)]
         if fact is None:
             runs.append(("warm" if recorded else "cold", "evict", ev))
@@ -92,7 +95,7 @@ def _ours(pset: ProblemSet, robot: str, cfg: HardConfig, u_ref: np.ndarray, prog
                  "iterations_total": int(r.iterations.sum()), "iterations_median": float(np.median(r.iterations)),
                  "iterations_max": int(r.iterations.max()), "n_active_max": int(r.n_active.max()),
                  "not_solved": int(np.count_nonzero(r.status != 0)), "n_problems": len(pset),
-                 "evict_bytes": evict}
+                 "evict_bytes": evict, "factorization": spec.factorization.value}
             e.update({k: v for k, v in error_stats(r.u, u_ref).items() if k != "worst"})
             if key == "exact/cold/hot":
                 act = r.n_active[r.n_active > 0]
@@ -335,7 +338,8 @@ def render(hard: dict) -> list[str]:
              "with large velocity errors, tilts to 0.8 rad, mu 0.01-0.3, f_max 0.6-1.5 x the weight share, 1-3 "
              "contacts per step (`hard_sets.random_hard_params`). *active*: share of problems with an active "
              "constraint at the solution (ours, cold), active-set size median (of those) / max. Ours: whole update "
-             "(`<name>_solve`), C harness, -O2; *hot*: median of repeated calls per problem; *evict*: one call "
+             "(`<name>_solve`), C harness, -O2, with the default factorisation (`auto`: dense up to N = "
+             f"{DENSE_MAX_HORIZON}, stage-wise beyond; *other factorisation*: the same solver on the other one); *hot*: median of repeated calls per problem; *evict*: one call "
              f"after writing {hard['evict_bytes'] / 2**20:.0f} MiB (2x the {hard['llc_bytes'] / 2**20:.0f} MiB "
              f"last-level cache), on every k-th problem of the set in order ({hard['config']['evict_samples']} per "
              "set; warm-started from the previous problem on recorded sets). Times are per-problem figures; "
@@ -351,7 +355,7 @@ def render(hard: dict) -> list[str]:
     for n, sets in sorted(hard.get("horizons", {}).items(), key=lambda kv: int(kv[0])):
         lines += [f"### N = {n}", "",
                   "| set | problems | active | sizes | ours warm hot med / p99 / max | ours cold hot med / p99 / max | "
-                  "ours headline, CPU clock, med / p99 / max | ours evict med / p99 | dense cold med / p99 | "
+                  "ours headline, CPU clock, med / p99 / max | ours evict med / p99 | other factorisation cold med / p99 | "
                   "iterations cold / warm | fastest anchor med (x) | fastest anchor p99 (x) |",
                   "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for name, r in sets.items():
@@ -390,7 +394,9 @@ def _dense_table(hard: dict) -> list[str]:
     for n, sets in sorted(hard.get("horizons", {}).items(), key=lambda kv: int(kv[0])):
         for name, r in sets.items():
             for start in ("cold", "warm"):
-                a, b = r["ours"].get(f"exact/{start}/hot"), r["ours"].get(f"exact_dense/{start}/hot")
+                pair = {e["factorization"]: e for e in (r["ours"].get(f"{v}/{start}/hot") for v in ("exact", "exact_alt"))
+                        if e and "factorization" in e}
+                a, b = pair.get("riccati"), pair.get("dense")
                 if not a or not b:
                     continue
                 ua, ub = a["update"], b["update"]
@@ -422,4 +428,4 @@ def _summary_row(name: str, r: dict) -> str:
     fp = f"{_f(bp[1]['p99_us'])} {bp[0]} ({bp[1]['ratio_p99']:.1f}x)" if bp else "-"
     return (f"| {name} | {r['n_problems']} | {act['share'] * 100:.0f} % | {act['size_median']:.0f} / {act['size_max']} | "
             f"{mpm('exact/warm/hot')} | {mpm('exact/cold/hot')} | {cpu} | {mpm(ev, False)} | "
-            f"{mpm('exact_dense/cold/hot', False)} | {iters} | {fm} | {fp} |")
+            f"{mpm('exact_alt/cold/hot', False)} | {iters} | {fm} | {fp} |")

@@ -19,7 +19,8 @@ from ._version import __version__
 #: public name -> module that defines it
 _EXPORTS = {
     "ProblemSpec": "problem", "Discretization": "problem", "FeetMode": "problem", "Scalar": "problem",
-    "SolverKind": "problem", "Factorization": "problem",
+    "SolverKind": "problem", "Factorization": "problem", "auto_factorization": "problem",
+    "DENSE_MAX_HORIZON": "problem",
     "STATUS_NAMES": "status", "STATUS_CODES": "status",
     "Case": "cases", "CaseError": "cases", "parse_case": "cases",
     "generate": "codegen",

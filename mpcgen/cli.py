@@ -17,7 +17,7 @@ import numpy as np
 from . import api, codegen
 from .api import DEFAULT_ROBOT, CaseFormat
 from .build import build_problem
-from .problem import Discretization, Factorization, FeetMode, ProblemSpec, SolverKind
+from .problem import DENSE_MAX_HORIZON, Discretization, Factorization, FeetMode, ProblemSpec, SolverKind
 
 
 def _add_problem_args(p: argparse.ArgumentParser) -> None:
@@ -32,8 +32,9 @@ def _add_problem_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--feet", choices=[f.value for f in FeetMode], default="fixed")
     p.add_argument("--solver", choices=[s.value for s in SolverKind], default="exact")
     p.add_argument("--factorization", choices=[f.value for f in Factorization], default=None,
-                   help="exact solver: how H is factorised (default riccati: stage-wise, O(N); "
-                        "dense: Cholesky of the condensed H, O(N^3)); ADMM is always dense")
+                   help="exact solver: how H is factorised (riccati: stage-wise, O(N); dense: Cholesky "
+                        "of the condensed H, O(N^3); default auto: dense up to N = "
+                        f"{DENSE_MAX_HORIZON}, where it is faster, riccati beyond); ADMM is always dense")
     p.add_argument("--float", dest="scalar", action="store_const", const="float", default="double",
                    help="solver arithmetic in float")
     p.add_argument("--mass", type=float)

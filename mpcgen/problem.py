@@ -70,10 +70,24 @@ class Factorization(str, enum.Enum):
 
     RICCATI = "riccati"  #: stage-wise Riccati recursion, O(N); H is never formed
     DENSE = "dense"  #: dense Cholesky of the condensed H, O(N^3) (ADMM always uses this)
+    AUTO = "auto"  #: the faster of the two at the spec's horizon (:func:`auto_factorization`)
 
 
 #: The exact solver's factorisation unless a spec asks otherwise.
-DEFAULT_FACTORIZATION = Factorization.RICCATI
+DEFAULT_FACTORIZATION = Factorization.AUTO
+
+#: Longest horizon at which ``auto`` picks the dense factorisation. Measured side by side
+#: (bench harness, whole update, -O2, this repository's trot recording and the random and
+#: random-hard sets, warm and cold; docs/FORMULATION.md, "Which factorisation"): dense is
+#: 12-29 % faster at N = 4-5, 7-18 % faster on the binding sets and within 5 % on the trot
+#: set at N = 6, and stage-wise wins from N = 8 (trot 1.33x).
+DENSE_MAX_HORIZON = 6
+
+
+def auto_factorization(horizon: int) -> Factorization:
+    """The exact solver's faster factorisation at ``horizon``: dense up to
+    :data:`DENSE_MAX_HORIZON`, stage-wise (Riccati) beyond."""
+    return Factorization.DENSE if horizon <= DENSE_MAX_HORIZON else Factorization.RICCATI
 
 
 @dataclasses.dataclass(frozen=True)
@@ -170,7 +184,8 @@ class ProblemSpec:
     feet: FeetMode = FeetMode.FIXED
     scalar: Scalar = Scalar.DOUBLE
     solver: SolverKind = SolverKind.EXACT
-    #: exact solver only; None: the default (riccati). ADMM is always dense.
+    #: exact solver only; None or AUTO: by horizon (:func:`auto_factorization`), resolved
+    #: here, so a built spec holds RICCATI or DENSE. ADMM is always dense.
     factorization: Factorization | None = None
     robot: str = "mini_cheetah"
     dt: float = MIT_DT
@@ -207,10 +222,11 @@ class ProblemSpec:
         object.__setattr__(self, "solver", SolverKind(self.solver))
         # ADMM always factorises H + sigma I + rho A'A densely (so dataclasses.replace of an
         # exact spec with solver="admm" stays valid); the CLI rejects asking for both.
-        if self.factorization is None or self.solver is SolverKind.ADMM:
-            fact = DEFAULT_FACTORIZATION if self.solver is SolverKind.EXACT else Factorization.DENSE
-        else:
-            fact = Factorization(self.factorization)
+        fact = Factorization(DEFAULT_FACTORIZATION if self.factorization is None else self.factorization)
+        if self.solver is SolverKind.ADMM:
+            fact = Factorization.DENSE
+        elif fact is Factorization.AUTO:
+            fact = auto_factorization(self.horizon)
         object.__setattr__(self, "factorization", fact)
         if self.exact_w_rows is not None:
             w = self.exact_w_rows

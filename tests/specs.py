@@ -2,18 +2,20 @@
 that needs the same configuration shares one build (objects are cached by content)."""
 from __future__ import annotations
 
-from mpcgen.problem import Discretization, Factorization, FeetMode, ProblemSpec, Scalar, SolverKind
+from mpcgen.problem import Discretization, Factorization, FeetMode, ProblemSpec, Scalar, SolverKind, auto_factorization
 
 
 def std_spec(horizon: int = 10, *, discretization: Discretization | str = Discretization.ZOH,
              feet: FeetMode | str = FeetMode.FIXED, scalar: Scalar | str = Scalar.DOUBLE,
              solver: SolverKind | str = SolverKind.EXACT,
              factorization: Factorization | str | None = None) -> ProblemSpec:
-    """The default factorization (riccati for exact) gets no suffix; dense exact gets "_d"."""
+    """The default factorization (auto: by horizon) gets no suffix; an exact solver asked for
+    the other one gets "_d" (dense) or "_r" (riccati)."""
     d, f, s, k = Discretization(discretization), FeetMode(feet), Scalar(scalar), SolverKind(solver)
-    dense_exact = k is SolverKind.EXACT and factorization is not None \
-        and Factorization(factorization) is Factorization.DENSE
+    fact = Factorization.AUTO if factorization is None else Factorization(factorization)
+    other = k is SolverKind.EXACT and fact not in (Factorization.AUTO, auto_factorization(horizon))
     name = f"t{horizon}" + ("_e" if d is Discretization.EULER else "") + ("_ps" if f is FeetMode.PER_STEP else "") \
-        + ("_f" if s is Scalar.FLOAT else "") + ("_a" if k is SolverKind.ADMM else "") + ("_d" if dense_exact else "")
+        + ("_f" if s is Scalar.FLOAT else "") + ("_a" if k is SolverKind.ADMM else "") \
+        + (("_d" if fact is Factorization.DENSE else "_r") if other else "")
     return ProblemSpec(name=name, horizon=horizon, discretization=d, feet=f, scalar=s, solver=k,
                        factorization=None if factorization is None else Factorization(factorization))

@@ -33,7 +33,7 @@ def _update_lib(spec: ProblemSpec, root) -> Solver:
 ])
 def test_riccati_equals_dense(horizon, kw, n_cases, tol, tmp_path_factory):
     root = tmp_path_factory.mktemp("ric")
-    spec_r = std_spec(horizon, **kw)
+    spec_r = std_spec(horizon, factorization="riccati", **kw)
     spec_d = std_spec(horizon, factorization="dense", **kw)
     assert spec_r.factorization.value == "riccati" and spec_d.factorization.value == "dense"
     ric, dense = _update_lib(spec_r, root), _update_lib(spec_d, root)
@@ -107,3 +107,28 @@ def test_generated_riccati_problem_has_no_dense_hessian(tmp_path):
     size = lambda s: int(getattr(s.lib, f"{s.spec.name}_workspace_size")())  # noqa: E731
     # the dense build holds H and its factor (2 nv_max^2 doubles) that the stage-wise one does not
     assert size(d) - size(r) >= 2 * 120 * 120 * 8 - 64 * 1024
+
+
+def test_auto_factorization_by_horizon(tmp_path):
+    """The default (auto) resolves by horizon when the spec is built: dense up to
+    DENSE_MAX_HORIZON, stage-wise beyond; an explicit choice is kept at any horizon; the
+    generated header and the CLI say which one was emitted."""
+    from mpcgen import DENSE_MAX_HORIZON, Factorization, auto_factorization, cli
+
+    short, long_ = DENSE_MAX_HORIZON, DENSE_MAX_HORIZON + 1
+    assert auto_factorization(short) is Factorization.DENSE
+    assert auto_factorization(long_) is Factorization.RICCATI
+    for n, want in ((short, "dense"), (long_, "riccati")):
+        for fact in (None, "auto", Factorization.AUTO):
+            assert ProblemSpec(name="x", horizon=n, factorization=fact).factorization.value == want
+        assert ProblemSpec(name="x", horizon=n, factorization="riccati").factorization is Factorization.RICCATI
+        assert ProblemSpec(name="x", horizon=n, factorization="dense").factorization is Factorization.DENSE
+    for n, has_riccati in ((short, False), (long_, True)):
+        spec = ProblemSpec(name=f"auto_n{n}", horizon=n)
+        folder = codegen.generate(spec, tmp_path / spec.name)
+        header = (folder / f"{spec.name}.h").read_text()
+        assert (f"#define {spec.name.upper()}_EXACT_RICCATI 1" in header) is has_riccati
+        assert (folder / f"{spec.name}_riccati.c").exists() is has_riccati
+    out = tmp_path / "cli"
+    assert cli.main(["generate", "--horizon", str(short), "--out", str(out)]) == 0
+    assert not (out / f"mini_cheetah_n{short}_riccati.c").exists()
