@@ -270,19 +270,26 @@ static void ric_atpa(const mpcg_ric *r, mpcg_real *P)
 }
 
 /* Cost-to-go update P <- P - K_t^T K_t + 2 Q (P = A^T P_{t+1} A on entry, P_t on return):
- * upper triangle (row i from column i), then mirrored. */
+ * upper triangle only (row i from column i; rows 6..11 from column 6), then mirrored. */
 static void ric_cost_to_go(const mpcg_ric *r, int t, mpcg_real *P)
 {
     const int nu = r->nu[t];
     const mpcg_real *kt = r->k[t];
     int i, j, c;
     for (i = 0; i < NX; ++i) {
+        const int c0 = (i < NH) ? 0 : NH;
         mpcg_real acc[NX];
-        for (c = 0; c < NX; ++c) {
+        for (c = c0; c < NX; ++c) {
             acc[c] = P[NX * i + c];
         }
-        for (j = 0; j < nu; ++j) {
-            RIC_AXPY12(acc, -kt[NX * j + i], kt + NX * j);
+        if (i < NH) {
+            for (j = 0; j < nu; ++j) {
+                RIC_AXPY12(acc, -kt[NX * j + i], kt + NX * j);
+            }
+        } else {
+            for (j = 0; j < nu; ++j) {
+                RIC_AXPY6(acc + NH, -kt[NX * j + i], kt + NX * j + NH);
+            }
         }
         acc[i] += r->q2[i];
         for (c = i; c < NX; ++c) {
