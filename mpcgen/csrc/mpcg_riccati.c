@@ -18,6 +18,13 @@
  * A = [I F; 0 I] with F = dt [R_z^T 0; 0 I] (6 x 6), exactly, for both discretisations
  * (A_c^2 vanishes on the physical states; codegen checks the structure of A_d). */
 #define NH MPCG_RIC_NF
+/* F (row-major, NH x NH): entry (i, c) at NH i + c. The generated models have
+ * F = dt diag(R, I) with R 3 x 3 (structural zeros, exact 0 values): then r->fblock = 1 and
+ * the products with F below skip the zero blocks. Skipping a term 0 x (x finite) does not
+ * change a sum, and the remaining terms are added in the same order, so both paths give
+ * the same bits; the dense path serves any other F. */
+#define NB 3                       /* the 3 x 3 blocks of F */
+#define RIC_FD(f, i) ((f)[(NH + 1) * (i)]) /* F(i, i) */
 
 /* acc[0..11] += a x[0..11] (or 0..5), written out with constant indices so that the
  * accumulator stays in registers (scalar replacement) and GCC's SLP vectoriser pairs
@@ -29,6 +36,13 @@
         (acc)[0] += a_ * x_[0]; (acc)[1] += a_ * x_[1];                                  \
         (acc)[2] += a_ * x_[2]; (acc)[3] += a_ * x_[3];                                  \
         (acc)[4] += a_ * x_[4]; (acc)[5] += a_ * x_[5];                                  \
+    } while (0)
+/* acc[0..2] += a x[0..2]. */
+#define RIC_AXPY3(acc, a, x)                                                              \
+    do {                                                                                 \
+        const mpcg_real a3_ = (a);                                                       \
+        const mpcg_real *x3_ = (x);                                                      \
+        (acc)[0] += a3_ * x3_[0]; (acc)[1] += a3_ * x3_[1]; (acc)[2] += a3_ * x3_[2];     \
     } while (0)
 /* x[0..11] . y[0..11] with four independent partial sums (short dependency chains). */
 static mpcg_real ric_dot12(const mpcg_real *x, const mpcg_real *y)
@@ -63,6 +77,20 @@ static void ric_rows(const mpcg_ric *r, int t, const mpcg_real **b)
     }
 }
 
+/* 1 if F = diag(F1, D), F1 3 x 3 and D diagonal, exactly (all other entries are 0). */
+static int ric_f_is_block(const mpcg_real *f)
+{
+    int i, c;
+    for (i = 0; i < NH; ++i) {
+        for (c = 0; c < NH; ++c) {
+            if (!((i < NB && c < NB) || i == c) && f[NH * i + c] != (mpcg_real)0) {
+                return 0;
+            }
+        }
+    }
+    return 1;
+}
+
 int mpcg_ric_setup(mpcg_ric *r, const double *a_d, const double *b_d, const double *q,
                    double alpha, const int *foot, int m)
 {
@@ -91,6 +119,7 @@ int mpcg_ric_setup(mpcg_ric *r, const double *a_d, const double *b_d, const doub
             r->f[NH * i + c] = (mpcg_real)a_d[NXS * (NH + c) + i];
         }
     }
+    r->fblock = ric_f_is_block(r->f);
     /* Stages and offsets from the stance list. */
     for (t = 0; t < n; ++t) {
         r->nu[t] = 0;
@@ -175,17 +204,27 @@ static int ric_gram_row(mpcg_real alpha2, const mpcg_real *const *b, const mpcg_
 
 /* Row j of the gain K = L^-1 B^T P A: K_j = (bp A - sum_{e<j} L_je K_e) / L_jj, where
  * bp A = [bp1, bp1 F + bp2]; lj is row j of L, ldj = 1 / L_jj. */
-static void ric_gain_row(const mpcg_real *f, const mpcg_real *bp, const mpcg_real *lj,
+static void ric_gain_row(const mpcg_ric *r, const mpcg_real *bp, const mpcg_real *lj,
                          mpcg_real ldj, int j, mpcg_real *kt)
 {
+    const mpcg_real *f = r->f;
     mpcg_real mk[NX];
     int i, c, e;
     for (c = 0; c < NH; ++c) {
         mk[c] = bp[c];
         mk[NH + c] = bp[NH + c];
     }
-    for (i = 0; i < NH; ++i) {
-        RIC_AXPY6(mk + NH, bp[i], f + NH * i);
+    if (r->fblock) {
+        for (i = 0; i < NB; ++i) {
+            RIC_AXPY3(mk + NH, bp[i], f + NH * i);
+        }
+        for (i = NB; i < NH; ++i) {
+            mk[NH + i] += bp[i] * RIC_FD(f, i);
+        }
+    } else {
+        for (i = 0; i < NH; ++i) {
+            RIC_AXPY6(mk + NH, bp[i], f + NH * i);
+        }
     }
     for (e = 0; e < j; ++e) {
         RIC_AXPY12(mk, -lj[e], kt + NX * e);
@@ -210,7 +249,7 @@ static int ric_stage_factor(mpcg_ric *r, int t, const mpcg_real *P)
         if (ric_gram_row(r->alpha2, b, bp, j, l, ld) != 0) {
             return -1;
         }
-        ric_gain_row(r->f, bp, l + RIC_L(j, 0), ld[j], j, kt);
+        ric_gain_row(r, bp, l + RIC_L(j, 0), ld[j], j, kt);
     }
     return 0;
 }
@@ -224,11 +263,55 @@ static void ric_atpa_12(const mpcg_ric *r, const mpcg_real *P, mpcg_real *n12)
         for (c = 0; c < NH; ++c) {
             acc[c] = P[NX * i + NH + c];
         }
-        for (e = 0; e < NH; ++e) {
-            RIC_AXPY6(acc, P[NX * i + e], r->f + NH * e);
+        if (r->fblock) {
+            for (e = 0; e < NB; ++e) {
+                RIC_AXPY3(acc, P[NX * i + e], r->f + NH * e);
+            }
+            for (e = NB; e < NH; ++e) {
+                acc[e] += P[NX * i + e] * RIC_FD(r->f, e);
+            }
+        } else {
+            for (e = 0; e < NH; ++e) {
+                RIC_AXPY6(acc, P[NX * i + e], r->f + NH * e);
+            }
         }
         for (c = 0; c < NH; ++c) {
             n12[NH * i + c] = acc[c];
+        }
+    }
+}
+
+/* acc += row i of F^T n12 + P21 F for a block-diagonal F (pi = row 6 + i of P, so P21(i, e)
+ * = pi[e]): the dense sum's terms that are not 0 x, in its order (e ascending, the F^T n12
+ * term before the P21 F term). */
+static void ric_atpa_22_blk(const mpcg_real *f, const mpcg_real *pi, const mpcg_real *n12, int i,
+                            mpcg_real *acc)
+{
+    int e, c;
+    if (i < NB) {
+        for (e = 0; e < NB; ++e) {
+            const mpcg_real fei = f[NH * e + i];
+            RIC_AXPY3(acc, fei, n12 + NH * e);
+            RIC_AXPY3(acc, pi[e], f + NH * e);
+            RIC_AXPY3(acc + NB, fei, n12 + NH * e + NB);
+        }
+        for (c = NB; c < NH; ++c) {
+            acc[c] += pi[c] * RIC_FD(f, c);
+        }
+    } else {
+        const mpcg_real fii = RIC_FD(f, i);
+        for (e = 0; e < NB; ++e) {
+            RIC_AXPY3(acc, pi[e], f + NH * e);
+        }
+        RIC_AXPY3(acc, fii, n12 + NH * i);
+        for (c = NB; c < NH; ++c) { /* F^T n12 at e = i, P21 F at e = c */
+            if (c < i) {
+                acc[c] += pi[c] * RIC_FD(f, c);
+                acc[c] += fii * n12[NH * i + c];
+            } else {
+                acc[c] += fii * n12[NH * i + c];
+                acc[c] += pi[c] * RIC_FD(f, c);
+            }
         }
     }
 }
@@ -238,13 +321,18 @@ static void ric_atpa_22(const mpcg_ric *r, const mpcg_real *P, const mpcg_real *
 {
     int i, c, e;
     for (i = 0; i < NH; ++i) {
+        const mpcg_real *pi = P + NX * (NH + i);
         mpcg_real acc[NH];
         for (c = 0; c < NH; ++c) {
-            acc[c] = P[NX * (NH + i) + NH + c];
+            acc[c] = pi[NH + c];
         }
-        for (e = 0; e < NH; ++e) {
-            RIC_AXPY6(acc, r->f[NH * e + i], n12 + NH * e);   /* F^T (i, e) */
-            RIC_AXPY6(acc, P[NX * (NH + i) + e], r->f + NH * e); /* P21 (i, e) */
+        if (r->fblock) {
+            ric_atpa_22_blk(r->f, pi, n12, i, acc);
+        } else {
+            for (e = 0; e < NH; ++e) {
+                RIC_AXPY6(acc, r->f[NH * e + i], n12 + NH * e); /* F^T (i, e) */
+                RIC_AXPY6(acc, pi[e], r->f + NH * e);           /* P21 (i, e) */
+            }
         }
         for (c = 0; c < NH; ++c) {
             n22[NH * i + c] = acc[c];
@@ -324,6 +412,17 @@ int mpcg_ric_factor(mpcg_ric *r)
 static void ric_ax(const mpcg_ric *r, const mpcg_real *x, mpcg_real *y)
 {
     int i, c;
+    if (r->fblock) {
+        const mpcg_real *f = r->f;
+        for (i = 0; i < NB; ++i) {
+            y[i] = x[i] + f[NH * i] * x[NH] + f[NH * i + 1] * x[NH + 1] + f[NH * i + 2] * x[NH + 2];
+            y[NB + i] = x[NB + i] + RIC_FD(f, NB + i) * x[NH + NB + i];
+        }
+        for (i = NH; i < NX; ++i) {
+            y[i] = x[i];
+        }
+        return;
+    }
     for (i = 0; i < NH; ++i) {
         const mpcg_real *fi = r->f + NH * i;
         mpcg_real s = x[i];
@@ -342,6 +441,14 @@ static void ric_atx(const mpcg_ric *r, const mpcg_real *x, mpcg_real *y)
     for (c = 0; c < NH; ++c) {
         y[c] = x[c];
         y[NH + c] = x[NH + c];
+    }
+    if (r->fblock) {
+        const mpcg_real *f = r->f;
+        for (c = 0; c < NB; ++c) {
+            y[NH + c] = y[NH + c] + f[c] * x[0] + f[NH + c] * x[1] + f[2 * NH + c] * x[2];
+            y[NH + NB + c] += RIC_FD(f, NB + c) * x[NB + c];
+        }
+        return;
     }
     for (i = 0; i < NH; ++i) {
         const mpcg_real *fi = r->f + NH * i;

@@ -55,6 +55,8 @@ typedef struct mpcg_ric {
     int off[MPCG_N + 1];                    /**< offset of stage t in z; off[n] = 3 m */
     int fstage[MPCG_NFEET_MAX];             /**< stage of each stance foot */
     mpcg_real f[MPCG_RIC_F_SIZE];           /**< F, 6 x 6 row-major: A = [I F; 0 I] */
+    int fblock;                             /**< 1 if F = diag(F1, D) exactly (F1 3 x 3, D
+                                                 diagonal): products skip its zero blocks */
     mpcg_real q2[MPCG_RIC_NX];              /**< 2 Q (diagonal) */
     mpcg_real alpha2;                       /**< 2 alpha */
     mpcg_real bt[MPCG_N_FEET_SETS][MPCG_RIC_NU_MAX * MPCG_RIC_NX]; /**< B^T of every leg, one per
