@@ -257,21 +257,37 @@ static void exact_z_from_lam(mini_cheetah_n10_exact_work *w, const exact_prob *p
 
 #define MINI_CHEETAH_N10_EXACT_COL(j) ((j) * ((j) + 1) / 2)
 
+/** a[0..n) . b[0..n) with four partial sums (short dependency chains; the R solves'
+ * inner loop). */
+static mini_cheetah_n10_real exact_dot(const mini_cheetah_n10_real *a,
+                                       const mini_cheetah_n10_real *b, int n)
+{
+    mini_cheetah_n10_real s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+    int i = 0;
+    for (; i + 4 <= n; i += 4) {
+        s0 += a[i] * b[i];
+        s1 += a[i + 1] * b[i + 1];
+        s2 += a[i + 2] * b[i + 2];
+        s3 += a[i + 3] * b[i + 3];
+    }
+    for (; i < n; ++i) {
+        s0 += a[i] * b[i];
+    }
+    return (s0 + s1) + (s2 + s3);
+}
+
 /** Solves R^T x = b in place (first q entries). */
 static void exact_r_solve_t(const mini_cheetah_n10_exact_work *w, int q, mini_cheetah_n10_real *b)
 {
-    int i, j;
+    int j;
     for (j = 0; j < q; ++j) {
         const mini_cheetah_n10_real *col = w->r + MINI_CHEETAH_N10_EXACT_COL(j);
-        mini_cheetah_n10_real acc = b[j];
-        for (i = 0; i < j; ++i) {
-            acc -= col[i] * b[i];
-        }
-        b[j] = acc / col[j];
+        b[j] = (b[j] - exact_dot(col, b, j)) / col[j];
     }
 }
 
-/** Solves R x = b in place (first q entries). */
+/** Solves R x = b in place (first q entries): column axpys, two entries a statement pair
+ * (the SLP vectoriser's form). */
 static void exact_r_solve(const mini_cheetah_n10_exact_work *w, int q, mini_cheetah_n10_real *b)
 {
     int i, j;
@@ -279,7 +295,13 @@ static void exact_r_solve(const mini_cheetah_n10_exact_work *w, int q, mini_chee
         const mini_cheetah_n10_real *col = w->r + MINI_CHEETAH_N10_EXACT_COL(j);
         const mini_cheetah_n10_real xj = b[j] / col[j];
         b[j] = xj;
-        for (i = 0; i < j; ++i) {
+        for (i = 0; i + 2 <= j; i += 2) {
+            const mini_cheetah_n10_real b0 = b[i] - col[i] * xj;
+            const mini_cheetah_n10_real b1 = b[i + 1] - col[i + 1] * xj;
+            b[i] = b0;
+            b[i + 1] = b1;
+        }
+        if (i < j) {
             b[i] -= col[i] * xj;
         }
     }

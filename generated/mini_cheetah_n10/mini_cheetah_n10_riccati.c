@@ -19,6 +19,13 @@
  * A = [I F; 0 I] with F = dt [R_z^T 0; 0 I] (6 x 6), exactly, for both discretisations
  * (A_c^2 vanishes on the physical states; codegen checks the structure of A_d). */
 #define NH MINI_CHEETAH_N10_RIC_NF
+/* F (row-major, NH x NH): entry (i, c) at NH i + c. The generated models have
+ * F = dt diag(R, I) with R 3 x 3 (structural zeros, exact 0 values): then r->fblock = 1 and
+ * the products with F below skip the zero blocks. Skipping a term 0 x (x finite) does not
+ * change a sum, and the remaining terms are added in the same order, so both paths give
+ * the same bits; the dense path serves any other F. */
+#define NB 3                       /* the 3 x 3 blocks of F */
+#define RIC_FD(f, i) ((f)[(NH + 1) * (i)]) /* F(i, i) */
 
 /* acc[0..11] += a x[0..11] (or 0..5), written out with constant indices so that the
  * accumulator stays in registers (scalar replacement) and GCC's SLP vectoriser pairs
@@ -30,6 +37,13 @@
         (acc)[0] += a_ * x_[0]; (acc)[1] += a_ * x_[1];                                  \
         (acc)[2] += a_ * x_[2]; (acc)[3] += a_ * x_[3];                                  \
         (acc)[4] += a_ * x_[4]; (acc)[5] += a_ * x_[5];                                  \
+    } while (0)
+/* acc[0..2] += a x[0..2]. */
+#define RIC_AXPY3(acc, a, x)                                                              \
+    do {                                                                                 \
+        const mini_cheetah_n10_real a3_ = (a); \
+        const mini_cheetah_n10_real *x3_ = (x); \
+        (acc)[0] += a3_ * x3_[0]; (acc)[1] += a3_ * x3_[1]; (acc)[2] += a3_ * x3_[2];     \
     } while (0)
 /* x[0..11] . y[0..11] with four independent partial sums (short dependency chains). */
 static mini_cheetah_n10_real ric_dot12(const mini_cheetah_n10_real *x,
@@ -65,6 +79,20 @@ static void ric_rows(const mini_cheetah_n10_ric *r, int t, const mini_cheetah_n1
     }
 }
 
+/* 1 if F = diag(F1, D), F1 3 x 3 and D diagonal, exactly (all other entries are 0). */
+static int ric_f_is_block(const mini_cheetah_n10_real *f)
+{
+    int i, c;
+    for (i = 0; i < NH; ++i) {
+        for (c = 0; c < NH; ++c) {
+            if (!((i < NB && c < NB) || i == c) && f[NH * i + c] != (mini_cheetah_n10_real)0) {
+                return 0;
+            }
+        }
+    }
+    return 1;
+}
+
 int mini_cheetah_n10_ric_setup(mini_cheetah_n10_ric *r, const double *a_d, const double *b_d,
                                const double *q,
                    double alpha, const int *foot, int m)
@@ -94,6 +122,7 @@ int mini_cheetah_n10_ric_setup(mini_cheetah_n10_ric *r, const double *a_d, const
             r->f[NH * i + c] = (mini_cheetah_n10_real)a_d[NXS * (NH + c) + i];
         }
     }
+    r->fblock = ric_f_is_block(r->f);
     /* Stages and offsets from the stance list. */
     for (t = 0; t < n; ++t) {
         r->nu[t] = 0;
@@ -184,18 +213,28 @@ static int ric_gram_row(mini_cheetah_n10_real alpha2, const mini_cheetah_n10_rea
 
 /* Row j of the gain K = L^-1 B^T P A: K_j = (bp A - sum_{e<j} L_je K_e) / L_jj, where
  * bp A = [bp1, bp1 F + bp2]; lj is row j of L, ldj = 1 / L_jj. */
-static void ric_gain_row(const mini_cheetah_n10_real *f, const mini_cheetah_n10_real *bp,
+static void ric_gain_row(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *bp,
                          const mini_cheetah_n10_real *lj,
                          mini_cheetah_n10_real ldj, int j, mini_cheetah_n10_real *kt)
 {
+    const mini_cheetah_n10_real *f = r->f;
     mini_cheetah_n10_real mk[NX];
     int i, c, e;
     for (c = 0; c < NH; ++c) {
         mk[c] = bp[c];
         mk[NH + c] = bp[NH + c];
     }
-    for (i = 0; i < NH; ++i) {
-        RIC_AXPY6(mk + NH, bp[i], f + NH * i);
+    if (r->fblock) {
+        for (i = 0; i < NB; ++i) {
+            RIC_AXPY3(mk + NH, bp[i], f + NH * i);
+        }
+        for (i = NB; i < NH; ++i) {
+            mk[NH + i] += bp[i] * RIC_FD(f, i);
+        }
+    } else {
+        for (i = 0; i < NH; ++i) {
+            RIC_AXPY6(mk + NH, bp[i], f + NH * i);
+        }
     }
     for (e = 0; e < j; ++e) {
         RIC_AXPY12(mk, -lj[e], kt + NX * e);
@@ -220,7 +259,7 @@ static int ric_stage_factor(mini_cheetah_n10_ric *r, int t, const mini_cheetah_n
         if (ric_gram_row(r->alpha2, b, bp, j, l, ld) != 0) {
             return -1;
         }
-        ric_gain_row(r->f, bp, l + RIC_L(j, 0), ld[j], j, kt);
+        ric_gain_row(r, bp, l + RIC_L(j, 0), ld[j], j, kt);
     }
     return 0;
 }
@@ -235,11 +274,56 @@ static void ric_atpa_12(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_re
         for (c = 0; c < NH; ++c) {
             acc[c] = P[NX * i + NH + c];
         }
-        for (e = 0; e < NH; ++e) {
-            RIC_AXPY6(acc, P[NX * i + e], r->f + NH * e);
+        if (r->fblock) {
+            for (e = 0; e < NB; ++e) {
+                RIC_AXPY3(acc, P[NX * i + e], r->f + NH * e);
+            }
+            for (e = NB; e < NH; ++e) {
+                acc[e] += P[NX * i + e] * RIC_FD(r->f, e);
+            }
+        } else {
+            for (e = 0; e < NH; ++e) {
+                RIC_AXPY6(acc, P[NX * i + e], r->f + NH * e);
+            }
         }
         for (c = 0; c < NH; ++c) {
             n12[NH * i + c] = acc[c];
+        }
+    }
+}
+
+/* acc += row i of F^T n12 + P21 F for a block-diagonal F (pi = row 6 + i of P, so P21(i, e)
+ * = pi[e]): the dense sum's terms that are not 0 x, in its order (e ascending, the F^T n12
+ * term before the P21 F term). */
+static void ric_atpa_22_blk(const mini_cheetah_n10_real *f, const mini_cheetah_n10_real *pi,
+                            const mini_cheetah_n10_real *n12, int i,
+                            mini_cheetah_n10_real *acc)
+{
+    int e, c;
+    if (i < NB) {
+        for (e = 0; e < NB; ++e) {
+            const mini_cheetah_n10_real fei = f[NH * e + i];
+            RIC_AXPY3(acc, fei, n12 + NH * e);
+            RIC_AXPY3(acc, pi[e], f + NH * e);
+            RIC_AXPY3(acc + NB, fei, n12 + NH * e + NB);
+        }
+        for (c = NB; c < NH; ++c) {
+            acc[c] += pi[c] * RIC_FD(f, c);
+        }
+    } else {
+        const mini_cheetah_n10_real fii = RIC_FD(f, i);
+        for (e = 0; e < NB; ++e) {
+            RIC_AXPY3(acc, pi[e], f + NH * e);
+        }
+        RIC_AXPY3(acc, fii, n12 + NH * i);
+        for (c = NB; c < NH; ++c) { /* F^T n12 at e = i, P21 F at e = c */
+            if (c < i) {
+                acc[c] += pi[c] * RIC_FD(f, c);
+                acc[c] += fii * n12[NH * i + c];
+            } else {
+                acc[c] += fii * n12[NH * i + c];
+                acc[c] += pi[c] * RIC_FD(f, c);
+            }
         }
     }
 }
@@ -250,13 +334,18 @@ static void ric_atpa_22(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_re
 {
     int i, c, e;
     for (i = 0; i < NH; ++i) {
+        const mini_cheetah_n10_real *pi = P + NX * (NH + i);
         mini_cheetah_n10_real acc[NH];
         for (c = 0; c < NH; ++c) {
-            acc[c] = P[NX * (NH + i) + NH + c];
+            acc[c] = pi[NH + c];
         }
-        for (e = 0; e < NH; ++e) {
-            RIC_AXPY6(acc, r->f[NH * e + i], n12 + NH * e);   /* F^T (i, e) */
-            RIC_AXPY6(acc, P[NX * (NH + i) + e], r->f + NH * e); /* P21 (i, e) */
+        if (r->fblock) {
+            ric_atpa_22_blk(r->f, pi, n12, i, acc);
+        } else {
+            for (e = 0; e < NH; ++e) {
+                RIC_AXPY6(acc, r->f[NH * e + i], n12 + NH * e); /* F^T (i, e) */
+                RIC_AXPY6(acc, pi[e], r->f + NH * e);           /* P21 (i, e) */
+            }
         }
         for (c = 0; c < NH; ++c) {
             n22[NH * i + c] = acc[c];
@@ -283,19 +372,26 @@ static void ric_atpa(const mini_cheetah_n10_ric *r, mini_cheetah_n10_real *P)
 }
 
 /* Cost-to-go update P <- P - K_t^T K_t + 2 Q (P = A^T P_{t+1} A on entry, P_t on return):
- * upper triangle (row i from column i), then mirrored. */
+ * upper triangle only (row i from column i; rows 6..11 from column 6), then mirrored. */
 static void ric_cost_to_go(const mini_cheetah_n10_ric *r, int t, mini_cheetah_n10_real *P)
 {
     const int nu = r->nu[t];
     const mini_cheetah_n10_real *kt = r->k[t];
     int i, j, c;
     for (i = 0; i < NX; ++i) {
+        const int c0 = (i < NH) ? 0 : NH;
         mini_cheetah_n10_real acc[NX];
-        for (c = 0; c < NX; ++c) {
+        for (c = c0; c < NX; ++c) {
             acc[c] = P[NX * i + c];
         }
-        for (j = 0; j < nu; ++j) {
-            RIC_AXPY12(acc, -kt[NX * j + i], kt + NX * j);
+        if (i < NH) {
+            for (j = 0; j < nu; ++j) {
+                RIC_AXPY12(acc, -kt[NX * j + i], kt + NX * j);
+            }
+        } else {
+            for (j = 0; j < nu; ++j) {
+                RIC_AXPY6(acc + NH, -kt[NX * j + i], kt + NX * j + NH);
+            }
         }
         acc[i] += r->q2[i];
         for (c = i; c < NX; ++c) {
@@ -331,6 +427,17 @@ static void ric_ax(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *x
                    mini_cheetah_n10_real *y)
 {
     int i, c;
+    if (r->fblock) {
+        const mini_cheetah_n10_real *f = r->f;
+        for (i = 0; i < NB; ++i) {
+            y[i] = x[i] + f[NH * i] * x[NH] + f[NH * i + 1] * x[NH + 1] + f[NH * i + 2] * x[NH + 2];
+            y[NB + i] = x[NB + i] + RIC_FD(f, NB + i) * x[NH + NB + i];
+        }
+        for (i = NH; i < NX; ++i) {
+            y[i] = x[i];
+        }
+        return;
+    }
     for (i = 0; i < NH; ++i) {
         const mini_cheetah_n10_real *fi = r->f + NH * i;
         mini_cheetah_n10_real s = x[i];
@@ -350,6 +457,14 @@ static void ric_atx(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *
     for (c = 0; c < NH; ++c) {
         y[c] = x[c];
         y[NH + c] = x[NH + c];
+    }
+    if (r->fblock) {
+        const mini_cheetah_n10_real *f = r->f;
+        for (c = 0; c < NB; ++c) {
+            y[NH + c] = y[NH + c] + f[c] * x[0] + f[NH + c] * x[1] + f[2 * NH + c] * x[2];
+            y[NH + NB + c] += RIC_FD(f, NB + c) * x[NB + c];
+        }
+        return;
     }
     for (i = 0; i < NH; ++i) {
         const mini_cheetah_n10_real *fi = r->f + NH * i;

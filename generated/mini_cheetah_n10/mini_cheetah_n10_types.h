@@ -71,6 +71,8 @@ typedef struct mini_cheetah_n10_ric {
     int off[MINI_CHEETAH_N10_N + 1];                    /**< offset of stage t in z; off[n] = 3 m */
     int fstage[MINI_CHEETAH_N10_NFEET_MAX];             /**< stage of each stance foot */
     mini_cheetah_n10_real f[MINI_CHEETAH_N10_RIC_F_SIZE]; /**< F, 6 x 6 row-major: A = [I F; 0 I] */
+    int fblock;                             /**< 1 if F = diag(F1, D) exactly (F1 3 x 3, D
+                                                 diagonal): products skip its zero blocks */
     mini_cheetah_n10_real q2[MINI_CHEETAH_N10_RIC_NX];              /**< 2 Q (diagonal) */
     mini_cheetah_n10_real alpha2;                       /**< 2 alpha */
     mini_cheetah_n10_real bt[MINI_CHEETAH_N10_N_FEET_SETS][MINI_CHEETAH_N10_RIC_NU_MAX

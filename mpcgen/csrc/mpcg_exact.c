@@ -246,21 +246,36 @@ static void exact_z_from_lam(mpcg_exact_work *w, const exact_prob *p, mpcg_real 
 
 #define MPCG_EXACT_COL(j) ((j) * ((j) + 1) / 2)
 
+/** a[0..n) . b[0..n) with four partial sums (short dependency chains; the R solves'
+ * inner loop). */
+static mpcg_real exact_dot(const mpcg_real *a, const mpcg_real *b, int n)
+{
+    mpcg_real s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+    int i = 0;
+    for (; i + 4 <= n; i += 4) {
+        s0 += a[i] * b[i];
+        s1 += a[i + 1] * b[i + 1];
+        s2 += a[i + 2] * b[i + 2];
+        s3 += a[i + 3] * b[i + 3];
+    }
+    for (; i < n; ++i) {
+        s0 += a[i] * b[i];
+    }
+    return (s0 + s1) + (s2 + s3);
+}
+
 /** Solves R^T x = b in place (first q entries). */
 static void exact_r_solve_t(const mpcg_exact_work *w, int q, mpcg_real *b)
 {
-    int i, j;
+    int j;
     for (j = 0; j < q; ++j) {
         const mpcg_real *col = w->r + MPCG_EXACT_COL(j);
-        mpcg_real acc = b[j];
-        for (i = 0; i < j; ++i) {
-            acc -= col[i] * b[i];
-        }
-        b[j] = acc / col[j];
+        b[j] = (b[j] - exact_dot(col, b, j)) / col[j];
     }
 }
 
-/** Solves R x = b in place (first q entries). */
+/** Solves R x = b in place (first q entries): column axpys, two entries a statement pair
+ * (the SLP vectoriser's form). */
 static void exact_r_solve(const mpcg_exact_work *w, int q, mpcg_real *b)
 {
     int i, j;
@@ -268,7 +283,13 @@ static void exact_r_solve(const mpcg_exact_work *w, int q, mpcg_real *b)
         const mpcg_real *col = w->r + MPCG_EXACT_COL(j);
         const mpcg_real xj = b[j] / col[j];
         b[j] = xj;
-        for (i = 0; i < j; ++i) {
+        for (i = 0; i + 2 <= j; i += 2) {
+            const mpcg_real b0 = b[i] - col[i] * xj;
+            const mpcg_real b1 = b[i + 1] - col[i + 1] * xj;
+            b[i] = b0;
+            b[i + 1] = b1;
+        }
+        if (i < j) {
             b[i] -= col[i] * xj;
         }
     }
