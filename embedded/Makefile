@@ -33,7 +33,13 @@ ifeq ($(CPU),)
 $(error TARGET must be m4f or m7)
 endif
 
-STRICT := -std=c99 -Wall -Wextra -Werror -pedantic -Wconversion
+# The strict warning flags live in mpcgen/cflags.py (one place); PYTHON: an interpreter with
+# mpcgen (emb.py passes its own; default the repository's .venv).
+PYTHON ?= $(firstword $(wildcard $(HERE)/../.venv/bin/python) python3)
+STRICT := $(shell '$(PYTHON)' -m mpcgen.build --print-cflags)
+ifeq ($(strip $(STRICT)),)
+$(error `$(PYTHON) -m mpcgen.build --print-cflags` gave no flags: set PYTHON to an interpreter with mpcgen)
+endif
 CFLAGS := $(STRICT) $(OPT) -g -mthumb $(CPU) -ffunction-sections -fdata-sections \
           -DMPC_PROBLEM=$(PROBLEM) -DMPC_PROBLEM_UPPER=$(PROBLEM_UPPER) \
           -I$(abspath $(PROBLEM_DIR)) -I$(RUNTIME) -I$(HERE) $(EXTRA_CFLAGS)

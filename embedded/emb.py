@@ -24,6 +24,7 @@ import os
 import shutil
 import struct
 import subprocess
+import sys
 from pathlib import Path
 from typing import Sequence
 
@@ -197,7 +198,7 @@ def make_build(*, target: Target, opt: Opt, spec: ProblemSpec, folder: Path, roo
 def _make(b: Build, goal: str, *, jobs: int, extra: Sequence[str] = ()) -> str:
     cmd = ["make", "-s", "-C", str(HERE), f"-j{jobs}", goal, f"TARGET={b.target.value}", f"OPT={b.opt.value}",
            f"PROBLEM_DIR={b.folder}", f"PROBLEM={b.spec.name}", f"CASES={b.out / 'emb_cases.c'}",
-           f"OUT={b.out}", *extra]
+           f"OUT={b.out}", f"PYTHON={sys.executable}", *extra]
     res = subprocess.run(cmd, capture_output=True, text=True)
     if res.returncode != 0:
         raise EmbeddedError(f"{' '.join(cmd)}\n{res.stdout}\n{res.stderr}")

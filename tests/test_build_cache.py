@@ -133,12 +133,15 @@ def test_concurrent_builds_give_one_valid_build(tmp_path, monkeypatch):
 
 
 def test_makefiles_read_the_flags_from_mpcgen_build():
-    """tests/c/Makefile takes its strict flags from `python -m mpcgen.build --print-cflags`."""
+    """tests/c/Makefile and embedded/Makefile take their strict flags from
+    `python -m mpcgen.build --print-cflags` (none of them spells a flag of its own)."""
     import subprocess
     import sys
 
     res = subprocess.run([sys.executable, "-m", "mpcgen.build", "--print-cflags"], capture_output=True, text=True,
                          check=True)
     assert res.stdout.split() == list(build.STRICT_CFLAGS)
-    makefile = (Path(__file__).parent / "c" / "Makefile").read_text()
-    assert "-m mpcgen.build --print-cflags" in makefile and "-Wconversion" not in makefile
+    root = Path(__file__).parent.parent
+    for path in (root / "tests" / "c" / "Makefile", root / "embedded" / "Makefile"):
+        makefile = path.read_text()
+        assert "-m mpcgen.build --print-cflags" in makefile and "-Wconversion" not in makefile, path
