@@ -67,14 +67,29 @@ static const mpcg_real *ric_bt(const mpcg_ric *r, int t)
     return r->bt[MPCG_N_FEET_SETS == 1 ? 0 : t];
 }
 
-/* b[j] = row j of B_t^T (the input j of stage t), j < nu_t. */
-static void ric_rows(const mpcg_ric *r, int t, const mpcg_real **b)
+/* b[j] = row j of B_t^T (the input j of stage t), j < nu_t; nz[j] its non-zero entries. */
+static void ric_rows(const mpcg_ric *r, int t, const mpcg_real **b, const unsigned char **nz)
 {
-    const mpcg_real *bt = ric_bt(r, t);
+    const int s = (MPCG_N_FEET_SETS == 1) ? 0 : t;
+    const mpcg_real *bt = r->bt[s];
     int j;
     for (j = 0; j < r->nu[t]; ++j) {
         b[j] = bt + r->boff[t][j];
+        nz[j] = r->bnz[s][r->boff[t][j] / NX];
     }
+}
+
+/* The non-zero entries of row c of B^T in foot set s (B_d's structural zeros are exact). */
+static void ric_nonzeros(mpcg_ric *r, int s, int c)
+{
+    unsigned char *nz = r->bnz[s][c];
+    int i, n = 0;
+    for (i = 0; i < NX; ++i) {
+        if (r->bt[s][NX * c + i] != (mpcg_real)0) {
+            nz[++n] = (unsigned char)i;
+        }
+    }
+    nz[0] = (unsigned char)n;
 }
 
 /* 1 if F = diag(F1, D), F1 3 x 3 and D diagonal, exactly (all other entries are 0). */
@@ -139,6 +154,9 @@ int mpcg_ric_setup(mpcg_ric *r, const double *a_d, const double *b_d, const doub
             for (i = 0; i < NX; ++i) {
                 r->bt[t][NX * c + i] = (mpcg_real)col[i];
             }
+            if (MPCG_N_FEET_SETS == 1) {
+                ric_nonzeros(r, 0, c);
+            }
         }
     }
     for (f = 0; f < m; ++f) {
@@ -147,6 +165,9 @@ int mpcg_ric_setup(mpcg_ric *r, const double *a_d, const double *b_d, const doub
         int axis;
         for (axis = 0; axis < 3; ++axis) {
             r->boff[st][j0 + axis] = (unsigned char)(NX * (3 * leg + axis));
+            if (MPCG_N_FEET_SETS > 1) { /* set st: only the stance columns are read */
+                ric_nonzeros(r, st, 3 * leg + axis);
+            }
         }
     }
     return 0;
@@ -164,15 +185,17 @@ static void ric_terminal_cost(const mpcg_ric *r, mpcg_real *P)
     }
 }
 
-/* bp = B_j^T P (P symmetric): row j of B^T P. */
-static void ric_bp_row(const mpcg_real *bj, const mpcg_real *P, mpcg_real *bp)
+/* bp = B_j^T P (P symmetric): row j of B^T P, from the non-zero entries nz[1..nz[0]] of B_j
+ * (a skipped term 0 P_i adds nothing, so the sum is the dense one's). */
+static void ric_bp_row(const mpcg_real *bj, const unsigned char *nz, const mpcg_real *P,
+                       mpcg_real *bp)
 {
-    int i, c;
+    int k, c;
     for (c = 0; c < NX; ++c) {
         bp[c] = 0;
     }
-    for (i = 0; i < NX; ++i) {
-        RIC_AXPY12(bp, bj[i], P + NX * i);
+    for (k = 1; k <= nz[0]; ++k) {
+        RIC_AXPY12(bp, bj[nz[k]], P + NX * nz[k]);
     }
 }
 
@@ -240,12 +263,13 @@ static int ric_stage_factor(mpcg_ric *r, int t, const mpcg_real *P)
 {
     const int nu = r->nu[t];
     const mpcg_real *b[MPCG_RIC_NU_MAX];
+    const unsigned char *nz[MPCG_RIC_NU_MAX];
     mpcg_real *l = r->l[t], *kt = r->k[t], *ld = r->ldinv[t];
     int j;
-    ric_rows(r, t, b);
+    ric_rows(r, t, b, nz);
     for (j = 0; j < nu; ++j) {
         mpcg_real bp[NX];
-        ric_bp_row(b[j], P, bp);
+        ric_bp_row(b[j], nz[j], P, bp);
         if (ric_gram_row(r->alpha2, b, bp, j, l, ld) != 0) {
             return -1;
         }

@@ -61,6 +61,8 @@ typedef struct mpcg_ric {
     mpcg_real alpha2;                       /**< 2 alpha */
     mpcg_real bt[MPCG_N_FEET_SETS][MPCG_RIC_NU_MAX * MPCG_RIC_NX]; /**< B^T of every leg, one per
                                                  foot set: row 3 leg + axis, 12 row-major */
+    unsigned char bnz[MPCG_N_FEET_SETS][MPCG_RIC_NU_MAX][MPCG_RIC_NX + 1]; /**< non-zero entries of
+                                                 each row of bt: count, then their indices */
     unsigned char boff[MPCG_N][MPCG_RIC_NU_MAX]; /**< offset in bt[set of t] of input j of
                                                  stage t (12 (3 leg + axis)) */
     mpcg_real l[MPCG_N][MPCG_RIC_L_SIZE];   /**< L_t, lower, packed by rows: L(j, e) at
