@@ -525,8 +525,10 @@ void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
         const unsigned char *bo = r->boff[t];
         mpcg_real *vt = v + r->off[t];
         if (nu > 0) {
+            /* The sweep runs on -(K x + y), so that u comes out directly (negation is exact:
+             * the same bits as negating L^-T (K x + y)). */
             for (j = 0; j < nu; ++j) { /* stages after `last` hold y = 0 already */
-                vt[j] += ric_dot12(kt + NX * j, x);
+                vt[j] = -(vt[j] + ric_dot12(kt + NX * j, x));
             }
             for (j = nu - 1; j >= 0; --j) {
                 mpcg_real s = vt[j];
@@ -536,9 +538,6 @@ void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
                     le += e + 1;
                 }
                 vt[j] = s * ld[j];
-            }
-            for (j = 0; j < nu; ++j) {
-                vt[j] = -vt[j];
             }
         }
         if (t == r->n - 1) {
