@@ -79,13 +79,16 @@ static void ric_rows(const mpcg_ric *r, int t, const mpcg_real **b, const unsign
     }
 }
 
-/* The non-zero entries of row c of B^T in foot set s (B_d's structural zeros are exact). */
-static void ric_nonzeros(mpcg_ric *r, int s, int c)
+/* Row c of B^T in foot set s from column col of b_d, with its non-zero entries (B_d's
+ * structural zeros are exact). */
+static void ric_load_column(mpcg_ric *r, int s, int c, const double *col)
 {
+    mpcg_real *bt = r->bt[s] + NX * c;
     unsigned char *nz = r->bnz[s][c];
     int i, n = 0;
     for (i = 0; i < NX; ++i) {
-        if (r->bt[s][NX * c + i] != (mpcg_real)0) {
+        bt[i] = (mpcg_real)col[i];
+        if (bt[i] != (mpcg_real)0) {
             nz[++n] = (unsigned char)i;
         }
     }
@@ -150,13 +153,7 @@ int mpcg_ric_setup(mpcg_ric *r, const double *a_d, const double *b_d, const doub
     /* B^T of every leg per foot set, and which row each stance input reads. */
     for (t = 0; t < MPCG_N_FEET_SETS; ++t) {
         for (c = 0; c < MPCG_RIC_NU_MAX; ++c) {
-            const double *col = b_d + NXS * (12 * t + c);
-            for (i = 0; i < NX; ++i) {
-                r->bt[t][NX * c + i] = (mpcg_real)col[i];
-            }
-            if (MPCG_N_FEET_SETS == 1) {
-                ric_nonzeros(r, 0, c);
-            }
+            ric_load_column(r, t, c, b_d + NXS * (12 * t + c));
         }
     }
     for (f = 0; f < m; ++f) {
@@ -165,9 +162,6 @@ int mpcg_ric_setup(mpcg_ric *r, const double *a_d, const double *b_d, const doub
         int axis;
         for (axis = 0; axis < 3; ++axis) {
             r->boff[st][j0 + axis] = (unsigned char)(NX * (3 * leg + axis));
-            if (MPCG_N_FEET_SETS > 1) { /* set st: only the stance columns are read */
-                ric_nonzeros(r, st, 3 * leg + axis);
-            }
         }
     }
     return 0;
@@ -205,23 +199,26 @@ static int ric_gram_row(mpcg_real alpha2, const mpcg_real *const *b, const mpcg_
                         mpcg_real *l, mpcg_real *ld)
 {
     mpcg_real *lj = l + RIC_L(j, 0);
+    const mpcg_real *lc = l; /* row c of L */
+    mpcg_real s;
     int c, e;
-    for (c = 0; c <= j; ++c) {
-        const mpcg_real *lc = l + RIC_L(c, 0);
-        mpcg_real s = ric_dot12(bp, b[c]) + ((j == c) ? alpha2 : (mpcg_real)0);
+    for (c = 0; c < j; ++c) {
+        s = ric_dot12(bp, b[c]);
         for (e = 0; e < c; ++e) {
             s -= lj[e] * lc[e];
         }
-        if (j == c) {
-            if (!(s > (mpcg_real)0) || !(s - s == (mpcg_real)0)) { /* <= 0, inf or NaN */
-                return -1;
-            }
-            ld[j] = (mpcg_real)1 / MPCG_RIC_SQRT(s);
-            lj[j] = s * ld[j];
-        } else {
-            lj[c] = s * ld[c];
-        }
+        lj[c] = s * ld[c];
+        lc += c + 1;
     }
+    s = ric_dot12(bp, b[j]) + alpha2;
+    for (e = 0; e < j; ++e) {
+        s -= lj[e] * lj[e];
+    }
+    if (!(s > (mpcg_real)0) || !(s - s == (mpcg_real)0)) { /* <= 0, inf or NaN */
+        return -1;
+    }
+    ld[j] = (mpcg_real)1 / MPCG_RIC_SQRT(s);
+    lj[j] = s * ld[j];
     return 0;
 }
 
@@ -382,7 +379,9 @@ static void ric_atpa(const mpcg_ric *r, mpcg_real *P)
 }
 
 /* Cost-to-go update P <- P - K_t^T K_t + 2 Q (P = A^T P_{t+1} A on entry, P_t on return):
- * upper triangle only (row i from column i; rows 6..11 from column 6), then mirrored. */
+ * rows 0..5 in full, rows 6..11 from column 6, each stored as a row; then P_12 is mirrored
+ * to P_21. The entries below the diagonal of the two diagonal blocks come out with the
+ * bits of their mirror (same start, products -K_ji K_jc = -K_jc K_ji in the same order). */
 static void ric_cost_to_go(const mpcg_ric *r, int t, mpcg_real *P)
 {
     const int nu = r->nu[t];
@@ -404,9 +403,13 @@ static void ric_cost_to_go(const mpcg_ric *r, int t, mpcg_real *P)
             }
         }
         acc[i] += r->q2[i];
-        for (c = i; c < NX; ++c) {
+        for (c = c0; c < NX; ++c) {
             P[NX * i + c] = acc[c];
-            P[NX * c + i] = acc[c];
+        }
+    }
+    for (i = 0; i < NH; ++i) {
+        for (c = 0; c < NH; ++c) {
+            P[NX * (NH + c) + i] = P[NX * i + NH + c];
         }
     }
 }
