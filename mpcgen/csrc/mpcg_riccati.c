@@ -185,10 +185,16 @@ static void ric_bp_row(const mpcg_real *bj, const unsigned char *nz, const mpcg_
                        mpcg_real *bp)
 {
     int k, c;
-    for (c = 0; c < NX; ++c) {
-        bp[c] = 0;
+    if (nz[0] == 0) {
+        for (c = 0; c < NX; ++c) {
+            bp[c] = 0;
+        }
+        return;
     }
-    for (k = 1; k <= nz[0]; ++k) {
+    for (c = 0; c < NX; ++c) { /* the first term (0 + x is x) */
+        bp[c] = bj[nz[1]] * P[NX * nz[1] + c];
+    }
+    for (k = 2; k <= nz[0]; ++k) {
         RIC_AXPY12(bp, bj[nz[k]], P + NX * nz[k]);
     }
 }
