@@ -441,19 +441,39 @@ int mpcg_ric_factor(mpcg_ric *r)
     return 0;
 }
 
-/* y = A x = [x1 + F x2; x2]. */
+/* F(e, c) of a block-diagonal F, written out with constant indices below. */
+#define RIC_F(e, c) f[NH * (e) + (c)]
+
+/* y = A x for a block-diagonal F (the dense sums' non-zero terms, in their order). */
+static void ric_ax_blk(const mpcg_real *f, const mpcg_real *x, mpcg_real *y)
+{
+    y[0] = x[0] + RIC_F(0, 0) * x[6] + RIC_F(0, 1) * x[7] + RIC_F(0, 2) * x[8];
+    y[1] = x[1] + RIC_F(1, 0) * x[6] + RIC_F(1, 1) * x[7] + RIC_F(1, 2) * x[8];
+    y[2] = x[2] + RIC_F(2, 0) * x[6] + RIC_F(2, 1) * x[7] + RIC_F(2, 2) * x[8];
+    y[3] = x[3] + RIC_F(3, 3) * x[9];
+    y[4] = x[4] + RIC_F(4, 4) * x[10];
+    y[5] = x[5] + RIC_F(5, 5) * x[11];
+    y[6] = x[6]; y[7] = x[7]; y[8] = x[8]; y[9] = x[9]; y[10] = x[10]; y[11] = x[11];
+}
+
+/* y = A^T x for a block-diagonal F (the dense sums' non-zero terms, in their order). */
+static void ric_atx_blk(const mpcg_real *f, const mpcg_real *x, mpcg_real *y)
+{
+    y[0] = x[0]; y[1] = x[1]; y[2] = x[2]; y[3] = x[3]; y[4] = x[4]; y[5] = x[5];
+    y[6] = x[6] + RIC_F(0, 0) * x[0] + RIC_F(1, 0) * x[1] + RIC_F(2, 0) * x[2];
+    y[7] = x[7] + RIC_F(0, 1) * x[0] + RIC_F(1, 1) * x[1] + RIC_F(2, 1) * x[2];
+    y[8] = x[8] + RIC_F(0, 2) * x[0] + RIC_F(1, 2) * x[1] + RIC_F(2, 2) * x[2];
+    y[9] = x[9] + RIC_F(3, 3) * x[3];
+    y[10] = x[10] + RIC_F(4, 4) * x[4];
+    y[11] = x[11] + RIC_F(5, 5) * x[5];
+}
+
+/* y = A x = [x1 + F x2; x2]; y may be x (each entry is written after its last read). */
 static void ric_ax(const mpcg_ric *r, const mpcg_real *x, mpcg_real *y)
 {
     int i, c;
     if (r->fblock) {
-        const mpcg_real *f = r->f;
-        for (i = 0; i < NB; ++i) {
-            y[i] = x[i] + f[NH * i] * x[NH] + f[NH * i + 1] * x[NH + 1] + f[NH * i + 2] * x[NH + 2];
-            y[NB + i] = x[NB + i] + RIC_FD(f, NB + i) * x[NH + NB + i];
-        }
-        for (i = NH; i < NX; ++i) {
-            y[i] = x[i];
-        }
+        ric_ax_blk(r->f, x, y);
         return;
     }
     for (i = 0; i < NH; ++i) {
@@ -467,21 +487,17 @@ static void ric_ax(const mpcg_ric *r, const mpcg_real *x, mpcg_real *y)
     }
 }
 
-/* y = A^T x = [x1; F^T x1 + x2]. */
+/* y = A^T x = [x1; F^T x1 + x2]; y may be x (x1 is only read, and copied onto itself). */
 static void ric_atx(const mpcg_ric *r, const mpcg_real *x, mpcg_real *y)
 {
     int i, c;
+    if (r->fblock) {
+        ric_atx_blk(r->f, x, y);
+        return;
+    }
     for (c = 0; c < NH; ++c) {
         y[c] = x[c];
         y[NH + c] = x[NH + c];
-    }
-    if (r->fblock) {
-        const mpcg_real *f = r->f;
-        for (c = 0; c < NB; ++c) {
-            y[NH + c] = y[NH + c] + f[c] * x[0] + f[NH + c] * x[1] + f[2 * NH + c] * x[2];
-            y[NH + NB + c] += RIC_FD(f, NB + c) * x[NB + c];
-        }
-        return;
     }
     for (i = 0; i < NH; ++i) {
         const mpcg_real *fi = r->f + NH * i;
@@ -493,7 +509,7 @@ static void ric_atx(const mpcg_ric *r, const mpcg_real *x, mpcg_real *y)
 }
 void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
 {
-    mpcg_real p[NX], pn[NX], x[NX], xn[NX];
+    mpcg_real p[NX], x[NX];
     int t, i, j, e;
     if (last >= r->n) {
         last = r->n - 1;
@@ -519,12 +535,9 @@ void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
         if (t == 0) {
             break;
         }
-        ric_atx(r, p, pn);
+        ric_atx(r, p, p);
         for (j = 0; j < nu; ++j) {
-            RIC_AXPY12(pn, -vt[j], kt + NX * j);
-        }
-        for (i = 0; i < NX; ++i) {
-            p[i] = pn[i];
+            RIC_AXPY12(p, -vt[j], kt + NX * j);
         }
     }
     /* Forward: u_t = -L_t^-T (K_t x_t + y_t); x_{t+1} = A x_t + B_t u_t. */
@@ -552,12 +565,9 @@ void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
         if (t == r->n - 1) {
             break;
         }
-        ric_ax(r, x, xn);
+        ric_ax(r, x, x);
         for (j = 0; j < nu; ++j) {
-            RIC_AXPY12(xn, vt[j], bt + bo[j]);
-        }
-        for (i = 0; i < NX; ++i) {
-            x[i] = xn[i];
+            RIC_AXPY12(x, vt[j], bt + bo[j]);
         }
     }
 }
@@ -565,7 +575,7 @@ void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
 void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out)
 {
     const int n = r->n;
-    mpcg_real lam[NX], ln[NX];
+    mpcg_real lam[NX];
     int t, i, j;
     /* Forward: x_{t+1} = A x_t + B_t z_t, x_0 = 0. */
     for (i = 0; i < NX; ++i) {
@@ -595,9 +605,9 @@ void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out)
         if (t == 0) {
             break;
         }
-        ric_atx(r, lam, ln);
+        ric_atx(r, lam, lam);
         for (i = 0; i < NX; ++i) {
-            lam[i] = ln[i] + r->q2[i] * r->x[NX * t + i];
+            lam[i] += r->q2[i] * r->x[NX * t + i];
         }
     }
 }
