@@ -281,8 +281,8 @@ static int ric_stage_factor(mpcg_ric *r, int t, const mpcg_real *P)
     return 0;
 }
 
-/* n12 = (A^T P A)_12 = P11 F + P12. */
-static void ric_atpa_12(const mpcg_ric *r, const mpcg_real *P, mpcg_real *n12)
+/* P12 <- (A^T P A)_12 = P11 F + P12, in place (row i reads row i of P12 only). */
+static void ric_atpa_12(const mpcg_ric *r, mpcg_real *P)
 {
     int i, c, e;
     for (i = 0; i < NH; ++i) {
@@ -303,7 +303,7 @@ static void ric_atpa_12(const mpcg_ric *r, const mpcg_real *P, mpcg_real *n12)
             }
         }
         for (c = 0; c < NH; ++c) {
-            n12[NH * i + c] = acc[c];
+            P[NX * i + NH + c] = acc[c];
         }
     }
 }
@@ -318,9 +318,9 @@ static void ric_atpa_22_blk(const mpcg_real *f, const mpcg_real *pi, const mpcg_
     if (i < NB) {
         for (e = 0; e < NB; ++e) {
             const mpcg_real fei = f[NH * e + i];
-            RIC_AXPY3(acc, fei, n12 + NH * e);
+            RIC_AXPY3(acc, fei, n12 + NX * e);
             RIC_AXPY3(acc, pi[e], f + NH * e);
-            RIC_AXPY3(acc + NB, fei, n12 + NH * e + NB);
+            RIC_AXPY3(acc + NB, fei, n12 + NX * e + NB);
         }
         for (c = NB; c < NH; ++c) {
             acc[c] += pi[c] * RIC_FD(f, c);
@@ -330,20 +330,21 @@ static void ric_atpa_22_blk(const mpcg_real *f, const mpcg_real *pi, const mpcg_
         for (e = 0; e < NB; ++e) {
             RIC_AXPY3(acc, pi[e], f + NH * e);
         }
-        RIC_AXPY3(acc, fii, n12 + NH * i);
+        RIC_AXPY3(acc, fii, n12 + NX * i);
         for (c = NB; c < NH; ++c) { /* F^T n12 at e = i, P21 F at e = c */
             if (c < i) {
                 acc[c] += pi[c] * RIC_FD(f, c);
-                acc[c] += fii * n12[NH * i + c];
+                acc[c] += fii * n12[NX * i + c];
             } else {
-                acc[c] += fii * n12[NH * i + c];
+                acc[c] += fii * n12[NX * i + c];
                 acc[c] += pi[c] * RIC_FD(f, c);
             }
         }
     }
 }
 
-/* n22 = (A^T P A)_22 = F^T n12 + P21 F + P22. */
+/* n22 = (A^T P A)_22 = F^T n12 + P21 F + P22 (n12 is P12 already updated: row e at
+ * n12 + NX e; P21 still the old one). */
 static void ric_atpa_22(const mpcg_ric *r, const mpcg_real *P, const mpcg_real *n12, mpcg_real *n22)
 {
     int i, c, e;
@@ -357,7 +358,7 @@ static void ric_atpa_22(const mpcg_ric *r, const mpcg_real *P, const mpcg_real *
             ric_atpa_22_blk(r->f, pi, n12, i, acc);
         } else {
             for (e = 0; e < NH; ++e) {
-                RIC_AXPY6(acc, r->f[NH * e + i], n12 + NH * e); /* F^T (i, e) */
+                RIC_AXPY6(acc, r->f[NH * e + i], n12 + NX * e); /* F^T (i, e) */
                 RIC_AXPY6(acc, pi[e], r->f + NH * e);           /* P21 (i, e) */
             }
         }
@@ -371,14 +372,13 @@ static void ric_atpa_22(const mpcg_ric *r, const mpcg_real *P, const mpcg_real *
  * _22 = F^T (P11 F + P12) + P21 F + P22 (its rounding symmetrised). */
 static void ric_atpa(const mpcg_ric *r, mpcg_real *P)
 {
-    mpcg_real n12[NH * NH], n22[NH * NH];
+    mpcg_real n22[NH * NH];
     int i, c;
-    ric_atpa_12(r, P, n12);
-    ric_atpa_22(r, P, n12, n22);
+    ric_atpa_12(r, P);
+    ric_atpa_22(r, P, P + NH, n22);
     for (i = 0; i < NH; ++i) {
         for (c = 0; c < NH; ++c) {
-            P[NX * i + NH + c] = n12[NH * i + c];
-            P[NX * (NH + c) + i] = n12[NH * i + c];
+            P[NX * (NH + c) + i] = P[NX * i + NH + c];
             P[NX * (NH + i) + NH + c] = (mpcg_real)0.5 * (n22[NH * i + c] + n22[NH * c + i]);
         }
     }
