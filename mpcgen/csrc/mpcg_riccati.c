@@ -276,7 +276,9 @@ static int ric_stage_factor(mpcg_ric *r, int t, const mpcg_real *P)
         if (ric_gram_row(r->alpha2, b, bp, j, l, ld) != 0) {
             return -1;
         }
-        ric_gain_row(r, bp, l + RIC_L(j, 0), ld[j], j, kt);
+        if (t > 0) { /* K_0 would multiply x_0 = 0 only: not formed */
+            ric_gain_row(r, bp, l + RIC_L(j, 0), ld[j], j, kt);
+        }
     }
     return 0;
 }
@@ -550,7 +552,7 @@ void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
             /* The sweep runs on -(K x + y), so that u comes out directly (negation is exact:
              * the same bits as negating L^-T (K x + y)). */
             for (j = 0; j < nu; ++j) { /* stages after `last` hold y = 0 already */
-                vt[j] = -(vt[j] + ric_dot12(kt + NX * j, x));
+                vt[j] = (t == 0) ? -vt[j] : -(vt[j] + ric_dot12(kt + NX * j, x)); /* x_0 = 0 */
             }
             for (j = nu - 1; j >= 0; --j) {
                 mpcg_real s = vt[j];
