@@ -171,15 +171,17 @@ int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in,
  * @code
  *   P_N = 2 Q
  *   G_t = 2 alpha I + B_t^T P_{t+1} B_t = L_t L_t^T          (nu_t x nu_t Cholesky)
- *   K_t = L_t^-1 B_t^T P_{t+1} A                                (nu_t x 12)
+ *   K_t = L_t^-1 B_t^T P_{t+1} A                                (nu_t x 12, t >= 1)
  *   P_t = 2 Q + A^T P_{t+1} A - K_t^T K_t                       (t >= 1)
  * @endcode
  * With the states ordered [roll, pitch, yaw, p | w, v], A = [I F; 0 I] (F = dt diag(R_z^T,
  * I), exact for ZOH and Euler: A_c^2 vanishes on these states), so A^T P A costs three
- * 6 x 6 products. About 3 k multiply-adds per stage with two stance feet, against
+ * 6 x 6 products. Products skip the exact zeros of the generated data (F's off-diagonal
+ * 3 x 3 blocks, 4 of the 12 entries of each B column), keeping the dense sums' bits.
+ * About 2 k multiply-adds per stage with two stance feet (3 k with a dense F and B), against
  * (3 m)^3 / 6 for a dense Cholesky of H: linear in N instead of cubic. A solve H z = v
  * is one backward and one forward sweep (about (48 + nu_t) nu_t + 72 multiply-adds per
- * stage) and
+ * stage, 24 instead of 72 with F block-diagonal) and
  * starts its backward sweep at the last stage where v is non-zero.
  *
  * Memory: static, sized by MINI_CHEETAH_N10_N; nothing allocates, prints or exits.

@@ -69,14 +69,33 @@ static const mini_cheetah_n10_real *ric_bt(const mini_cheetah_n10_ric *r, int t)
     return r->bt[MINI_CHEETAH_N10_N_FEET_SETS == 1 ? 0 : t];
 }
 
-/* b[j] = row j of B_t^T (the input j of stage t), j < nu_t. */
-static void ric_rows(const mini_cheetah_n10_ric *r, int t, const mini_cheetah_n10_real **b)
+/* b[j] = row j of B_t^T (the input j of stage t), j < nu_t; nz[j] its non-zero entries. */
+static void ric_rows(const mini_cheetah_n10_ric *r, int t, const mini_cheetah_n10_real **b,
+                     const unsigned char **nz)
 {
-    const mini_cheetah_n10_real *bt = ric_bt(r, t);
+    const int s = (MINI_CHEETAH_N10_N_FEET_SETS == 1) ? 0 : t;
+    const mini_cheetah_n10_real *bt = r->bt[s];
     int j;
     for (j = 0; j < r->nu[t]; ++j) {
         b[j] = bt + r->boff[t][j];
+        nz[j] = r->bnz[s][r->boff[t][j] / NX];
     }
+}
+
+/* Row c of B^T in foot set s from column col of b_d, with its non-zero entries (B_d's
+ * structural zeros are exact). */
+static void ric_load_column(mini_cheetah_n10_ric *r, int s, int c, const double *col)
+{
+    mini_cheetah_n10_real *bt = r->bt[s] + NX * c;
+    unsigned char *nz = r->bnz[s][c];
+    int i, n = 0;
+    for (i = 0; i < NX; ++i) {
+        bt[i] = (mini_cheetah_n10_real)col[i];
+        if (bt[i] != (mini_cheetah_n10_real)0) {
+            nz[++n] = (unsigned char)i;
+        }
+    }
+    nz[0] = (unsigned char)n;
 }
 
 /* 1 if F = diag(F1, D), F1 3 x 3 and D diagonal, exactly (all other entries are 0). */
@@ -138,10 +157,7 @@ int mini_cheetah_n10_ric_setup(mini_cheetah_n10_ric *r, const double *a_d, const
     /* B^T of every leg per foot set, and which row each stance input reads. */
     for (t = 0; t < MINI_CHEETAH_N10_N_FEET_SETS; ++t) {
         for (c = 0; c < MINI_CHEETAH_N10_RIC_NU_MAX; ++c) {
-            const double *col = b_d + NXS * (12 * t + c);
-            for (i = 0; i < NX; ++i) {
-                r->bt[t][NX * c + i] = (mini_cheetah_n10_real)col[i];
-            }
+            ric_load_column(r, t, c, b_d + NXS * (12 * t + c));
         }
     }
     for (f = 0; f < m; ++f) {
@@ -167,16 +183,24 @@ static void ric_terminal_cost(const mini_cheetah_n10_ric *r, mini_cheetah_n10_re
     }
 }
 
-/* bp = B_j^T P (P symmetric): row j of B^T P. */
-static void ric_bp_row(const mini_cheetah_n10_real *bj, const mini_cheetah_n10_real *P,
+/* bp = B_j^T P (P symmetric): row j of B^T P, from the non-zero entries nz[1..nz[0]] of B_j
+ * (a skipped term 0 P_i adds nothing, so the sum is the dense one's). */
+static void ric_bp_row(const mini_cheetah_n10_real *bj, const unsigned char *nz,
+                       const mini_cheetah_n10_real *P,
                        mini_cheetah_n10_real *bp)
 {
-    int i, c;
-    for (c = 0; c < NX; ++c) {
-        bp[c] = 0;
+    int k, c;
+    if (nz[0] == 0) {
+        for (c = 0; c < NX; ++c) {
+            bp[c] = 0;
+        }
+        return;
     }
-    for (i = 0; i < NX; ++i) {
-        RIC_AXPY12(bp, bj[i], P + NX * i);
+    for (c = 0; c < NX; ++c) { /* the first term (0 + x is x) */
+        bp[c] = bj[nz[1]] * P[NX * nz[1] + c];
+    }
+    for (k = 2; k <= nz[0]; ++k) {
+        RIC_AXPY12(bp, bj[nz[k]], P + NX * nz[k]);
     }
 }
 
@@ -187,27 +211,29 @@ static int ric_gram_row(mini_cheetah_n10_real alpha2, const mini_cheetah_n10_rea
                         mini_cheetah_n10_real *l, mini_cheetah_n10_real *ld)
 {
     mini_cheetah_n10_real *lj = l + RIC_L(j, 0);
+    const mini_cheetah_n10_real *lc = l; /* row c of L */
+    mini_cheetah_n10_real s;
     int c, e;
-    for (c = 0; c <= j; ++c) {
-        const mini_cheetah_n10_real *lc = l + RIC_L(c, 0);
-        mini_cheetah_n10_real s = ric_dot12(bp,
-                                            b[c]) + ((j == c) ? alpha2 : (mini_cheetah_n10_real)0);
+    for (c = 0; c < j; ++c) {
+        s = ric_dot12(bp, b[c]);
         for (e = 0; e < c; ++e) {
             s -= lj[e] * lc[e];
         }
-        if (j == c) {
-            /* <= 0, inf or NaN
-             * */
-            if (!(s > (mini_cheetah_n10_real)0)
-                || !(s - s == (mini_cheetah_n10_real)0)) {
-                return -1;
-            }
-            ld[j] = (mini_cheetah_n10_real)1 / MINI_CHEETAH_N10_RIC_SQRT(s);
-            lj[j] = s * ld[j];
-        } else {
-            lj[c] = s * ld[c];
-        }
+        lj[c] = s * ld[c];
+        lc += c + 1;
     }
+    s = ric_dot12(bp, b[j]) + alpha2;
+    for (e = 0; e < j; ++e) {
+        s -= lj[e] * lj[e];
+    }
+    /* <= 0, inf or NaN
+     * */
+    if (!(s > (mini_cheetah_n10_real)0)
+        || !(s - s == (mini_cheetah_n10_real)0)) {
+        return -1;
+    }
+    ld[j] = (mini_cheetah_n10_real)1 / MINI_CHEETAH_N10_RIC_SQRT(s);
+    lj[j] = s * ld[j];
     return 0;
 }
 
@@ -250,23 +276,25 @@ static int ric_stage_factor(mini_cheetah_n10_ric *r, int t, const mini_cheetah_n
 {
     const int nu = r->nu[t];
     const mini_cheetah_n10_real *b[MINI_CHEETAH_N10_RIC_NU_MAX];
+    const unsigned char *nz[MINI_CHEETAH_N10_RIC_NU_MAX];
     mini_cheetah_n10_real *l = r->l[t], *kt = r->k[t], *ld = r->ldinv[t];
     int j;
-    ric_rows(r, t, b);
+    ric_rows(r, t, b, nz);
     for (j = 0; j < nu; ++j) {
         mini_cheetah_n10_real bp[NX];
-        ric_bp_row(b[j], P, bp);
+        ric_bp_row(b[j], nz[j], P, bp);
         if (ric_gram_row(r->alpha2, b, bp, j, l, ld) != 0) {
             return -1;
         }
-        ric_gain_row(r, bp, l + RIC_L(j, 0), ld[j], j, kt);
+        if (t > 0) { /* K_0 would multiply x_0 = 0 only: not formed */
+            ric_gain_row(r, bp, l + RIC_L(j, 0), ld[j], j, kt);
+        }
     }
     return 0;
 }
 
-/* n12 = (A^T P A)_12 = P11 F + P12. */
-static void ric_atpa_12(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *P,
-                        mini_cheetah_n10_real *n12)
+/* P12 <- (A^T P A)_12 = P11 F + P12, in place (row i reads row i of P12 only). */
+static void ric_atpa_12(const mini_cheetah_n10_ric *r, mini_cheetah_n10_real *P)
 {
     int i, c, e;
     for (i = 0; i < NH; ++i) {
@@ -287,7 +315,7 @@ static void ric_atpa_12(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_re
             }
         }
         for (c = 0; c < NH; ++c) {
-            n12[NH * i + c] = acc[c];
+            P[NX * i + NH + c] = acc[c];
         }
     }
 }
@@ -303,9 +331,9 @@ static void ric_atpa_22_blk(const mini_cheetah_n10_real *f, const mini_cheetah_n
     if (i < NB) {
         for (e = 0; e < NB; ++e) {
             const mini_cheetah_n10_real fei = f[NH * e + i];
-            RIC_AXPY3(acc, fei, n12 + NH * e);
+            RIC_AXPY3(acc, fei, n12 + NX * e);
             RIC_AXPY3(acc, pi[e], f + NH * e);
-            RIC_AXPY3(acc + NB, fei, n12 + NH * e + NB);
+            RIC_AXPY3(acc + NB, fei, n12 + NX * e + NB);
         }
         for (c = NB; c < NH; ++c) {
             acc[c] += pi[c] * RIC_FD(f, c);
@@ -315,20 +343,21 @@ static void ric_atpa_22_blk(const mini_cheetah_n10_real *f, const mini_cheetah_n
         for (e = 0; e < NB; ++e) {
             RIC_AXPY3(acc, pi[e], f + NH * e);
         }
-        RIC_AXPY3(acc, fii, n12 + NH * i);
+        RIC_AXPY3(acc, fii, n12 + NX * i);
         for (c = NB; c < NH; ++c) { /* F^T n12 at e = i, P21 F at e = c */
             if (c < i) {
                 acc[c] += pi[c] * RIC_FD(f, c);
-                acc[c] += fii * n12[NH * i + c];
+                acc[c] += fii * n12[NX * i + c];
             } else {
-                acc[c] += fii * n12[NH * i + c];
+                acc[c] += fii * n12[NX * i + c];
                 acc[c] += pi[c] * RIC_FD(f, c);
             }
         }
     }
 }
 
-/* n22 = (A^T P A)_22 = F^T n12 + P21 F + P22. */
+/* n22 = (A^T P A)_22 = F^T n12 + P21 F + P22 (n12 is P12 already updated: row e at
+ * n12 + NX e; P21 still the old one). */
 static void ric_atpa_22(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *P,
                         const mini_cheetah_n10_real *n12, mini_cheetah_n10_real *n22)
 {
@@ -343,7 +372,7 @@ static void ric_atpa_22(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_re
             ric_atpa_22_blk(r->f, pi, n12, i, acc);
         } else {
             for (e = 0; e < NH; ++e) {
-                RIC_AXPY6(acc, r->f[NH * e + i], n12 + NH * e); /* F^T (i, e) */
+                RIC_AXPY6(acc, r->f[NH * e + i], n12 + NX * e); /* F^T (i, e) */
                 RIC_AXPY6(acc, pi[e], r->f + NH * e);           /* P21 (i, e) */
             }
         }
@@ -357,14 +386,13 @@ static void ric_atpa_22(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_re
  * _22 = F^T (P11 F + P12) + P21 F + P22 (its rounding symmetrised). */
 static void ric_atpa(const mini_cheetah_n10_ric *r, mini_cheetah_n10_real *P)
 {
-    mini_cheetah_n10_real n12[NH * NH], n22[NH * NH];
+    mini_cheetah_n10_real n22[NH * NH];
     int i, c;
-    ric_atpa_12(r, P, n12);
-    ric_atpa_22(r, P, n12, n22);
+    ric_atpa_12(r, P);
+    ric_atpa_22(r, P, P + NH, n22);
     for (i = 0; i < NH; ++i) {
         for (c = 0; c < NH; ++c) {
-            P[NX * i + NH + c] = n12[NH * i + c];
-            P[NX * (NH + c) + i] = n12[NH * i + c];
+            P[NX * (NH + c) + i] = P[NX * i + NH + c];
             P[NX * (NH + i) + NH + c] = (mini_cheetah_n10_real)0.5
                 * (n22[NH * i + c] + n22[NH * c + i]);
         }
@@ -372,7 +400,9 @@ static void ric_atpa(const mini_cheetah_n10_ric *r, mini_cheetah_n10_real *P)
 }
 
 /* Cost-to-go update P <- P - K_t^T K_t + 2 Q (P = A^T P_{t+1} A on entry, P_t on return):
- * upper triangle only (row i from column i; rows 6..11 from column 6), then mirrored. */
+ * rows 0..5 in full, rows 6..11 from column 6, each stored as a row; then P_12 is mirrored
+ * to P_21. The entries below the diagonal of the two diagonal blocks come out with the
+ * bits of their mirror (same start, products -K_ji K_jc = -K_jc K_ji in the same order). */
 static void ric_cost_to_go(const mini_cheetah_n10_ric *r, int t, mini_cheetah_n10_real *P)
 {
     const int nu = r->nu[t];
@@ -394,9 +424,13 @@ static void ric_cost_to_go(const mini_cheetah_n10_ric *r, int t, mini_cheetah_n1
             }
         }
         acc[i] += r->q2[i];
-        for (c = i; c < NX; ++c) {
+        for (c = c0; c < NX; ++c) {
             P[NX * i + c] = acc[c];
-            P[NX * c + i] = acc[c];
+        }
+    }
+    for (i = 0; i < NH; ++i) {
+        for (c = 0; c < NH; ++c) {
+            P[NX * (NH + c) + i] = P[NX * i + NH + c];
         }
     }
 }
@@ -422,20 +456,42 @@ int mini_cheetah_n10_ric_factor(mini_cheetah_n10_ric *r)
     return 0;
 }
 
-/* y = A x = [x1 + F x2; x2]. */
+/* F(e, c) of a block-diagonal F, written out with constant indices below. */
+#define RIC_F(e, c) f[NH * (e) + (c)]
+
+/* y = A x for a block-diagonal F (the dense sums' non-zero terms, in their order). */
+static void ric_ax_blk(const mini_cheetah_n10_real *f, const mini_cheetah_n10_real *x,
+                       mini_cheetah_n10_real *y)
+{
+    y[0] = x[0] + RIC_F(0, 0) * x[6] + RIC_F(0, 1) * x[7] + RIC_F(0, 2) * x[8];
+    y[1] = x[1] + RIC_F(1, 0) * x[6] + RIC_F(1, 1) * x[7] + RIC_F(1, 2) * x[8];
+    y[2] = x[2] + RIC_F(2, 0) * x[6] + RIC_F(2, 1) * x[7] + RIC_F(2, 2) * x[8];
+    y[3] = x[3] + RIC_F(3, 3) * x[9];
+    y[4] = x[4] + RIC_F(4, 4) * x[10];
+    y[5] = x[5] + RIC_F(5, 5) * x[11];
+    y[6] = x[6]; y[7] = x[7]; y[8] = x[8]; y[9] = x[9]; y[10] = x[10]; y[11] = x[11];
+}
+
+/* y = A^T x for a block-diagonal F (the dense sums' non-zero terms, in their order). */
+static void ric_atx_blk(const mini_cheetah_n10_real *f, const mini_cheetah_n10_real *x,
+                        mini_cheetah_n10_real *y)
+{
+    y[0] = x[0]; y[1] = x[1]; y[2] = x[2]; y[3] = x[3]; y[4] = x[4]; y[5] = x[5];
+    y[6] = x[6] + RIC_F(0, 0) * x[0] + RIC_F(1, 0) * x[1] + RIC_F(2, 0) * x[2];
+    y[7] = x[7] + RIC_F(0, 1) * x[0] + RIC_F(1, 1) * x[1] + RIC_F(2, 1) * x[2];
+    y[8] = x[8] + RIC_F(0, 2) * x[0] + RIC_F(1, 2) * x[1] + RIC_F(2, 2) * x[2];
+    y[9] = x[9] + RIC_F(3, 3) * x[3];
+    y[10] = x[10] + RIC_F(4, 4) * x[4];
+    y[11] = x[11] + RIC_F(5, 5) * x[5];
+}
+
+/* y = A x = [x1 + F x2; x2]; y may be x (each entry is written after its last read). */
 static void ric_ax(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *x,
                    mini_cheetah_n10_real *y)
 {
     int i, c;
     if (r->fblock) {
-        const mini_cheetah_n10_real *f = r->f;
-        for (i = 0; i < NB; ++i) {
-            y[i] = x[i] + f[NH * i] * x[NH] + f[NH * i + 1] * x[NH + 1] + f[NH * i + 2] * x[NH + 2];
-            y[NB + i] = x[NB + i] + RIC_FD(f, NB + i) * x[NH + NB + i];
-        }
-        for (i = NH; i < NX; ++i) {
-            y[i] = x[i];
-        }
+        ric_ax_blk(r->f, x, y);
         return;
     }
     for (i = 0; i < NH; ++i) {
@@ -449,22 +505,18 @@ static void ric_ax(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *x
     }
 }
 
-/* y = A^T x = [x1; F^T x1 + x2]. */
+/* y = A^T x = [x1; F^T x1 + x2]; y may be x (x1 is only read, and copied onto itself). */
 static void ric_atx(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *x,
                     mini_cheetah_n10_real *y)
 {
     int i, c;
+    if (r->fblock) {
+        ric_atx_blk(r->f, x, y);
+        return;
+    }
     for (c = 0; c < NH; ++c) {
         y[c] = x[c];
         y[NH + c] = x[NH + c];
-    }
-    if (r->fblock) {
-        const mini_cheetah_n10_real *f = r->f;
-        for (c = 0; c < NB; ++c) {
-            y[NH + c] = y[NH + c] + f[c] * x[0] + f[NH + c] * x[1] + f[2 * NH + c] * x[2];
-            y[NH + NB + c] += RIC_FD(f, NB + c) * x[NB + c];
-        }
-        return;
     }
     for (i = 0; i < NH; ++i) {
         const mini_cheetah_n10_real *fi = r->f + NH * i;
@@ -476,7 +528,7 @@ static void ric_atx(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *
 }
 void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *v, int last)
 {
-    mini_cheetah_n10_real p[NX], pn[NX], x[NX], xn[NX];
+    mini_cheetah_n10_real p[NX], x[NX];
     int t, i, j, e;
     if (last >= r->n) {
         last = r->n - 1;
@@ -503,12 +555,9 @@ void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *
         if (t == 0) {
             break;
         }
-        ric_atx(r, p, pn);
+        ric_atx(r, p, p);
         for (j = 0; j < nu; ++j) {
-            RIC_AXPY12(pn, -vt[j], kt + NX * j);
-        }
-        for (i = 0; i < NX; ++i) {
-            p[i] = pn[i];
+            RIC_AXPY12(p, -vt[j], kt + NX * j);
         }
     }
     /* Forward: u_t = -L_t^-T (K_t x_t + y_t); x_{t+1} = A x_t + B_t u_t. */
@@ -519,8 +568,10 @@ void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *
         const unsigned char *bo = r->boff[t];
         mini_cheetah_n10_real *vt = v + r->off[t];
         if (nu > 0) {
+            /* The sweep runs on -(K x + y), so that u comes out directly (negation is exact:
+             * the same bits as negating L^-T (K x + y)). */
             for (j = 0; j < nu; ++j) { /* stages after `last` hold y = 0 already */
-                vt[j] += ric_dot12(kt + NX * j, x);
+                vt[j] = (t == 0) ? -vt[j] : -(vt[j] + ric_dot12(kt + NX * j, x)); /* x_0 = 0 */
             }
             for (j = nu - 1; j >= 0; --j) {
                 mini_cheetah_n10_real s = vt[j];
@@ -531,19 +582,13 @@ void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *
                 }
                 vt[j] = s * ld[j];
             }
-            for (j = 0; j < nu; ++j) {
-                vt[j] = -vt[j];
-            }
         }
         if (t == r->n - 1) {
             break;
         }
-        ric_ax(r, x, xn);
+        ric_ax(r, x, x);
         for (j = 0; j < nu; ++j) {
-            RIC_AXPY12(xn, vt[j], bt + bo[j]);
-        }
-        for (i = 0; i < NX; ++i) {
-            x[i] = xn[i];
+            RIC_AXPY12(x, vt[j], bt + bo[j]);
         }
     }
 }
@@ -552,7 +597,7 @@ void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n
                                    mini_cheetah_n10_real *out)
 {
     const int n = r->n;
-    mini_cheetah_n10_real lam[NX], ln[NX];
+    mini_cheetah_n10_real lam[NX];
     int t, i, j;
     /* Forward: x_{t+1} = A x_t + B_t z_t, x_0 = 0. */
     for (i = 0; i < NX; ++i) {
@@ -582,9 +627,9 @@ void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n
         if (t == 0) {
             break;
         }
-        ric_atx(r, lam, ln);
+        ric_atx(r, lam, lam);
         for (i = 0; i < NX; ++i) {
-            lam[i] = ln[i] + r->q2[i] * r->x[NX * t + i];
+            lam[i] += r->q2[i] * r->x[NX * t + i];
         }
     }
 }

@@ -61,6 +61,8 @@ typedef struct {
 /** Entries of a packed lower-triangular L_t. */
 #define MINI_CHEETAH_N10_RIC_L_SIZE \
     (MINI_CHEETAH_N10_RIC_NU_MAX * (MINI_CHEETAH_N10_RIC_NU_MAX + 1) / 2)
+/** The non-zero entries of one row of B^T: their count, then their indices. */
+typedef unsigned char mini_cheetah_n10_ric_bnz[MINI_CHEETAH_N10_RIC_NX + 1];
 
 /** @brief A factorised stage-wise Hessian. Declare one (static is fine). */
 typedef struct mini_cheetah_n10_ric {
@@ -80,6 +82,9 @@ typedef struct mini_cheetah_n10_ric {
         /**< B^T of every leg, one
             per
                                                  foot set: row 3 leg + axis, 12 row-major */
+    /** non-zero entries of each row of bt
+     * */
+    mini_cheetah_n10_ric_bnz bnz[MINI_CHEETAH_N10_N_FEET_SETS][MINI_CHEETAH_N10_RIC_NU_MAX];
     unsigned char boff[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_NU_MAX];
         /**< offset in bt[set of t] of input j
             of
@@ -91,10 +96,11 @@ typedef struct mini_cheetah_n10_ric {
     /** 1 / L_t(i, i)
      * */
     mini_cheetah_n10_real ldinv[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_NU_MAX];
-    /** K_t, nu_t x 12 row-major
-     * */
     mini_cheetah_n10_real k[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_NU_MAX
                                                 * MINI_CHEETAH_N10_RIC_NX];
+        /**< K_t, nu_t x 12 row-major (t >=
+            1:
+                                                 K_0 would multiply x_0 = 0 only) */
     /* scratch */
     /** states of a product
      * */

@@ -47,6 +47,8 @@
 #define MPCG_RIC_F_SIZE (MPCG_RIC_NF * MPCG_RIC_NF)
 /** Entries of a packed lower-triangular L_t. */
 #define MPCG_RIC_L_SIZE (MPCG_RIC_NU_MAX * (MPCG_RIC_NU_MAX + 1) / 2)
+/** The non-zero entries of one row of B^T: their count, then their indices. */
+typedef unsigned char mpcg_ric_bnz[MPCG_RIC_NX + 1];
 
 /** @brief A factorised stage-wise Hessian. Declare one (static is fine). */
 typedef struct mpcg_ric {
@@ -63,8 +65,7 @@ typedef struct mpcg_ric {
     mpcg_real alpha2;                       /**< 2 alpha */
     mpcg_real bt[MPCG_N_FEET_SETS][MPCG_RIC_NU_MAX * MPCG_RIC_NX]; /**< B^T of every leg, one per
                                                  foot set: row 3 leg + axis, 12 row-major */
-    unsigned char bnz[MPCG_N_FEET_SETS][MPCG_RIC_NU_MAX][MPCG_RIC_NX + 1]; /**< non-zero entries of
-                                                 each row of bt: count, then their indices */
+    mpcg_ric_bnz bnz[MPCG_N_FEET_SETS][MPCG_RIC_NU_MAX]; /**< non-zero entries of each row of bt */
     unsigned char boff[MPCG_N][MPCG_RIC_NU_MAX]; /**< offset in bt[set of t] of input j of
                                                  stage t (12 (3 leg + axis)) */
     mpcg_real l[MPCG_N][MPCG_RIC_L_SIZE];   /**< L_t, lower, packed by rows: L(j, e) at
