@@ -237,31 +237,40 @@ static int ric_gram_row(mini_cheetah_n10_real alpha2, const mini_cheetah_n10_rea
     return 0;
 }
 
+/* acc[0..5] += x[0..5]^T F (row vector times F), e ascending; a block-diagonal F skips its
+ * zero blocks (the same bits). */
+static void ric_add_xf(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *x,
+                       mini_cheetah_n10_real *acc)
+{
+    const mini_cheetah_n10_real *f = r->f;
+    int e;
+    if (r->fblock) {
+        for (e = 0; e < NB; ++e) {
+            RIC_AXPY3(acc, x[e], f + NH * e);
+        }
+        for (e = NB; e < NH; ++e) {
+            acc[e] += x[e] * RIC_FD(f, e);
+        }
+    } else {
+        for (e = 0; e < NH; ++e) {
+            RIC_AXPY6(acc, x[e], f + NH * e);
+        }
+    }
+}
+
 /* Row j of the gain K = L^-1 B^T P A: K_j = (bp A - sum_{e<j} L_je K_e) / L_jj, where
  * bp A = [bp1, bp1 F + bp2]; lj is row j of L, ldj = 1 / L_jj. */
 static void ric_gain_row(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *bp,
                          const mini_cheetah_n10_real *lj,
                          mini_cheetah_n10_real ldj, int j, mini_cheetah_n10_real *kt)
 {
-    const mini_cheetah_n10_real *f = r->f;
     mini_cheetah_n10_real mk[NX];
-    int i, c, e;
+    int c, e;
     for (c = 0; c < NH; ++c) {
         mk[c] = bp[c];
         mk[NH + c] = bp[NH + c];
     }
-    if (r->fblock) {
-        for (i = 0; i < NB; ++i) {
-            RIC_AXPY3(mk + NH, bp[i], f + NH * i);
-        }
-        for (i = NB; i < NH; ++i) {
-            mk[NH + i] += bp[i] * RIC_FD(f, i);
-        }
-    } else {
-        for (i = 0; i < NH; ++i) {
-            RIC_AXPY6(mk + NH, bp[i], f + NH * i);
-        }
-    }
+    ric_add_xf(r, bp, mk + NH);
     for (e = 0; e < j; ++e) {
         RIC_AXPY12(mk, -lj[e], kt + NX * e);
     }
@@ -296,24 +305,13 @@ static int ric_stage_factor(mini_cheetah_n10_ric *r, int t, const mini_cheetah_n
 /* P12 <- (A^T P A)_12 = P11 F + P12, in place (row i reads row i of P12 only). */
 static void ric_atpa_12(const mini_cheetah_n10_ric *r, mini_cheetah_n10_real *P)
 {
-    int i, c, e;
+    int i, c;
     for (i = 0; i < NH; ++i) {
         mini_cheetah_n10_real acc[NH];
         for (c = 0; c < NH; ++c) {
             acc[c] = P[NX * i + NH + c];
         }
-        if (r->fblock) {
-            for (e = 0; e < NB; ++e) {
-                RIC_AXPY3(acc, P[NX * i + e], r->f + NH * e);
-            }
-            for (e = NB; e < NH; ++e) {
-                acc[e] += P[NX * i + e] * RIC_FD(r->f, e);
-            }
-        } else {
-            for (e = 0; e < NH; ++e) {
-                RIC_AXPY6(acc, P[NX * i + e], r->f + NH * e);
-            }
-        }
+        ric_add_xf(r, P + NX * i, acc);
         for (c = 0; c < NH; ++c) {
             P[NX * i + NH + c] = acc[c];
         }
