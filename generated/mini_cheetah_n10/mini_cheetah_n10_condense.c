@@ -185,12 +185,109 @@ static void build_hessian(const mini_cheetah_n10_condense_input *in,
 }
 #endif
 
+/* x_next = A_d x over A_d's structural non-zeros. Unrolled, the scatter over the table runs
+ * in registers; each row's sum still takes its columns in the table's (increasing) order. */
+static void ad_multiply(const double *a_d, const double *x, double *xn)
+{
+#ifdef MINI_CHEETAH_N10_AD_DENSE
+    int r, k;
+    for (r = 0; r < NXS; ++r) {
+        double s = 0.0;
+        for (k = 0; k < NXS; ++k) {
+            s += a_d[NXS * k + r] * x[k];
+        }
+        xn[r] = s;
+    }
+#else
+    int r, k;
+    for (r = 0; r < NXS; ++r) {
+        xn[r] = 0.0;
+    }
+    MINI_CHEETAH_N10_UNROLL
+    for (k = 0; k < MINI_CHEETAH_N10_AD_NNZ; ++k) { /* only A_d's structural non-zeros */
+        xn[ad_rows[k]] += a_d[NXS * ad_cols[k] + ad_rows[k]] * x[ad_cols[k]];
+    }
+#endif
+}
+
+/* Free response from x0, then the backward sums E_j = sum_{i >= j} Q e_i and
+ * F_j = sum_{i > j} E_i (e_i: free-response error at step i + 1). */
+static void free_response_sums(const mini_cheetah_n10_condense_input *in,
+                               mini_cheetah_n10_condensed *out)
+{
+    const int n = MINI_CHEETAH_N10_N;
+    double x[NXS], xn[NXS];
+    int i, r;
+    for (r = 0; r < NXS; ++r) {
+        x[r] = in->x0[r];
+        out->e_sum[n][r] = 0;
+        out->f_sum[n][r] = 0;
+    }
+    for (i = 0; i < n; ++i) { /* e_sum[i] temporarily holds Q e_i */
+        ad_multiply(in->a_d, x, xn);
+        for (r = 0; r < NXS; ++r) {
+            x[r] = xn[r];
+            out->e_sum[i][r] = (mini_cheetah_n10_real)(in->q[r] * (xn[r] - in->x_ref[NXS * i + r]));
+        }
+    }
+    for (i = n - 1; i >= 0; --i) {
+        for (r = 0; r < NXS; ++r) {
+            out->f_sum[i][r] = out->f_sum[i + 1][r] + out->e_sum[i + 1][r];
+            out->e_sum[i][r] += out->e_sum[i + 1][r];
+        }
+    }
+}
+
+/* The two vectors of step i on the non-zero rows of P1 and P2: E_i and F_i + c0 E_i. */
+static void stage_sums(const mini_cheetah_n10_condensed *out, int i, double *e1, double *e2)
+{
+    const double c0 = MINI_CHEETAH_N10_ZOH_OFFSET;
+    int r;
+    MINI_CHEETAH_N10_UNROLL
+    for (r = 0; r < MINI_CHEETAH_N10_P1_NROWS; ++r) {
+        e1[r] = (double)out->e_sum[i][p1_rows[r]];
+    }
+    MINI_CHEETAH_N10_UNROLL
+    for (r = 0; r < MINI_CHEETAH_N10_P2_NROWS; ++r) {
+        const int rr = p2_rows[r];
+        e2[r] = (double)out->f_sum[i][rr] + c0 * (double)out->e_sum[i][rr];
+    }
+}
+
+/* g = 2 [P1_f' E_i + P2_f' (F_i + c0 E_i)] for every stance foot f at step i. The feet come
+ * in step order, so the two step vectors are formed once per step, not once per foot and
+ * axis. */
+static void gradient(const mini_cheetah_n10_condense_input *in, mini_cheetah_n10_condensed *out)
+{
+    double e1[MINI_CHEETAH_N10_P1_NROWS], e2[MINI_CHEETAH_N10_P2_NROWS];
+    int i, fa = 0, k, r;
+    for (i = 0; i < MINI_CHEETAH_N10_N && fa < out->m; ++i) {
+        stage_sums(out, i, e1, e2);
+        for (; fa < out->m && out->foot[fa] / 4 == i; ++fa) {
+            const int sa = MINI_CHEETAH_N10_N_FEET_SETS == 1 ? out->foot[fa] % 4 : out->foot[fa];
+            for (k = 0; k < 3; ++k) {
+                const double *c1 = pcol(in->p1, sa / 4, sa % 4, k);
+                const double *c2 = pcol(in->p2, sa / 4, sa % 4, k);
+                double s = 0.0;
+                MINI_CHEETAH_N10_UNROLL
+                for (r = 0; r < MINI_CHEETAH_N10_P1_NROWS; ++r) {
+                    s += c1[p1_rows[r]] * e1[r];
+                }
+                MINI_CHEETAH_N10_UNROLL
+                for (r = 0; r < MINI_CHEETAH_N10_P2_NROWS; ++r) {
+                    s += c2[p2_rows[r]] * e2[r];
+                }
+                out->g[3 * fa + k] = (mini_cheetah_n10_real)(2.0 * s);
+            }
+        }
+    }
+}
+
 int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in,
                               mini_cheetah_n10_condensed *out)
 {
     const int n = MINI_CHEETAH_N10_N;
-    const double c0 = MINI_CHEETAH_N10_ZOH_OFFSET;
-    int i, k, r, leg, fa, m = 0;
+    int i, k, leg, m = 0;
     const int nv_guard = MINI_CHEETAH_N10_NV_MAX;
 
     for (k = 0; k < NXS; ++k) {
@@ -214,60 +311,7 @@ int mini_cheetah_n10_condense(const mini_cheetah_n10_condense_input *in,
 #ifndef MINI_CHEETAH_N10_EXACT_RICCATI
     build_hessian(in, out);
 #endif
-    /* Gradient: free response, then backward sums E_j, F_j. */
-    {
-        double x[NXS], xn[NXS];
-        for (k = 0; k < NXS; ++k) {
-            x[k] = in->x0[k];
-            out->e_sum[n][k] = 0;
-            out->f_sum[n][k] = 0;
-        }
-        for (i = 0; i < n; ++i) { /* e_sum[i] temporarily holds Q e_i */
-#ifdef MINI_CHEETAH_N10_AD_DENSE
-            for (r = 0; r < NXS; ++r) {
-                double s = 0.0;
-                for (k = 0; k < NXS; ++k) {
-                    s += in->a_d[NXS * k + r] * x[k];
-                }
-                xn[r] = s;
-            }
-#else
-            for (r = 0; r < NXS; ++r) {
-                xn[r] = 0.0;
-            }
-            for (k = 0; k < MINI_CHEETAH_N10_AD_NNZ; ++k) { /* only A_d's structural non-zeros */
-                xn[ad_rows[k]] += in->a_d[NXS * ad_cols[k] + ad_rows[k]] * x[ad_cols[k]];
-            }
-#endif
-            for (r = 0; r < NXS; ++r) {
-                x[r] = xn[r];
-                out->e_sum[i][r]
-                    = (mini_cheetah_n10_real)(in->q[r] * (xn[r] - in->x_ref[NXS * i + r]));
-            }
-        }
-        for (i = n - 1; i >= 0; --i) {
-            for (r = 0; r < NXS; ++r) {
-                out->f_sum[i][r] = out->f_sum[i + 1][r] + out->e_sum[i + 1][r];
-                out->e_sum[i][r] += out->e_sum[i + 1][r];
-            }
-        }
-        for (fa = 0; fa < m; ++fa) {
-            const int ia = out->foot[fa] / 4, la = out->foot[fa] % 4;
-            const int sa = MINI_CHEETAH_N10_N_FEET_SETS == 1 ? la : out->foot[fa];
-            for (k = 0; k < 3; ++k) {
-                const double *c1 = pcol(in->p1, sa / 4, sa % 4, k);
-                const double *c2 = pcol(in->p2, sa / 4, sa % 4, k);
-                double s = 0.0;
-                for (r = 0; r < MINI_CHEETAH_N10_P1_NROWS; ++r) {
-                    s += c1[p1_rows[r]] * (double)out->e_sum[ia][p1_rows[r]];
-                }
-                for (r = 0; r < MINI_CHEETAH_N10_P2_NROWS; ++r) {
-                    const int rr = p2_rows[r];
-                    s += c2[rr] * ((double)out->f_sum[ia][rr] + c0 * (double)out->e_sum[ia][rr]);
-                }
-                out->g[3 * fa + k] = (mini_cheetah_n10_real)(2.0 * s);
-            }
-        }
-    }
+    free_response_sums(in, out);
+    gradient(in, out);
     return 0;
 }

@@ -89,6 +89,7 @@ static void ric_load_column(mini_cheetah_n10_ric *r, int s, int c, const double 
     mini_cheetah_n10_real *bt = r->bt[s] + NX * c;
     unsigned char *nz = r->bnz[s][c];
     int i, n = 0;
+    MINI_CHEETAH_N10_UNROLL
     for (i = 0; i < NX; ++i) {
         bt[i] = (mini_cheetah_n10_real)col[i];
         if (bt[i] != (mini_cheetah_n10_real)0) {
@@ -103,6 +104,7 @@ static int ric_f_is_block(const mini_cheetah_n10_real *f)
 {
     int i, c;
     for (i = 0; i < NH; ++i) {
+        MINI_CHEETAH_N10_UNROLL
         for (c = 0; c < NH; ++c) {
             if (!((i < NB && c < NB) || i == c) && f[NH * i + c] != (mini_cheetah_n10_real)0) {
                 return 0;
@@ -133,10 +135,12 @@ int mini_cheetah_n10_ric_setup(mini_cheetah_n10_ric *r, const double *a_d, const
 
     r->m = m;
     r->alpha2 = (mini_cheetah_n10_real)(2.0 * alpha);
+    MINI_CHEETAH_N10_UNROLL
     for (i = 0; i < NX; ++i) {
         r->q2[i] = (mini_cheetah_n10_real)(2.0 * q[i]);
     }
     for (i = 0; i < NH; ++i) {
+        MINI_CHEETAH_N10_UNROLL
         for (c = 0; c < NH; ++c) {
             r->f[NH * i + c] = (mini_cheetah_n10_real)a_d[NXS * (NH + c) + i];
         }
@@ -178,6 +182,7 @@ static void ric_terminal_cost(const mini_cheetah_n10_ric *r, mini_cheetah_n10_re
     for (i = 0; i < NX * NX; ++i) {
         P[i] = 0;
     }
+    MINI_CHEETAH_N10_UNROLL
     for (i = 0; i < NX; ++i) {
         P[NX * i + i] = r->q2[i];
     }
@@ -191,6 +196,7 @@ static void ric_bp_row(const mini_cheetah_n10_real *bj, const unsigned char *nz,
 {
     int k, c;
     if (nz[0] == 0) {
+        MINI_CHEETAH_N10_UNROLL
         for (c = 0; c < NX; ++c) {
             bp[c] = 0;
         }
@@ -245,13 +251,16 @@ static void ric_add_xf(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_rea
     const mini_cheetah_n10_real *f = r->f;
     int e;
     if (r->fblock) {
+        MINI_CHEETAH_N10_UNROLL
         for (e = 0; e < NB; ++e) {
             RIC_AXPY3(acc, x[e], f + NH * e);
         }
+        MINI_CHEETAH_N10_UNROLL
         for (e = NB; e < NH; ++e) {
             acc[e] += x[e] * RIC_FD(f, e);
         }
     } else {
+        MINI_CHEETAH_N10_UNROLL
         for (e = 0; e < NH; ++e) {
             RIC_AXPY6(acc, x[e], f + NH * e);
         }
@@ -266,6 +275,7 @@ static void ric_gain_row(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_r
 {
     mini_cheetah_n10_real mk[NX];
     int c, e;
+    MINI_CHEETAH_N10_UNROLL
     for (c = 0; c < NH; ++c) {
         mk[c] = bp[c];
         mk[NH + c] = bp[NH + c];
@@ -274,6 +284,7 @@ static void ric_gain_row(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_r
     for (e = 0; e < j; ++e) {
         RIC_AXPY12(mk, -lj[e], kt + NX * e);
     }
+    MINI_CHEETAH_N10_UNROLL
     for (c = 0; c < NX; ++c) {
         kt[NX * j + c] = mk[c] * ldj;
     }
@@ -308,10 +319,12 @@ static void ric_atpa_12(const mini_cheetah_n10_ric *r, mini_cheetah_n10_real *P)
     int i, c;
     for (i = 0; i < NH; ++i) {
         mini_cheetah_n10_real acc[NH];
+        MINI_CHEETAH_N10_UNROLL
         for (c = 0; c < NH; ++c) {
             acc[c] = P[NX * i + NH + c];
         }
         ric_add_xf(r, P + NX * i, acc);
+        MINI_CHEETAH_N10_UNROLL
         for (c = 0; c < NH; ++c) {
             P[NX * i + NH + c] = acc[c];
         }
@@ -327,17 +340,20 @@ static void ric_atpa_22_blk(const mini_cheetah_n10_real *f, const mini_cheetah_n
 {
     int e, c;
     if (i < NB) {
+        MINI_CHEETAH_N10_UNROLL
         for (e = 0; e < NB; ++e) {
             const mini_cheetah_n10_real fei = f[NH * e + i];
             RIC_AXPY3(acc, fei, n12 + NX * e);
             RIC_AXPY3(acc, pi[e], f + NH * e);
             RIC_AXPY3(acc + NB, fei, n12 + NX * e + NB);
         }
+        MINI_CHEETAH_N10_UNROLL
         for (c = NB; c < NH; ++c) {
             acc[c] += pi[c] * RIC_FD(f, c);
         }
     } else {
         const mini_cheetah_n10_real fii = RIC_FD(f, i);
+        MINI_CHEETAH_N10_UNROLL
         for (e = 0; e < NB; ++e) {
             RIC_AXPY3(acc, pi[e], f + NH * e);
         }
@@ -363,17 +379,20 @@ static void ric_atpa_22(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_re
     for (i = 0; i < NH; ++i) {
         const mini_cheetah_n10_real *pi = P + NX * (NH + i);
         mini_cheetah_n10_real acc[NH];
+        MINI_CHEETAH_N10_UNROLL
         for (c = 0; c < NH; ++c) {
             acc[c] = pi[NH + c];
         }
         if (r->fblock) {
             ric_atpa_22_blk(r->f, pi, n12, i, acc);
         } else {
+            MINI_CHEETAH_N10_UNROLL
             for (e = 0; e < NH; ++e) {
                 RIC_AXPY6(acc, r->f[NH * e + i], n12 + NX * e); /* F^T (i, e) */
                 RIC_AXPY6(acc, pi[e], r->f + NH * e);           /* P21 (i, e) */
             }
         }
+        MINI_CHEETAH_N10_UNROLL
         for (c = 0; c < NH; ++c) {
             n22[NH * i + c] = acc[c];
         }
@@ -389,6 +408,7 @@ static void ric_atpa(const mini_cheetah_n10_ric *r, mini_cheetah_n10_real *P)
     ric_atpa_12(r, P);
     ric_atpa_22(r, P, P + NH, n22);
     for (i = 0; i < NH; ++i) {
+        MINI_CHEETAH_N10_UNROLL
         for (c = 0; c < NH; ++c) {
             P[NX * (NH + c) + i] = P[NX * i + NH + c];
             P[NX * (NH + i) + NH + c] = (mini_cheetah_n10_real)0.5
@@ -409,6 +429,7 @@ static void ric_cost_to_go(const mini_cheetah_n10_ric *r, int t, mini_cheetah_n1
     for (i = 0; i < NX; ++i) {
         const int c0 = (i < NH) ? 0 : NH;
         mini_cheetah_n10_real acc[NX];
+        MINI_CHEETAH_N10_UNROLL
         for (c = c0; c < NX; ++c) {
             acc[c] = P[NX * i + c];
         }
@@ -422,11 +443,13 @@ static void ric_cost_to_go(const mini_cheetah_n10_ric *r, int t, mini_cheetah_n1
             }
         }
         acc[i] += r->q2[i];
+        MINI_CHEETAH_N10_UNROLL
         for (c = c0; c < NX; ++c) {
             P[NX * i + c] = acc[c];
         }
     }
     for (i = 0; i < NH; ++i) {
+        MINI_CHEETAH_N10_UNROLL
         for (c = 0; c < NH; ++c) {
             P[NX * (NH + c) + i] = P[NX * i + NH + c];
         }
@@ -495,6 +518,7 @@ static void ric_ax(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *x
     for (i = 0; i < NH; ++i) {
         const mini_cheetah_n10_real *fi = r->f + NH * i;
         mini_cheetah_n10_real s = x[i];
+        MINI_CHEETAH_N10_UNROLL
         for (c = 0; c < NH; ++c) {
             s += fi[c] * x[NH + c];
         }
@@ -512,6 +536,7 @@ static void ric_atx(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *
         ric_atx_blk(r->f, x, y);
         return;
     }
+    MINI_CHEETAH_N10_UNROLL
     for (c = 0; c < NH; ++c) {
         y[c] = x[c];
         y[NH + c] = x[NH + c];
@@ -519,6 +544,7 @@ static void ric_atx(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *
     for (i = 0; i < NH; ++i) {
         const mini_cheetah_n10_real *fi = r->f + NH * i;
         const mini_cheetah_n10_real xi = x[i];
+        MINI_CHEETAH_N10_UNROLL
         for (c = 0; c < NH; ++c) {
             y[NH + c] += fi[c] * xi;
         }
@@ -531,6 +557,7 @@ void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *
     if (last >= r->n) {
         last = r->n - 1;
     }
+    MINI_CHEETAH_N10_UNROLL
     for (i = 0; i < NX; ++i) {
         p[i] = 0;
         x[i] = 0;
@@ -598,6 +625,7 @@ void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n
     mini_cheetah_n10_real lam[NX];
     int t, i, j;
     /* Forward: x_{t+1} = A x_t + B_t z_t, x_0 = 0. */
+    MINI_CHEETAH_N10_UNROLL
     for (i = 0; i < NX; ++i) {
         r->x[i] = 0;
     }
@@ -612,6 +640,7 @@ void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n
     }
     /* Backward (adjoint): lam_{t+1} = 2 Q x_{t+1} + A^T lam_{t+2};
      * out_t = 2 alpha z_t + B_t^T lam_{t+1}. */
+    MINI_CHEETAH_N10_UNROLL
     for (i = 0; i < NX; ++i) {
         lam[i] = r->q2[i] * r->x[NX * n + i];
     }
@@ -626,6 +655,7 @@ void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n
             break;
         }
         ric_atx(r, lam, lam);
+        MINI_CHEETAH_N10_UNROLL
         for (i = 0; i < NX; ++i) {
             lam[i] += r->q2[i] * r->x[NX * t + i];
         }
@@ -636,6 +666,7 @@ int mini_cheetah_n10_ric_finite(const mini_cheetah_n10_ric *r)
 {
     int t, i;
     mini_cheetah_n10_real acc = r->alpha2 - r->alpha2;
+    MINI_CHEETAH_N10_UNROLL
     for (i = 0; i < NX; ++i) {
         acc += r->q2[i] - r->q2[i];
     }

@@ -20,6 +20,17 @@
 typedef double mini_cheetah_n10_real;         /**< Scalar type of every array (double build). */
 #define MINI_CHEETAH_N10_EPS 2.220446049250313e-16 /**< Machine epsilon of mini_cheetah_n10_real. */
 
+/** Placed before a loop whose trip count is a compile-time size of the model (12 states, the
+ *  6 x 6 blocks of F, the structure tables): asks GCC and Clang to unroll it completely, so
+ *  its index loads fold to constants. The order of every sum stays the loop's order, so the
+ *  results are the same bits. Empty under -Os (__OPTIMIZE_SIZE__: code size first) and for
+ *  other compilers. */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
+#define MINI_CHEETAH_N10_UNROLL _Pragma("GCC unroll 32")
+#else
+#define MINI_CHEETAH_N10_UNROLL
+#endif
+
 /* ---- condense ---- */
 /** stance feet in a horizon, at most
  * */

@@ -21,4 +21,15 @@ typedef double mpcg_real;         /**< Scalar type of every array (double build)
 #define MPCG_NV_MAX 120           /**< Most QP variables a workspace holds (12 N). */
 #endif
 
+/** Placed before a loop whose trip count is a compile-time size of the model (12 states, the
+ *  6 x 6 blocks of F, the structure tables): asks GCC and Clang to unroll it completely, so
+ *  its index loads fold to constants. The order of every sum stays the loop's order, so the
+ *  results are the same bits. Empty under -Os (__OPTIMIZE_SIZE__: code size first) and for
+ *  other compilers. */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
+#define MPCG_UNROLL _Pragma("GCC unroll 32")
+#else
+#define MPCG_UNROLL
+#endif
+
 #endif /* MPCG_CONFIG_H */

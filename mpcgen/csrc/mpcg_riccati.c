@@ -86,6 +86,7 @@ static void ric_load_column(mpcg_ric *r, int s, int c, const double *col)
     mpcg_real *bt = r->bt[s] + NX * c;
     unsigned char *nz = r->bnz[s][c];
     int i, n = 0;
+    MPCG_UNROLL
     for (i = 0; i < NX; ++i) {
         bt[i] = (mpcg_real)col[i];
         if (bt[i] != (mpcg_real)0) {
@@ -100,6 +101,7 @@ static int ric_f_is_block(const mpcg_real *f)
 {
     int i, c;
     for (i = 0; i < NH; ++i) {
+        MPCG_UNROLL
         for (c = 0; c < NH; ++c) {
             if (!((i < NB && c < NB) || i == c) && f[NH * i + c] != (mpcg_real)0) {
                 return 0;
@@ -129,10 +131,12 @@ int mpcg_ric_setup(mpcg_ric *r, const double *a_d, const double *b_d, const doub
 
     r->m = m;
     r->alpha2 = (mpcg_real)(2.0 * alpha);
+    MPCG_UNROLL
     for (i = 0; i < NX; ++i) {
         r->q2[i] = (mpcg_real)(2.0 * q[i]);
     }
     for (i = 0; i < NH; ++i) {
+        MPCG_UNROLL
         for (c = 0; c < NH; ++c) {
             r->f[NH * i + c] = (mpcg_real)a_d[NXS * (NH + c) + i];
         }
@@ -174,6 +178,7 @@ static void ric_terminal_cost(const mpcg_ric *r, mpcg_real *P)
     for (i = 0; i < NX * NX; ++i) {
         P[i] = 0;
     }
+    MPCG_UNROLL
     for (i = 0; i < NX; ++i) {
         P[NX * i + i] = r->q2[i];
     }
@@ -186,6 +191,7 @@ static void ric_bp_row(const mpcg_real *bj, const unsigned char *nz, const mpcg_
 {
     int k, c;
     if (nz[0] == 0) {
+        MPCG_UNROLL
         for (c = 0; c < NX; ++c) {
             bp[c] = 0;
         }
@@ -235,13 +241,16 @@ static void ric_add_xf(const mpcg_ric *r, const mpcg_real *x, mpcg_real *acc)
     const mpcg_real *f = r->f;
     int e;
     if (r->fblock) {
+        MPCG_UNROLL
         for (e = 0; e < NB; ++e) {
             RIC_AXPY3(acc, x[e], f + NH * e);
         }
+        MPCG_UNROLL
         for (e = NB; e < NH; ++e) {
             acc[e] += x[e] * RIC_FD(f, e);
         }
     } else {
+        MPCG_UNROLL
         for (e = 0; e < NH; ++e) {
             RIC_AXPY6(acc, x[e], f + NH * e);
         }
@@ -255,6 +264,7 @@ static void ric_gain_row(const mpcg_ric *r, const mpcg_real *bp, const mpcg_real
 {
     mpcg_real mk[NX];
     int c, e;
+    MPCG_UNROLL
     for (c = 0; c < NH; ++c) {
         mk[c] = bp[c];
         mk[NH + c] = bp[NH + c];
@@ -263,6 +273,7 @@ static void ric_gain_row(const mpcg_ric *r, const mpcg_real *bp, const mpcg_real
     for (e = 0; e < j; ++e) {
         RIC_AXPY12(mk, -lj[e], kt + NX * e);
     }
+    MPCG_UNROLL
     for (c = 0; c < NX; ++c) {
         kt[NX * j + c] = mk[c] * ldj;
     }
@@ -297,10 +308,12 @@ static void ric_atpa_12(const mpcg_ric *r, mpcg_real *P)
     int i, c;
     for (i = 0; i < NH; ++i) {
         mpcg_real acc[NH];
+        MPCG_UNROLL
         for (c = 0; c < NH; ++c) {
             acc[c] = P[NX * i + NH + c];
         }
         ric_add_xf(r, P + NX * i, acc);
+        MPCG_UNROLL
         for (c = 0; c < NH; ++c) {
             P[NX * i + NH + c] = acc[c];
         }
@@ -315,17 +328,20 @@ static void ric_atpa_22_blk(const mpcg_real *f, const mpcg_real *pi, const mpcg_
 {
     int e, c;
     if (i < NB) {
+        MPCG_UNROLL
         for (e = 0; e < NB; ++e) {
             const mpcg_real fei = f[NH * e + i];
             RIC_AXPY3(acc, fei, n12 + NX * e);
             RIC_AXPY3(acc, pi[e], f + NH * e);
             RIC_AXPY3(acc + NB, fei, n12 + NX * e + NB);
         }
+        MPCG_UNROLL
         for (c = NB; c < NH; ++c) {
             acc[c] += pi[c] * RIC_FD(f, c);
         }
     } else {
         const mpcg_real fii = RIC_FD(f, i);
+        MPCG_UNROLL
         for (e = 0; e < NB; ++e) {
             RIC_AXPY3(acc, pi[e], f + NH * e);
         }
@@ -350,17 +366,20 @@ static void ric_atpa_22(const mpcg_ric *r, const mpcg_real *P, const mpcg_real *
     for (i = 0; i < NH; ++i) {
         const mpcg_real *pi = P + NX * (NH + i);
         mpcg_real acc[NH];
+        MPCG_UNROLL
         for (c = 0; c < NH; ++c) {
             acc[c] = pi[NH + c];
         }
         if (r->fblock) {
             ric_atpa_22_blk(r->f, pi, n12, i, acc);
         } else {
+            MPCG_UNROLL
             for (e = 0; e < NH; ++e) {
                 RIC_AXPY6(acc, r->f[NH * e + i], n12 + NX * e); /* F^T (i, e) */
                 RIC_AXPY6(acc, pi[e], r->f + NH * e);           /* P21 (i, e) */
             }
         }
+        MPCG_UNROLL
         for (c = 0; c < NH; ++c) {
             n22[NH * i + c] = acc[c];
         }
@@ -376,6 +395,7 @@ static void ric_atpa(const mpcg_ric *r, mpcg_real *P)
     ric_atpa_12(r, P);
     ric_atpa_22(r, P, P + NH, n22);
     for (i = 0; i < NH; ++i) {
+        MPCG_UNROLL
         for (c = 0; c < NH; ++c) {
             P[NX * (NH + c) + i] = P[NX * i + NH + c];
             P[NX * (NH + i) + NH + c] = (mpcg_real)0.5 * (n22[NH * i + c] + n22[NH * c + i]);
@@ -395,6 +415,7 @@ static void ric_cost_to_go(const mpcg_ric *r, int t, mpcg_real *P)
     for (i = 0; i < NX; ++i) {
         const int c0 = (i < NH) ? 0 : NH;
         mpcg_real acc[NX];
+        MPCG_UNROLL
         for (c = c0; c < NX; ++c) {
             acc[c] = P[NX * i + c];
         }
@@ -408,11 +429,13 @@ static void ric_cost_to_go(const mpcg_ric *r, int t, mpcg_real *P)
             }
         }
         acc[i] += r->q2[i];
+        MPCG_UNROLL
         for (c = c0; c < NX; ++c) {
             P[NX * i + c] = acc[c];
         }
     }
     for (i = 0; i < NH; ++i) {
+        MPCG_UNROLL
         for (c = 0; c < NH; ++c) {
             P[NX * (NH + c) + i] = P[NX * i + NH + c];
         }
@@ -478,6 +501,7 @@ static void ric_ax(const mpcg_ric *r, const mpcg_real *x, mpcg_real *y)
     for (i = 0; i < NH; ++i) {
         const mpcg_real *fi = r->f + NH * i;
         mpcg_real s = x[i];
+        MPCG_UNROLL
         for (c = 0; c < NH; ++c) {
             s += fi[c] * x[NH + c];
         }
@@ -494,6 +518,7 @@ static void ric_atx(const mpcg_ric *r, const mpcg_real *x, mpcg_real *y)
         ric_atx_blk(r->f, x, y);
         return;
     }
+    MPCG_UNROLL
     for (c = 0; c < NH; ++c) {
         y[c] = x[c];
         y[NH + c] = x[NH + c];
@@ -501,6 +526,7 @@ static void ric_atx(const mpcg_ric *r, const mpcg_real *x, mpcg_real *y)
     for (i = 0; i < NH; ++i) {
         const mpcg_real *fi = r->f + NH * i;
         const mpcg_real xi = x[i];
+        MPCG_UNROLL
         for (c = 0; c < NH; ++c) {
             y[NH + c] += fi[c] * xi;
         }
@@ -513,6 +539,7 @@ void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
     if (last >= r->n) {
         last = r->n - 1;
     }
+    MPCG_UNROLL
     for (i = 0; i < NX; ++i) {
         p[i] = 0;
         x[i] = 0;
@@ -577,6 +604,7 @@ void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out)
     mpcg_real lam[NX];
     int t, i, j;
     /* Forward: x_{t+1} = A x_t + B_t z_t, x_0 = 0. */
+    MPCG_UNROLL
     for (i = 0; i < NX; ++i) {
         r->x[i] = 0;
     }
@@ -591,6 +619,7 @@ void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out)
     }
     /* Backward (adjoint): lam_{t+1} = 2 Q x_{t+1} + A^T lam_{t+2};
      * out_t = 2 alpha z_t + B_t^T lam_{t+1}. */
+    MPCG_UNROLL
     for (i = 0; i < NX; ++i) {
         lam[i] = r->q2[i] * r->x[NX * n + i];
     }
@@ -605,6 +634,7 @@ void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out)
             break;
         }
         ric_atx(r, lam, lam);
+        MPCG_UNROLL
         for (i = 0; i < NX; ++i) {
             lam[i] += r->q2[i] * r->x[NX * t + i];
         }
@@ -615,6 +645,7 @@ int mpcg_ric_finite(const mpcg_ric *r)
 {
     int t, i;
     mpcg_real acc = r->alpha2 - r->alpha2;
+    MPCG_UNROLL
     for (i = 0; i < NX; ++i) {
         acc += r->q2[i] - r->q2[i];
     }
