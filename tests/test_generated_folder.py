@@ -1,6 +1,7 @@
 """The generated folder is a product: a short public header (<= 12 functions) that a program
 can use alone, an internal header for the rest, its own CMakeLists.txt and Makefile, no
-line over 100 columns, no macro with two values, no template fall-backs or empty blocks."""
+line over 100 columns, no macro with two values (but the alternatives of one #if in one header),
+no template fall-backs or empty blocks."""
 from __future__ import annotations
 
 import json
@@ -105,9 +106,35 @@ def test_lines_within_100_columns(folder):
 
 def _defines(text: str) -> list[tuple[str, str]]:
     """(name, value) of every #define, continuation lines joined, comments dropped."""
+    return [(name, value) for name, value, _ in _defines_in_branches(text)]
+
+
+def _defines_in_branches(text: str) -> list[tuple[str, str, tuple[tuple[int, int], ...]]]:
+    """(name, value, branch path) of every #define: the path lists, for each enclosing #if
+    group, (group number, branch number); #elif / #else start a new branch."""
     code = _without_comments(text.replace("\\\n", " "))
-    return [(m.group(1), " ".join(m.group(2).split()))
-            for m in re.finditer(r"^\s*#\s*define\s+(\w+(?:\([^)]*\))?)[ \t]*(.*)$", code, flags=re.M)]
+    out, stack, groups = [], [], 0
+    for line in code.splitlines():
+        directive = re.match(r"^\s*#\s*(if|ifdef|ifndef|elif|else|endif|define)\b(.*)$", line)
+        if not directive:
+            continue
+        kind, rest = directive.groups()
+        if kind in ("if", "ifdef", "ifndef"):
+            groups += 1
+            stack.append((groups, 0))
+        elif kind in ("elif", "else"):
+            stack[-1] = (stack[-1][0], stack[-1][1] + 1)
+        elif kind == "endif":
+            stack.pop()
+        else:
+            m = re.match(r"\s+(\w+(?:\([^)]*\))?)[ \t]*(.*)$", rest)
+            out.append((m.group(1), " ".join(m.group(2).split()), tuple(stack)))
+    return out
+
+
+def _exclusive(a: tuple[tuple[int, int], ...], b: tuple[tuple[int, int], ...]) -> bool:
+    """Two branch paths no compilation takes both of: different branches of one group."""
+    return any(x[0] == y[0] and x[1] != y[1] for x, y in zip(a, b))
 
 
 def test_no_macro_defined_twice_with_different_values(folder):
@@ -115,10 +142,16 @@ def test_no_macro_defined_twice_with_different_values(folder):
     """Across the headers (case-insensitive, so ``X_SZ_W`` and ``x_SZ_W`` are one name); a
     source may define its own macros (float / double alternatives), never a header's anew."""
     seen: dict[str, set[str]] = {}
-    for text in _headers(path).values():
-        for name, value in _defines(text):
+    where: dict[str, list[tuple[str, str, tuple]]] = {}
+    for hname, text in _headers(path).items():
+        for name, value, branch in _defines_in_branches(text):
             seen.setdefault(name.split("(")[0].upper(), set()).add(value)
-    twice = {n: v for n, v in seen.items() if len(v) > 1}
+            where.setdefault(name.split("(")[0].upper(), []).append((hname, value, branch))
+    # Two values are one fact only as the alternatives of one #if group in one header (the
+    # build picks one: e.g. the unroll hint, empty under -Os); anything else is a clash.
+    twice = {n: v for n, v in seen.items() if len(v) > 1
+             and not all(ha == hb and (va == vb or _exclusive(ba, bb))
+                         for ha, va, ba in where[n] for hb, vb, bb in where[n])}
     assert not twice
     for src in sorted(path.glob("*.c")):
         for name, value in _defines(src.read_text()):
