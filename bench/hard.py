@@ -132,7 +132,7 @@ def _parts(run: native.NativeRun) -> dict:
 
 
 def _anchors(pset: ProblemSet, cfg: HardConfig, u_ref: np.ndarray, progress: Callable[[str], None], *,
-             recorded: bool, ours_update: np.ndarray) -> dict:
+             recorded: bool) -> dict:
     out = {}
     for i in range(len(pset)):  # QPs built outside the budgets
         pset.qp("reduced", i)
@@ -154,13 +154,35 @@ def _anchors(pset: ProblemSet, cfg: HardConfig, u_ref: np.ndarray, progress: Cal
              "not_solved": int(np.count_nonzero(~v.ok)), "wall_s": round(time.perf_counter() - t0, 2), **parts}
         e.update(time_stats(v.time_us))
         e.update({kk: vv for kk, vv in error_stats(v.u, u_ref).items() if kk != "worst"})
-        ours_k = ours_update[:k]
+        out[key] = e
+    return out
+
+
+def _add_ratios(anchors: dict, ours_update: np.ndarray) -> None:
+    """Each anchor's ratios against ours on the same (first n_problems) problems."""
+    for e in anchors.values():
+        if "error" in e:
+            continue
+        ours_k = ours_update[: e["n_problems"]]
         e["ours_median_us_same"] = float(np.median(ours_k))
         e["ours_p99_us_same"] = float(np.percentile(ours_k, 99))
         e["ratio_median"] = e["median_us"] / e["ours_median_us_same"]
         e["ratio_p99"] = e["p99_us"] / e["ours_p99_us_same"]
-        out[key] = e
-    return out
+
+
+def _ours_again(pset: ProblemSet, robot: str, cfg: HardConfig, headline: str, first: np.ndarray,
+                progress: Callable[[str], None]) -> tuple[dict, np.ndarray]:
+    """Our headline timed a second time, after the anchors (minutes later): the drift of the
+    machine's speed between the two passes, and per problem the slower of the two, which the
+    ratios use (the drift counts against us, never for us)."""
+    spec = hard_sets.spec_for(robot, pset.spec.horizon)
+    binary = harness.compile_harness(spec, problem_folder(spec), "O2")
+    start = headline.split("/")[1]
+    progress(f"hard N={spec.horizon} {pset.name}: ours {headline} again, after the anchors")
+    r = harness.run_harness(binary, pset.params, reps=cfg.reps, mode=start, nu=spec.nu)
+    slower = np.maximum(first, r.median_us)
+    return ({"update": time_stats(r.median_us), "update_slower_pass": time_stats(slower),
+             "drift_median": float(np.median(r.median_us) / np.median(first))}, slower)
 
 
 def run_set(name: str, label: str, robot: str, params: np.ndarray, cfg: HardConfig,
@@ -172,7 +194,9 @@ def run_set(name: str, label: str, robot: str, params: np.ndarray, cfg: HardConf
     u_ref = np.stack([others.reference_u(pset.qp("reduced", i)) for i in range(len(pset))])
     ours, per = _ours(pset, robot, cfg, u_ref, progress, recorded=recorded)
     headline = "exact/warm/hot" if recorded else "exact/cold/hot"
-    anchors = _anchors(pset, cfg, u_ref, progress, recorded=recorded, ours_update=per[headline])
+    anchors = _anchors(pset, cfg, u_ref, progress, recorded=recorded)
+    ours[headline + "/after"], slower = _ours_again(pset, robot, cfg, headline, per[headline], progress)
+    _add_ratios(anchors, slower)
     pset.drop_qps()
     return {"label": label, "robot": robot, "recorded": recorded, "n_problems": len(pset), "headline": headline,
             "meta": meta or {}, "ours": ours, "anchors": anchors}
@@ -250,14 +274,24 @@ def _fastest(anchors: dict, ratio: str) -> tuple[str, dict] | None:
     return best
 
 
+def _ours_for_ratios(r: dict) -> tuple[dict, str]:
+    """Our headline as the ratios use it: per problem the slower of the two passes when the
+    second (after the anchors) was run, and how it is described."""
+    after = r["ours"].get(r["headline"] + "/after")
+    if after:
+        return after["update_slower_pass"], (f"{r['headline']}, slower of 2 passes (2nd / 1st median "
+                                             f"{after['drift_median']:.2f})")
+    return r["ours"][r["headline"]]["update"], r["headline"]
+
+
 def _speed_target(add: Callable[[str, bool | None, str], None], n: str, name: str, r: dict) -> None:
-    o = r["ours"][r["headline"]]["update"]
+    o, what = _ours_for_ratios(r)
     bm, bp = _fastest(r["anchors"], "ratio_median"), _fastest(r["anchors"], "ratio_p99")
     if not bm or not bp:
         return
     met = bm[1]["ratio_median"] >= 3 and bp[1]["ratio_p99"] >= 3
     add(f"hard: update >= 3x faster than the fastest anchor at median and p99 ({name}, N = {n})", met,
-        f"ours {r['headline']} {o['median_us']:.1f} / p99 {o['p99_us']:.1f} us; fastest at the median {bm[0]} "
+        f"ours {what} {o['median_us']:.1f} / p99 {o['p99_us']:.1f} us; fastest at the median {bm[0]} "
         f"{bm[1]['median_us']:.1f} us ({bm[1]['ratio_median']:.1f}x), at p99 {bp[0]} {bp[1]['p99_us']:.1f} us "
         f"({bp[1]['ratio_p99']:.1f}x)")
 
@@ -351,13 +385,17 @@ def render(hard: dict) -> list[str]:
              f"{hard['config']['anchor_repeats']} (one once their budget is spent), the native anchors of "
              f"{hard['config']['native_reps']}; on a loaded machine a wall-clock p99 of few samples includes "
              "preemption by other processes, so the p99 ratios flatter ours; the CPU-clock figures (ours, native "
-             "DAQP and HPIPM) do not have that bias.", ""]
+             "DAQP and HPIPM) do not have that bias. The machine's speed drifts over minutes (other "
+             "tenants), so our headline is timed twice, before and after the set's anchors; *2nd pass*: the "
+             "second pass's median and its ratio to the first. The ratios to the anchors take, per problem, the "
+             "slower of our two passes.", ""]
     for n, sets in sorted(hard.get("horizons", {}).items(), key=lambda kv: int(kv[0])):
         lines += [f"### N = {n}", "",
                   "| set | problems | active | sizes | ours warm hot med / p99 / max | ours cold hot med / p99 / max | "
                   "ours headline, CPU clock, med / p99 / max | ours evict med / p99 | other factorisation cold med / p99 | "
-                  "iterations cold / warm | fastest anchor med (x) | fastest anchor p99 (x) |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                  "iterations cold / warm | 2nd pass med (2nd / 1st) | fastest anchor med (x) | "
+                  "fastest anchor p99 (x) |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for name, r in sets.items():
             lines.append(_summary_row(name, r))
         keys = [f"{s}/{f}/{st}" for s, f, st in ANCHORS]
@@ -426,6 +464,8 @@ def _summary_row(name: str, r: dict) -> str:
     bm, bp = _fastest(r["anchors"], "ratio_median"), _fastest(r["anchors"], "ratio_p99")
     fm = f"{_f(bm[1]['median_us'])} {bm[0]} ({bm[1]['ratio_median']:.1f}x)" if bm else "-"
     fp = f"{_f(bp[1]['p99_us'])} {bp[0]} ({bp[1]['ratio_p99']:.1f}x)" if bp else "-"
+    after = o.get(r["headline"] + "/after")
+    second = f"{_f(after['update']['median_us'])} ({after['drift_median']:.2f})" if after else "-"
     return (f"| {name} | {r['n_problems']} | {act['share'] * 100:.0f} % | {act['size_median']:.0f} / {act['size_max']} | "
             f"{mpm('exact/warm/hot')} | {mpm('exact/cold/hot')} | {cpu} | {mpm(ev, False)} | "
-            f"{mpm('exact_alt/cold/hot', False)} | {iters} | {fm} | {fp} |")
+            f"{mpm('exact_alt/cold/hot', False)} | {iters} | {second} | {fm} | {fp} |")
