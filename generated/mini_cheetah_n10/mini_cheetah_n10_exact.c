@@ -731,6 +731,7 @@ static int exact_foot_violated(const mini_cheetah_n10_exact_work *w, const exact
     };
     const int mask = w->amask[k];
     int r, best_r = -1;
+    MINI_CHEETAH_N10_UNROLL
     for (r = 0; r < MINI_CHEETAH_N10_EXACT_ROWS; ++r) {
         if (v[r] < *best && !((mask >> r) & 1)) {
             *best = v[r];
@@ -880,6 +881,7 @@ static void exact_residuals(const exact_prob *p, const mini_cheetah_n10_real *z,
     int k, r;
     for (k = 0; k < p->m; ++k) {
         const mini_cheetah_n10_real *f = z + 3 * k;
+        MINI_CHEETAH_N10_UNROLL
         for (r = 0; r < MINI_CHEETAH_N10_EXACT_ROWS; ++r) {
             const mini_cheetah_n10_real v = exact_rhs(p,
                                                       MINI_CHEETAH_N10_EXACT_ROWS * k + r)

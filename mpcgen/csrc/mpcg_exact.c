@@ -706,6 +706,7 @@ static int exact_foot_violated(const mpcg_exact_work *w, const exact_prob *p,
     };
     const int mask = w->amask[k];
     int r, best_r = -1;
+    MPCG_UNROLL
     for (r = 0; r < MPCG_EXACT_ROWS; ++r) {
         if (v[r] < *best && !((mask >> r) & 1)) {
             *best = v[r];
@@ -847,6 +848,7 @@ static void exact_residuals(const exact_prob *p, const mpcg_real *z, mpcg_real *
     int k, r;
     for (k = 0; k < p->m; ++k) {
         const mpcg_real *f = z + 3 * k;
+        MPCG_UNROLL
         for (r = 0; r < MPCG_EXACT_ROWS; ++r) {
             const mpcg_real v = exact_rhs(p, MPCG_EXACT_ROWS * k + r) - exact_row_dot(r, p->c, f);
             const mpcg_real d = (r < 4) ? v * p->pscale : v;
