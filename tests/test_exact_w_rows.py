@@ -77,19 +77,20 @@ def test_w_rows_workspace_size(tmp_path):
         up = spec.name.upper()
         prog = tmp_path / f"size_{spec.name}.c"
         prog.write_text(f'#include "{spec.name}_internal.h"\n#include <stdio.h>\n'
-                        f"int main(void) {{ printf(\"%lu %d %d %d\\n\", "
+                        f"int main(void) {{ printf(\"%lu %d %d %d %lu\\n\", "
                         f"(unsigned long)sizeof({spec.name}_exact_work), {up}_NV_MAX, {up}_EXACT_NACT_MAX, "
-                        f"{up}_EXACT_W_ROWS); return 0; }}\n")
+                        f"{up}_EXACT_W_ROWS, (unsigned long)sizeof(int *)); return 0; }}\n")
         res = cbuild.run_c_program([prog], name=f"wsize_{spec.name}", include_dirs=(folder,))
         assert res.returncode == 0, res.stderr
-        size, nv, nact, w_rows = map(int, res.stdout.split())
+        size, nv, nact, w_rows, ptr = map(int, res.stdout.split())
         assert w_rows == (nact if w is None else w)
         sizes[w] = size
     real = 8
     assert sizes[None] - sizes[0] == nact * nv * real
     assert sizes[7] - sizes[0] == 7 * nv * real
-    # the formula in the header (stage-wise build)
-    assert sizes[0] == (nv * (nv + 1) // 2 + 9 * nv + 1) * real + (3 * nv + nv // 3 + 4) * 4
+    # the formula in the header (stage-wise build): reals, ints, then the feet pointer
+    unpadded = (nv * (nv + 1) // 2 + 9 * nv + 1) * real + (3 * nv + nv // 3 + 3) * 4
+    assert sizes[0] == -(-unpadded // ptr) * ptr + ptr
 
 
 @pytest.mark.parametrize("w_rows", W_ROWS)

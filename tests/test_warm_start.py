@@ -13,13 +13,11 @@ import pytest
 from mpcgen.bench import hard, hard_sets, harness
 from mpcgen.bench.sets import problem_folder
 
-#: trot3 at N = 16 saves 34 %: 165 of its 253 binding problems need exactly one row, which
-#: costs one iteration warm or cold, and 77 need a second round (a row violated only once
-#: the first three hold). Strict: the test fails once the warm start does better.
-SHORT_OF_40 = {("trot3", 16)}
-CASES = [pytest.param(hs.name, n, marks=pytest.mark.xfail(strict=True, reason="34 % saved, see SHORT_OF_40"))
-         if (hs.name, n) in SHORT_OF_40 else pytest.param(hs.name, n)
-         for n in hard_sets.HARD_HORIZONS for hs in hard_sets.HARD_SETS]
+#: trot3 at N = 16 is the tight one: 165 of its 256 binding problems need exactly one row
+#: (one iteration warm or cold), and 77 bind row 0 of one leg on four consecutive steps, the
+#: last of which is violated only once the others hold. The warm start adds that neighbour
+#: in round 0 (mpcg_exact_set_feet), which takes the set from 34 % to 48.5 % saved.
+CASES = [pytest.param(hs.name, n) for n in hard_sets.HARD_HORIZONS for hs in hard_sets.HARD_SETS]
 _BINARIES: dict[str, object] = {}
 
 

@@ -310,6 +310,20 @@ int mini_cheetah_n10_exact_solve_stagewise(mini_cheetah_n10_exact_work *w, mini_
 int mini_cheetah_n10_exact_set_active(mini_cheetah_n10_exact_work *w, const int *ids, int n);
 
 /**
+ * @brief Names the stance feet of the next solves, so that the warm start can add, with a
+ *        row violated at the unconstrained minimiser, the same row of the same leg one step
+ *        earlier or later when that row is close to binding (its slack under half the
+ *        violation): friction binds along a stance phase, and that row would otherwise
+ *        cost a second round. The pointer is kept, not the ids: they must stay valid and
+ *        unchanged while solves use them.
+ *
+ * @param feet  m foot ids, 4 step + leg, in increasing order (foot k has the forces
+ *              3k..3k+2), or NULL (the default after mini_cheetah_n10_exact_init()) for no
+ *              neighbours.
+ */
+void mini_cheetah_n10_exact_set_feet(mini_cheetah_n10_exact_work *w, const int *feet);
+
+/**
  * @brief Copies the stored warm-start set into @p ids: the active set of the
  *        last solve (at most MINI_CHEETAH_N10_EXACT_NACT_MAX ids), or the set given to
  *        mini_cheetah_n10_exact_set_active() since (room for MINI_CHEETAH_N10_EXACT_NGUESS_MAX

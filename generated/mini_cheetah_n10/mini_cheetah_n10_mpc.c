@@ -347,6 +347,7 @@ static int solve_qp(mini_cheetah_n10_workspace *ws, const mini_cheetah_n10_setti
     int st;
     mini_cheetah_n10_exact_default_settings(&es);
     if (s->max_iter > 0) es.max_iter = s->max_iter;
+    mini_cheetah_n10_exact_set_feet(&ws->solver, ws->qp.foot);
     es.warm_start = 0;
     if (s->warm_start && ws->prev_m > 0) {
         seed_active(ws, s->warm_shift);

@@ -239,9 +239,10 @@ typedef struct mini_cheetah_n10_exact_info {
  * and W = MINI_CHEETAH_N10_EXACT_W_ROWS:
  *   (W NV + NV (NV + 1) / 2 + 9 NV + 1) sizeof(mini_cheetah_n10_real)
  *   + (NV^2 + NV) sizeof(mini_cheetah_n10_real)    (dense builds only: U and 1 / diag U)
- *   + (3 NV + NV / 3 + 4) sizeof(int)
- * e.g. NV = 120 (N = 10), stage-wise, double: 183,544 bytes with W = NV (the default),
- * 68,344 with W = 0 (half in float); sizeof(mini_cheetah_n10_exact_work) is authoritative.
+ *   + (3 NV + NV / 3 + 3) sizeof(int) + sizeof(int *)   (plus alignment padding)
+ * e.g. NV = 120 (N = 10), stage-wise, double, 64-bit: 183,552 bytes with W = NV (the
+ * default), 68,352 with W = 0 (half in float); on a 32-bit MCU a pointer is an int's size.
+ * sizeof(mini_cheetah_n10_exact_work) is authoritative.
  */
 typedef struct mini_cheetah_n10_exact_work {
 #if MINI_CHEETAH_N10_EXACT_W_ROWS > 0
@@ -280,7 +281,8 @@ typedef struct mini_cheetah_n10_exact_work {
     int n_active;                            /**< q. */
     int n_guess;                             /**< Number of ids in guess. */
     int factor_nv;                           /**< nv of the stored factor, 0 if none. */
-    int reserved;                            /**< Padding, unused. */
+    const int *feet;                         /**< m foot ids (4 step + leg) or NULL: see
+                                                  mini_cheetah_n10_exact_set_feet(). */
 } mini_cheetah_n10_exact_work;
 
 #endif /* MINI_CHEETAH_N10_TYPES_H */

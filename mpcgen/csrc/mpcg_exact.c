@@ -506,7 +506,14 @@ void mpcg_exact_init(mpcg_exact_work *w)
     w->n_active = 0;
     w->n_guess = 0;
     w->factor_nv = 0;
-    w->reserved = 0;
+    w->feet = 0;
+}
+
+void mpcg_exact_set_feet(mpcg_exact_work *w, const int *feet)
+{
+    if (w != 0) {
+        w->feet = feet;
+    }
 }
 
 int mpcg_exact_set_active(mpcg_exact_work *w, const int *ids, int n)
@@ -733,6 +740,52 @@ static int exact_warm_violated(mpcg_exact_work *w, const exact_prob *p, const mp
     return n;
 }
 
+/** Distance of row @p id from its bound at z (negative: violated), as the row sweep
+ * measures it. */
+static mpcg_real exact_distance(const exact_prob *p, int id, const mpcg_real *z)
+{
+    const mpcg_real v = exact_cdot(p, id, z) - exact_rhs(p, id);
+    return ((id % MPCG_EXACT_ROWS) < 4) ? v * p->pscale : v;
+}
+
+/** 1 if @p id is already in guess[0..n) or active. */
+static int exact_guessed(const mpcg_exact_work *w, int id, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (w->guess[i] == id) {
+            return 1;
+        }
+    }
+    return (w->amask[id / MPCG_EXACT_ROWS] >> (id % MPCG_EXACT_ROWS)) & 1;
+}
+
+/* Warm start, round 0's neighbours (see mpcg_exact_set_feet()): for each row in
+ * guess[0..n) (violated at z0), the same row of the same leg one step earlier and later,
+ * when its slack at z0 is below half that row's violation. Returns the guess's new length. */
+static int exact_warm_neighbours(mpcg_exact_work *w, const exact_prob *p, int n)
+{
+    const int n0 = n;
+    int i, j;
+    for (i = 0; i < n0 && w->feet != 0; ++i) {
+        const int k = w->guess[i] / MPCG_EXACT_ROWS, row = w->guess[i] % MPCG_EXACT_ROWS;
+        const mpcg_real viol = exact_distance(p, w->guess[i], w->z0);
+        for (j = 0; j < p->m && n < MPCG_EXACT_NGUESS_MAX; ++j) {
+            const int d = w->feet[j] - w->feet[k]; /* same leg one step away: +-4 */
+            const int id = MPCG_EXACT_ROWS * j + row;
+            mpcg_real s;
+            if (d != 4 && d != -4) {
+                continue;
+            }
+            s = exact_distance(p, id, w->z0);
+            if (s >= (mpcg_real)0 && s < (mpcg_real)-0.5 * viol && !exact_guessed(w, id, n)) {
+                w->guess[n++] = id;
+            }
+        }
+    }
+    return n;
+}
+
 /**
  * Warm start in rounds from z = z0. A round adds, as one batch with multiplier 0, rows
  * violated at z (round 0: the stored rows when @p own, else the stored rows violated at
@@ -763,6 +816,9 @@ static int exact_warm_start(mpcg_exact_work *w, const exact_prob *p,
         const int q0 = w->n_active;
         mpcg_real f = 0; /* 2 (f(z) - f(z0)) = lambda^T (b_A - N_A^T z0) */
         w->n_guess = (own && n > 0) ? n : exact_warm_violated(w, p, z, set->tol_primal, n);
+        if (iters == 0 && !own) {
+            w->n_guess = exact_warm_neighbours(w, p, w->n_guess);
+        }
         n = 0;
         exact_warm_add_guess(w, p);
         if (w->n_active == q0) {

@@ -164,9 +164,10 @@ typedef struct mpcg_exact_info {
  * and W = MPCG_EXACT_W_ROWS:
  *   (W NV + NV (NV + 1) / 2 + 9 NV + 1) sizeof(mpcg_real)
  *   + (NV^2 + NV) sizeof(mpcg_real)    (dense builds only: U and 1 / diag U)
- *   + (3 NV + NV / 3 + 4) sizeof(int)
- * e.g. NV = 120 (N = 10), stage-wise, double: 183,544 bytes with W = NV (the default),
- * 68,344 with W = 0 (half in float); sizeof(mpcg_exact_work) is authoritative.
+ *   + (3 NV + NV / 3 + 3) sizeof(int) + sizeof(int *)   (plus alignment padding)
+ * e.g. NV = 120 (N = 10), stage-wise, double, 64-bit: 183,552 bytes with W = NV (the
+ * default), 68,352 with W = 0 (half in float); on a 32-bit MCU a pointer is an int's size.
+ * sizeof(mpcg_exact_work) is authoritative.
  */
 typedef struct mpcg_exact_work {
 #ifndef MPCG_EXACT_RICCATI
@@ -204,7 +205,8 @@ typedef struct mpcg_exact_work {
     int n_active;                            /**< q. */
     int n_guess;                             /**< Number of ids in guess. */
     int factor_nv;                           /**< nv of the stored factor, 0 if none. */
-    int reserved;                            /**< Padding, unused. */
+    const int *feet;                         /**< m foot ids (4 step + leg) or NULL: see
+                                                  mpcg_exact_set_feet(). */
 } mpcg_exact_work;
 
 /** @brief Fills @p s with the defaults documented in ::mpcg_exact_settings. */
@@ -272,6 +274,19 @@ int mpcg_exact_solve_stagewise(mpcg_exact_work *w, mpcg_ric *H, const mpcg_real 
  * @return Number of ids stored.
  */
 int mpcg_exact_set_active(mpcg_exact_work *w, const int *ids, int n);
+
+/**
+ * @brief Names the stance feet of the next solves, so that the warm start can add, with a
+ *        row violated at the unconstrained minimiser, the same row of the same leg one step
+ *        earlier or later when that row is close to binding (its slack under half the
+ *        violation): friction binds along a stance phase, and that row would otherwise
+ *        cost a second round. The pointer is kept, not the ids: they must stay valid and
+ *        unchanged while solves use them.
+ *
+ * @param feet  m foot ids, 4 step + leg, in increasing order (foot k has the forces
+ *              3k..3k+2), or NULL (the default after mpcg_exact_init()) for no neighbours.
+ */
+void mpcg_exact_set_feet(mpcg_exact_work *w, const int *feet);
 
 /**
  * @brief Copies the stored warm-start set into @p ids: the active set of the

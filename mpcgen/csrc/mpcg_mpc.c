@@ -330,6 +330,7 @@ static int solve_qp(mpcg_workspace *ws, const mpcg_settings *s, int m, mpcg_real
     int st;
     mpcg_exact_default_settings(&es);
     if (s->max_iter > 0) es.max_iter = s->max_iter;
+    mpcg_exact_set_feet(&ws->solver, ws->qp.foot);
     es.warm_start = 0;
     if (s->warm_start && ws->prev_m > 0) {
         seed_active(ws, s->warm_shift);
