@@ -834,13 +834,9 @@ static int exact_warm_start(mini_cheetah_n10_exact_work *w, const exact_prob *p,
     mini_cheetah_n10_real gain = -1;
     for (i = 0; i < w->n_guess; ++i) { /* the stored rows (violated at z0), in order */
         const int id = w->guess[i];
-        if (id < MINI_CHEETAH_N10_EXACT_ROWS * p->m) {
-            const mini_cheetah_n10_real v = exact_cdot(p, id, w->z0) - exact_rhs(p, id);
-            if (own
-                || ((id % MINI_CHEETAH_N10_EXACT_ROWS) < 4 ? v * p->pscale
-                    : v) < -set->tol_primal) {
-                w->guess[n++] = id;
-            }
+        if (id < MINI_CHEETAH_N10_EXACT_ROWS * p->m
+            && (own || exact_distance(p, id, w->z0) < -set->tol_primal)) {
+            w->guess[n++] = id;
         }
     }
     exact_copy(z, w->z0, nv);
