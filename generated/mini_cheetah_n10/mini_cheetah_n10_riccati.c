@@ -426,26 +426,34 @@ static void ric_cost_to_go(const mini_cheetah_n10_ric *r, int t, mini_cheetah_n1
     const int nu = r->nu[t];
     const mini_cheetah_n10_real *kt = r->k[t];
     int i, j, c;
-    for (i = 0; i < NX; ++i) {
-        const int c0 = (i < NH) ? 0 : NH;
+    for (i = 0; i < NH; ++i) { /* rows 0..5, all 12 columns */
         mini_cheetah_n10_real acc[NX];
         MINI_CHEETAH_N10_UNROLL
-        for (c = c0; c < NX; ++c) {
+        for (c = 0; c < NX; ++c) {
             acc[c] = P[NX * i + c];
         }
-        if (i < NH) {
-            for (j = 0; j < nu; ++j) {
-                RIC_AXPY12(acc, -kt[NX * j + i], kt + NX * j);
-            }
-        } else {
-            for (j = 0; j < nu; ++j) {
-                RIC_AXPY6(acc + NH, -kt[NX * j + i], kt + NX * j + NH);
-            }
+        for (j = 0; j < nu; ++j) {
+            RIC_AXPY12(acc, -kt[NX * j + i], kt + NX * j);
         }
         acc[i] += r->q2[i];
         MINI_CHEETAH_N10_UNROLL
-        for (c = c0; c < NX; ++c) {
+        for (c = 0; c < NX; ++c) {
             P[NX * i + c] = acc[c];
+        }
+    }
+    for (i = NH; i < NX; ++i) { /* rows 6..11 from column 6 */
+        mini_cheetah_n10_real acc[NH];
+        MINI_CHEETAH_N10_UNROLL
+        for (c = 0; c < NH; ++c) {
+            acc[c] = P[NX * i + NH + c];
+        }
+        for (j = 0; j < nu; ++j) {
+            RIC_AXPY6(acc, -kt[NX * j + i], kt + NX * j + NH);
+        }
+        acc[i - NH] += r->q2[i];
+        MINI_CHEETAH_N10_UNROLL
+        for (c = 0; c < NH; ++c) {
+            P[NX * i + NH + c] = acc[c];
         }
     }
     for (i = 0; i < NH; ++i) {

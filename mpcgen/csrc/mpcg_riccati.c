@@ -412,26 +412,34 @@ static void ric_cost_to_go(const mpcg_ric *r, int t, mpcg_real *P)
     const int nu = r->nu[t];
     const mpcg_real *kt = r->k[t];
     int i, j, c;
-    for (i = 0; i < NX; ++i) {
-        const int c0 = (i < NH) ? 0 : NH;
+    for (i = 0; i < NH; ++i) { /* rows 0..5, all 12 columns */
         mpcg_real acc[NX];
         MPCG_UNROLL
-        for (c = c0; c < NX; ++c) {
+        for (c = 0; c < NX; ++c) {
             acc[c] = P[NX * i + c];
         }
-        if (i < NH) {
-            for (j = 0; j < nu; ++j) {
-                RIC_AXPY12(acc, -kt[NX * j + i], kt + NX * j);
-            }
-        } else {
-            for (j = 0; j < nu; ++j) {
-                RIC_AXPY6(acc + NH, -kt[NX * j + i], kt + NX * j + NH);
-            }
+        for (j = 0; j < nu; ++j) {
+            RIC_AXPY12(acc, -kt[NX * j + i], kt + NX * j);
         }
         acc[i] += r->q2[i];
         MPCG_UNROLL
-        for (c = c0; c < NX; ++c) {
+        for (c = 0; c < NX; ++c) {
             P[NX * i + c] = acc[c];
+        }
+    }
+    for (i = NH; i < NX; ++i) { /* rows 6..11 from column 6 */
+        mpcg_real acc[NH];
+        MPCG_UNROLL
+        for (c = 0; c < NH; ++c) {
+            acc[c] = P[NX * i + NH + c];
+        }
+        for (j = 0; j < nu; ++j) {
+            RIC_AXPY6(acc, -kt[NX * j + i], kt + NX * j + NH);
+        }
+        acc[i - NH] += r->q2[i];
+        MPCG_UNROLL
+        for (c = 0; c < NH; ++c) {
+            P[NX * i + NH + c] = acc[c];
         }
     }
     for (i = 0; i < NH; ++i) {
