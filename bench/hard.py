@@ -170,19 +170,64 @@ def _add_ratios(anchors: dict, ours_update: np.ndarray) -> None:
         e["ratio_p99"] = e["p99_us"] / e["ours_p99_us_same"]
 
 
-def _ours_again(pset: ProblemSet, robot: str, cfg: HardConfig, headline: str, first: np.ndarray,
-                progress: Callable[[str], None]) -> tuple[dict, np.ndarray]:
-    """Our headline timed a second time, after the anchors (minutes later): the drift of the
-    machine's speed between the two passes, and per problem the slower of the two, which the
-    ratios use (the drift counts against us, never for us)."""
+def _time_headline(pset: ProblemSet, robot: str, cfg: HardConfig, headline: str) -> np.ndarray:
+    """Our headline's per-problem update times (hot, median of ``cfg.reps`` calls)."""
     spec = hard_sets.spec_for(robot, pset.spec.horizon)
     binary = harness.compile_harness(spec, problem_folder(spec), "O2")
-    start = headline.split("/")[1]
-    progress(f"hard N={spec.horizon} {pset.name}: ours {headline} again, after the anchors")
-    r = harness.run_harness(binary, pset.params, reps=cfg.reps, mode=start, nu=spec.nu)
-    slower = np.maximum(first, r.median_us)
-    return ({"update": time_stats(r.median_us), "update_slower_pass": time_stats(slower),
-             "drift_median": float(np.median(r.median_us) / np.median(first))}, slower)
+    return harness.run_harness(binary, pset.params, reps=cfg.reps, mode=headline.split("/")[1], nu=spec.nu).median_us
+
+
+def _ours_again(pset: ProblemSet, robot: str, cfg: HardConfig, headline: str, first: np.ndarray,
+                progress: Callable[[str], None]) -> tuple[dict, np.ndarray, np.ndarray]:
+    """Our headline timed a second time, after the anchors (minutes later): the drift of the
+    machine's speed between the two passes, and per problem the slower of the two, which the
+    ratios use (the drift counts against us, never for us); also the second pass's times."""
+    progress(f"hard N={pset.spec.horizon} {pset.name}: ours {headline} again, after the anchors")
+    second = _time_headline(pset, robot, cfg, headline)
+    slower = np.maximum(first, second)
+    return ({"update": time_stats(second), "update_slower_pass": time_stats(slower),
+             "drift_median": float(np.median(second) / np.median(first))}, slower, second)
+
+
+def _ratios_against(t: np.ndarray, ours: np.ndarray) -> dict:
+    """An anchor's per-problem times ``t`` against ours on the same (first) problems."""
+    ours_k = ours[: t.size]
+    med, p99 = float(np.median(ours_k)), float(np.percentile(ours_k, 99))
+    stats = time_stats(t)
+    return {"median_us": stats["median_us"], "p99_us": stats["p99_us"], "n_problems": int(t.size),
+            "ours_median_us_same": med, "ours_p99_us_same": p99,
+            "ratio_median": stats["median_us"] / med, "ratio_p99": stats["p99_us"] / p99}
+
+
+def _bracket(pset: ProblemSet, robot: str, cfg: HardConfig, headline: str, anchors: dict, second: np.ndarray,
+             progress: Callable[[str], None]) -> None:
+    """The two fastest anchors at the median and at the p99 timed again right after our second
+    pass, then ours a third time: each such anchor gets ``bracket``, its ratios against the
+    slower of our two passes around it, seconds apart (the machine's drift over minutes
+    cancels; per problem the slower of ours still counts)."""
+    keys: list[str] = []
+    for ratio in ("ratio_median", "ratio_p99"):
+        rest = dict(anchors)
+        for _ in range(2):  # the two fastest at this statistic
+            best = _fastest(rest, ratio, bracketed=False)
+            if not best:
+                break
+            rest.pop(best[0])
+            if best[0] not in keys:
+                keys.append(best[0])
+    times = {}
+    for key in keys:
+        solver, form, start = key.split("/")
+        progress(f"hard N={pset.spec.horizon} {pset.name}: {key} again, between our 2nd and 3rd passes")
+        times[key] = _anchor(solver, form, start, pset, cfg)[0].time_us
+    if not times:
+        return
+    progress(f"hard N={pset.spec.horizon} {pset.name}: ours {headline}, 3rd pass")
+    third = _time_headline(pset, robot, cfg, headline)
+    slower = np.maximum(second, third)
+    for key, t in times.items():
+        anchors[key]["bracket"] = _ratios_against(t, slower)
+        anchors[key]["bracket"]["ours_third_median_us"] = float(np.median(third))
 
 
 def run_set(name: str, label: str, robot: str, params: np.ndarray, cfg: HardConfig,
@@ -195,8 +240,9 @@ def run_set(name: str, label: str, robot: str, params: np.ndarray, cfg: HardConf
     ours, per = _ours(pset, robot, cfg, u_ref, progress, recorded=recorded)
     headline = "exact/warm/hot" if recorded else "exact/cold/hot"
     anchors = _anchors(pset, cfg, u_ref, progress, recorded=recorded)
-    ours[headline + "/after"], slower = _ours_again(pset, robot, cfg, headline, per[headline], progress)
+    ours[headline + "/after"], slower, second = _ours_again(pset, robot, cfg, headline, per[headline], progress)
     _add_ratios(anchors, slower)
+    _bracket(pset, robot, cfg, headline, anchors, second, progress)
     pset.drop_qps()
     return {"label": label, "robot": robot, "recorded": recorded, "n_problems": len(pset), "headline": headline,
             "meta": meta or {}, "ours": ours, "anchors": anchors}
@@ -262,16 +308,32 @@ def closed_loop_check(progress: Callable[[str], None]) -> dict:
 
 
 # ------------------------------------------------------------------ targets
-def _fastest(anchors: dict, ratio: str) -> tuple[str, dict] | None:
-    """The anchor with the smallest ``ratio`` (its time over ours on the same problems); the
-    CasADi HPIPM plugin is shown but not an anchor (native HPIPM is)."""
+def _ratio(e: dict, ratio: str, bracketed: bool = True) -> float:
+    """An anchor's ``ratio``: the bracketed one (timed between two of our passes) where there is one."""
+    return e["bracket"][ratio] if bracketed and "bracket" in e else e[ratio]
+
+
+def _fastest(anchors: dict, ratio: str, bracketed: bool = True) -> tuple[str, dict] | None:
+    """The anchor with the smallest ``ratio`` (its time over ours on the same problems; the
+    bracketed figure where there is one, see :func:`_bracket`); the CasADi HPIPM plugin is
+    shown but not an anchor (native HPIPM is)."""
     best = None
     for key, e in anchors.items():
         if "error" in e or key.startswith("hpipm/") or e["not_solved"] > 0.5 * e["n_problems"]:
             continue
-        if best is None or e[ratio] < best[1][ratio]:
+        if best is None or _ratio(e, ratio, bracketed) < _ratio(best[1], ratio, bracketed):
             best = (key, e)
     return best
+
+
+def _anchor_text(key: str, e: dict, stat: str, ratio: str) -> str:
+    """'key t us (r x)', with the bracketed timing when there is one."""
+    text = f"{key} {_f(e[stat])} us ({e[ratio]:.1f}x)"
+    b = e.get("bracket")
+    if b:
+        text += (f", again between our 2nd and 3rd passes {_f(b[stat])} us against our {_f(b['ours_' + stat[:-3] + '_us_same'])}"
+                 f" us ({b[ratio]:.1f}x)")
+    return text
 
 
 def _ours_for_ratios(r: dict) -> tuple[dict, str]:
@@ -289,11 +351,11 @@ def _speed_target(add: Callable[[str, bool | None, str], None], n: str, name: st
     bm, bp = _fastest(r["anchors"], "ratio_median"), _fastest(r["anchors"], "ratio_p99")
     if not bm or not bp:
         return
-    met = bm[1]["ratio_median"] >= 3 and bp[1]["ratio_p99"] >= 3
+    met = _ratio(bm[1], "ratio_median") >= 3 and _ratio(bp[1], "ratio_p99") >= 3
     add(f"hard: update >= 3x faster than the fastest anchor at median and p99 ({name}, N = {n})", met,
-        f"ours {what} {o['median_us']:.1f} / p99 {o['p99_us']:.1f} us; fastest at the median {bm[0]} "
-        f"{bm[1]['median_us']:.1f} us ({bm[1]['ratio_median']:.1f}x), at p99 {bp[0]} {bp[1]['p99_us']:.1f} us "
-        f"({bp[1]['ratio_p99']:.1f}x)")
+        f"ours {what} {o['median_us']:.1f} / p99 {o['p99_us']:.1f} us; fastest at the median "
+        f"{_anchor_text(bm[0], bm[1], 'median_us', 'ratio_median')}; at p99 "
+        f"{_anchor_text(bp[0], bp[1], 'p99_us', 'ratio_p99')}")
 
 
 def evaluate(hard: dict) -> list[dict]:
@@ -328,12 +390,12 @@ def evaluate(hard: dict) -> list[dict]:
                 u = ours["exact/cold/hot"]["update"]
                 bp = _fastest(r["anchors"], "ratio_p99")
                 detail = (f"ours cold max {u['max_us']:.0f} us, p99 {u['p99_us']:.0f} us; fastest anchor at p99 "
-                          f"{bp[0]} {bp[1]['p99_us']:.0f} us ({bp[1]['ratio_p99']:.1f}x)" if bp else "")
+                          f"{_anchor_text(bp[0], bp[1], 'p99_us', 'ratio_p99')}" if bp else "")
                 if n == "10":
                     add("hard: random hard set N = 10 max < 600 us", u["max_us"] < 600, detail)
                     if bp:
                         add("hard: random hard set N = 10 p99 >= 6x faster than the best anchor's p99",
-                            bp[1]["ratio_p99"] >= 6, detail)
+                            _ratio(bp[1], "ratio_p99") >= 6, detail)
                 else:
                     add(f"(info) random hard set N = {n}", None, detail)
     cl = hard.get("closed_loop")
@@ -388,7 +450,11 @@ def render(hard: dict) -> list[str]:
              "DAQP and HPIPM) do not have that bias. The machine's speed drifts over minutes (other "
              "tenants), so our headline is timed twice, before and after the set's anchors; *2nd pass*: the "
              "second pass's median and its ratio to the first. The ratios to the anchors take, per problem, the "
-             "slower of our two passes.", ""]
+             "slower of our two passes. The two fastest anchors at the median and the two at the p99 are then timed "
+             "once more, right after our second pass and followed by our third (seconds apart, so the drift over "
+             "minutes cancels): the targets use these bracketed ratios, against the slower of our 2nd and 3rd "
+             "passes per problem (*b* in the fastest-anchor columns; *1st*: the anchor's first timing against our "
+             "first two passes).", ""]
     for n, sets in sorted(hard.get("horizons", {}).items(), key=lambda kv: int(kv[0])):
         lines += [f"### N = {n}", "",
                   "| set | problems | active | sizes | ours warm hot med / p99 / max | ours cold hot med / p99 / max | "
@@ -444,6 +510,18 @@ def _dense_table(hard: dict) -> list[str]:
     return lines + [""]
 
 
+def _fastest_cell(best: tuple[str, dict] | None, stat: str, ratio: str) -> str:
+    """Summary cell of the fastest anchor: its figure and ratio (the bracketed one, marked *b*,
+    where there is one)."""
+    if not best:
+        return "-"
+    key, e = best
+    b = e.get("bracket")
+    if b:
+        return f"{_f(b[stat])} {key} ({b[ratio]:.1f}x b; 1st {_f(e[stat])}, {e[ratio]:.1f}x)"
+    return f"{_f(e[stat])} {key} ({e[ratio]:.1f}x)"
+
+
 def _summary_row(name: str, r: dict) -> str:
     o = r["ours"]
     cold = o["exact/cold/hot"]
@@ -462,8 +540,8 @@ def _summary_row(name: str, r: dict) -> str:
     iters = f"{cold['iterations_total']} / {warm['iterations_total'] if warm else '-'}"
     ev = "exact/warm/evict" if r["recorded"] else "exact/cold/evict"
     bm, bp = _fastest(r["anchors"], "ratio_median"), _fastest(r["anchors"], "ratio_p99")
-    fm = f"{_f(bm[1]['median_us'])} {bm[0]} ({bm[1]['ratio_median']:.1f}x)" if bm else "-"
-    fp = f"{_f(bp[1]['p99_us'])} {bp[0]} ({bp[1]['ratio_p99']:.1f}x)" if bp else "-"
+    fm = _fastest_cell(bm, "median_us", "ratio_median")
+    fp = _fastest_cell(bp, "p99_us", "ratio_p99")
     after = o.get(r["headline"] + "/after")
     second = f"{_f(after['update']['median_us'])} ({after['drift_median']:.2f})" if after else "-"
     return (f"| {name} | {r['n_problems']} | {act['share'] * 100:.0f} % | {act['size_median']:.0f} / {act['size_max']} | "

@@ -140,3 +140,32 @@ def test_targets_listed(results):
         speed = [t for t in run.evaluate_targets(scaled) if "faster" in t["target"] and "N = 10" in t["target"]]
         assert len(speed) >= 3
         assert all(t["met"] is expected for t in speed), (factor, speed)
+
+
+def _anchor_entry(median: float, p99: float, ours_median: float, ours_p99: float) -> dict:
+    return {"median_us": median, "p99_us": p99, "n_problems": 10, "not_solved": 0,
+            "ratio_median": median / ours_median, "ratio_p99": p99 / ours_p99}
+
+
+def test_hard_targets_use_the_bracketed_anchor_timing():
+    """The speed verdict takes an anchor's bracketed ratio (timed between two of our passes)
+    where it has one, and then the fastest anchor can change."""
+    from mpcgen.bench import hard
+
+    anchors = {"daqp/reduced/cold": _anchor_entry(40.0, 80.0, 10.0, 20.0),  # 4x / 4x at the 1st timing
+               "piqp/reduced/cold": _anchor_entry(35.0, 100.0, 10.0, 20.0)}  # 3.5x / 5x
+    assert hard._fastest(anchors, "ratio_median")[0] == "piqp/reduced/cold"
+    # re-timed beside our 2nd and 3rd passes, daqp is the faster one: 2.5x
+    anchors["daqp/reduced/cold"]["bracket"] = {"median_us": 30.0, "p99_us": 60.0, "ratio_median": 2.5,
+                                               "ratio_p99": 2.5, "ours_median_us_same": 12.0,
+                                               "ours_p99_us_same": 24.0}
+    key, e = hard._fastest(anchors, "ratio_median")
+    assert key == "daqp/reduced/cold" and hard._ratio(e, "ratio_median") == 2.5
+    assert hard._fastest(anchors, "ratio_median", bracketed=False)[0] == "piqp/reduced/cold"
+    ours = {"update": {"median_us": 10.0, "p99_us": 20.0, "max_us": 30.0}}
+    r = {"headline": "exact/cold/hot", "recorded": False, "anchors": anchors,
+         "ours": {"exact/cold/hot": ours}}
+    out = hard.evaluate({"horizons": {"16": {"random_hard": r}}, "binding_share": 0.1})
+    speed = [t for t in out if t["target"].startswith("hard: update >= 3x")]
+    assert len(speed) == 1 and speed[0]["met"] is False  # 2.5x bracketed, though 3.5x and 4x at the 1st timing
+    assert "against our 12.0 us (2.5x)" in speed[0]["detail"]
