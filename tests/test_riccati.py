@@ -132,3 +132,28 @@ def test_auto_factorization_by_horizon(tmp_path):
     out = tmp_path / "cli"
     assert cli.main(["generate", "--horizon", str(short), "--out", str(out)]) == 0
     assert not (out / f"mini_cheetah_n{short}_riccati.c").exists()
+
+
+@pytest.mark.parametrize("scalar,sanitize", [("double", False), ("float", False), ("double", True)],
+                         ids=["double", "float", "double-asan-ubsan"])
+def test_riccati_against_independent_dense_h(scalar, sanitize):
+    """tests/c/test_riccati.c: multiply, factor and solve against a dense H built from the
+    dynamics' unit responses, with the generated models' block-diagonal F and with a dense F
+    (a path the generated models never take) and dense B, alpha down to MIT's 4e-5; once
+    under ASan + UBSan."""
+    import cbuild
+
+    defines = {"MPCG_N": "4", "MPCG_N_FEET_SETS": "1", "MPCG_NX": "13", "MPCG_NU_STEP": "12"}
+    if scalar == "float":
+        defines["MPCG_USE_FLOAT"] = None
+    san = ("-O1", "-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g") if sanitize else ()
+    cflags = (*cbuild.STRICT_FLAGS[:-1], *san) if sanitize else cbuild.STRICT_FLAGS
+    res = cbuild.run_c_program([cbuild.REPO / "tests" / "c" / "test_riccati.c", cbuild.CSRC / "mpcg_riccati.c"],
+                               name=f"test_riccati_{scalar}{'_san' if sanitize else ''}", defines=defines,
+                               cflags=cflags, ldflags=(*san[1:2], "-lm"))
+    print(res.stdout)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "runtime error" not in res.stderr
+    lines = [ln for ln in res.stdout.splitlines() if ln.startswith("case")]
+    assert len(lines) == 40 and sum("dense F" in ln for ln in lines) == 20
+    assert res.stdout.rstrip().endswith("ok (0 failed)")
