@@ -955,35 +955,43 @@ static void exact_residuals(const exact_prob *p, const mini_cheetah_n10_real *z,
 }
 
 /** 1 if z may be reported as solved: finite residuals and every row within
- *  MINI_CHEETAH_N10_EXACT_TOL_SOLVED (see mini_cheetah_n10_internal.h) as a distance. */
+ *  MINI_CHEETAH_N10_EXACT_TOL_SOLVED (see mini_cheetah_n10_internal.h) as a distance; res[0..1] =
+ *  exact_residuals' raw
+ *  and distance (the report reuses them). */
 static int exact_accept(const exact_prob *p, const mini_cheetah_n10_real *z,
-                        mini_cheetah_n10_real tol_primal)
+                        mini_cheetah_n10_real tol_primal,
+                        mini_cheetah_n10_real *res)
 {
-    mini_cheetah_n10_real raw, dist, fmax = 1;
+    mini_cheetah_n10_real fmax = 1;
     int k;
     for (k = 0; k < p->m; ++k) {
         fmax = (p->fmax[k] > fmax) ? p->fmax[k] : fmax;
     }
-    exact_residuals(p, z, &raw, &dist);
-    return exact_is_finite(raw) && dist <= MINI_CHEETAH_N10_EXACT_TOL_SOLVED(tol_primal, fmax);
+    exact_residuals(p, z, &res[0], &res[1]);
+    return exact_is_finite(res[0]) && res[1] <= MINI_CHEETAH_N10_EXACT_TOL_SOLVED(tol_primal, fmax);
 }
 
 /** Fills info's residuals and objective for the returned z (rows of the active set, and
- *  the row being added when the budget ran out, pend_id >= 0, with its multiplier). */
+ *  the row being added when the budget ran out, pend_id >= 0, with its multiplier);
+ *  res: exact_residuals' raw and distance at z if already computed (exact_accept), else
+ *  res[0] < 0. */
 static void exact_report(mini_cheetah_n10_exact_work *w, const exact_prob *pr,
                          int compute_residuals,
                          const mini_cheetah_n10_real *H, const mini_cheetah_n10_real *g,
                              const mini_cheetah_n10_real *z,
-                         int pend_id, mini_cheetah_n10_real pend_lam,
+                         int pend_id, mini_cheetah_n10_real pend_lam, mini_cheetah_n10_real *res,
                              mini_cheetah_n10_exact_info *info)
 {
     const exact_prob prob = *pr;
     const int nv = prob.nv;
     int i, j;
-    mini_cheetah_n10_real pres, pdist;
-    exact_residuals(&prob, z, &pres, &pdist);
+    /* not computed yet (a NaN residual is recomputed too)
+     * */
+    if (!(res[0] >= (mini_cheetah_n10_real)0)) {
+        exact_residuals(&prob, z, &res[0], &res[1]);
+    }
     info->n_active = w->n_active;
-    info->primal_residual = pres;
+    info->primal_residual = res[0];
     if (compute_residuals) {
         /* step <- H z; wp <- H z + g - N^T lambda. */
         mini_cheetah_n10_real dres = 0, obj = 0;
@@ -1352,7 +1360,7 @@ static int exact_add_row(mini_cheetah_n10_exact_work *w, const exact_prob *prob,
  * Returns the final status. */
 static int exact_finish(mini_cheetah_n10_exact_work *w, const exact_prob *prob,
                         mini_cheetah_n10_real tol_primal,
-                        int status, mini_cheetah_n10_real *z)
+                        int status, mini_cheetah_n10_real *z, mini_cheetah_n10_real *res)
 {
     const int nv = prob->nv;
     int i, bad = 0;
@@ -1371,7 +1379,7 @@ static int exact_finish(mini_cheetah_n10_exact_work *w, const exact_prob *prob,
             z[i] = 0;
         }
     }
-    if (status == MINI_CHEETAH_N10_EXACT_SOLVED && !exact_accept(prob, z, tol_primal)) {
+    if (status == MINI_CHEETAH_N10_EXACT_SOLVED && !exact_accept(prob, z, tol_primal, res)) {
         status = MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR; /* the answer does not satisfy every row */
     }
     if (status == MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR) {
@@ -1398,6 +1406,7 @@ static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr,
     int iter, status = MINI_CHEETAH_N10_EXACT_SOLVED;
     int pend_id = -1;          /* row being added when the budget ran out */
     mini_cheetah_n10_real pend_lam = 0;
+    mini_cheetah_n10_real res[2] = {-1, -1}; /* primal residual (raw, distance) at the returned z */
 
     iter = exact_start(w, &prob, g, &set, z);
     /* ---- dual active-set loop: pick the most violated row, add it ---- */
@@ -1415,9 +1424,9 @@ static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr,
             break;
         }
     }
-    status = exact_finish(w, &prob, set.tol_primal, status, z);
+    status = exact_finish(w, &prob, set.tol_primal, status, z, res);
     if (info != 0) {
-        exact_report(w, &prob, set.compute_residuals, H, g, z, pend_id, pend_lam, info);
+        exact_report(w, &prob, set.compute_residuals, H, g, z, pend_id, pend_lam, res, info);
         info->status = status;
         info->iterations = iter;
     }

@@ -919,31 +919,36 @@ static void exact_residuals(const exact_prob *p, const mpcg_real *z, mpcg_real *
 }
 
 /** 1 if z may be reported as solved: finite residuals and every row within
- *  MPCG_EXACT_TOL_SOLVED (see mpcg_exact.h) as a distance. */
-static int exact_accept(const exact_prob *p, const mpcg_real *z, mpcg_real tol_primal)
+ *  MPCG_EXACT_TOL_SOLVED (see mpcg_exact.h) as a distance; res[0..1] = exact_residuals' raw
+ *  and distance (the report reuses them). */
+static int exact_accept(const exact_prob *p, const mpcg_real *z, mpcg_real tol_primal,
+                        mpcg_real *res)
 {
-    mpcg_real raw, dist, fmax = 1;
+    mpcg_real fmax = 1;
     int k;
     for (k = 0; k < p->m; ++k) {
         fmax = (p->fmax[k] > fmax) ? p->fmax[k] : fmax;
     }
-    exact_residuals(p, z, &raw, &dist);
-    return exact_is_finite(raw) && dist <= MPCG_EXACT_TOL_SOLVED(tol_primal, fmax);
+    exact_residuals(p, z, &res[0], &res[1]);
+    return exact_is_finite(res[0]) && res[1] <= MPCG_EXACT_TOL_SOLVED(tol_primal, fmax);
 }
 
 /** Fills info's residuals and objective for the returned z (rows of the active set, and
- *  the row being added when the budget ran out, pend_id >= 0, with its multiplier). */
+ *  the row being added when the budget ran out, pend_id >= 0, with its multiplier);
+ *  res: exact_residuals' raw and distance at z if already computed (exact_accept), else
+ *  res[0] < 0. */
 static void exact_report(mpcg_exact_work *w, const exact_prob *pr, int compute_residuals,
                          const mpcg_real *H, const mpcg_real *g, const mpcg_real *z,
-                         int pend_id, mpcg_real pend_lam, mpcg_exact_info *info)
+                         int pend_id, mpcg_real pend_lam, mpcg_real *res, mpcg_exact_info *info)
 {
     const exact_prob prob = *pr;
     const int nv = prob.nv;
     int i, j;
-    mpcg_real pres, pdist;
-    exact_residuals(&prob, z, &pres, &pdist);
+    if (!(res[0] >= (mpcg_real)0)) { /* not computed yet (a NaN residual is recomputed too) */
+        exact_residuals(&prob, z, &res[0], &res[1]);
+    }
     info->n_active = w->n_active;
-    info->primal_residual = pres;
+    info->primal_residual = res[0];
     if (compute_residuals) {
         /* step <- H z; wp <- H z + g - N^T lambda. */
         mpcg_real dres = 0, obj = 0;
@@ -1293,7 +1298,7 @@ static int exact_add_row(mpcg_exact_work *w, const exact_prob *prob, int max_ite
  * zero a non-finite z, check every row, and keep the active set for the next warm start.
  * Returns the final status. */
 static int exact_finish(mpcg_exact_work *w, const exact_prob *prob, mpcg_real tol_primal,
-                        int status, mpcg_real *z)
+                        int status, mpcg_real *z, mpcg_real *res)
 {
     const int nv = prob->nv;
     int i, bad = 0;
@@ -1312,7 +1317,7 @@ static int exact_finish(mpcg_exact_work *w, const exact_prob *prob, mpcg_real to
             z[i] = 0;
         }
     }
-    if (status == MPCG_EXACT_SOLVED && !exact_accept(prob, z, tol_primal)) {
+    if (status == MPCG_EXACT_SOLVED && !exact_accept(prob, z, tol_primal, res)) {
         status = MPCG_EXACT_NUMERICAL_ERROR; /* the answer does not satisfy every row */
     }
     if (status == MPCG_EXACT_NUMERICAL_ERROR) {
@@ -1337,6 +1342,7 @@ static int exact_core(mpcg_exact_work *w, const exact_prob *pr, const mpcg_real 
     int iter, status = MPCG_EXACT_SOLVED;
     int pend_id = -1;          /* row being added when the budget ran out */
     mpcg_real pend_lam = 0;
+    mpcg_real res[2] = {-1, -1}; /* primal residual (raw, distance) at the returned z */
 
     iter = exact_start(w, &prob, g, &set, z);
     /* ---- dual active-set loop: pick the most violated row, add it ---- */
@@ -1354,9 +1360,9 @@ static int exact_core(mpcg_exact_work *w, const exact_prob *pr, const mpcg_real 
             break;
         }
     }
-    status = exact_finish(w, &prob, set.tol_primal, status, z);
+    status = exact_finish(w, &prob, set.tol_primal, status, z, res);
     if (info != 0) {
-        exact_report(w, &prob, set.compute_residuals, H, g, z, pend_id, pend_lam, info);
+        exact_report(w, &prob, set.compute_residuals, H, g, z, pend_id, pend_lam, res, info);
         info->status = status;
         info->iterations = iter;
     }
