@@ -309,14 +309,16 @@ def closed_loop_check(progress: Callable[[str], None]) -> dict:
 
 # ------------------------------------------------------------------ targets
 def _ratio(e: dict, ratio: str, bracketed: bool = True) -> float:
-    """An anchor's ``ratio``: the bracketed one (timed between two of our passes) where there is one."""
-    return e["bracket"][ratio] if bracketed and "bracket" in e else e[ratio]
+    """An anchor's ``ratio``; where it was also timed between two of our passes, the smaller
+    of its two ratios (an anchor's own timings differ by up to 2x here, so a verdict holds
+    only when both agree)."""
+    return min(e[ratio], e["bracket"][ratio]) if bracketed and "bracket" in e else e[ratio]
 
 
 def _fastest(anchors: dict, ratio: str, bracketed: bool = True) -> tuple[str, dict] | None:
-    """The anchor with the smallest ``ratio`` (its time over ours on the same problems; the
-    bracketed figure where there is one, see :func:`_bracket`); the CasADi HPIPM plugin is
-    shown but not an anchor (native HPIPM is)."""
+    """The anchor with the smallest ``ratio`` (its time over ours on the same problems; with
+    ``bracketed``, :func:`_ratio`'s smaller of two timings where there are two, see
+    :func:`_bracket`); the CasADi HPIPM plugin is shown but not an anchor (native HPIPM is)."""
     best = None
     for key, e in anchors.items():
         if "error" in e or key.startswith("hpipm/") or e["not_solved"] > 0.5 * e["n_problems"]:
@@ -347,6 +349,8 @@ def _ours_for_ratios(r: dict) -> tuple[dict, str]:
 
 
 def _speed_target(add: Callable[[str, bool | None, str], None], n: str, name: str, r: dict) -> None:
+    """The >= 3x target of one set: the fastest anchor at the median and at the p99 by
+    :func:`_ratio` (the smaller of an anchor's two ratios where it was timed twice)."""
     o, what = _ours_for_ratios(r)
     bm, bp = _fastest(r["anchors"], "ratio_median"), _fastest(r["anchors"], "ratio_p99")
     if not bm or not bp:
@@ -451,10 +455,11 @@ def render(hard: dict) -> list[str]:
              "tenants), so our headline is timed twice, before and after the set's anchors; *2nd pass*: the "
              "second pass's median and its ratio to the first. The ratios to the anchors take, per problem, the "
              "slower of our two passes. The two fastest anchors at the median and the two at the p99 are then timed "
-             "once more, right after our second pass and followed by our third (seconds apart, so the drift over "
-             "minutes cancels): the targets use these bracketed ratios, against the slower of our 2nd and 3rd "
-             "passes per problem (*b* in the fastest-anchor columns; *1st*: the anchor's first timing against our "
-             "first two passes).", ""]
+             "once more, right after our second pass and followed by our third (seconds apart: *b* in the "
+             "fastest-anchor columns, against the slower of our 2nd and 3rd passes per problem; *1st*: the "
+             "anchor's first timing against the slower of our first two). An anchor's two timings can differ by "
+             "up to 2x while ours stay within a few per cent, so the targets take the smaller of its two ratios: "
+             "a verdict holds only when both timings agree.", ""]
     for n, sets in sorted(hard.get("horizons", {}).items(), key=lambda kv: int(kv[0])):
         lines += [f"### N = {n}", "",
                   "| set | problems | active | sizes | ours warm hot med / p99 / max | ours cold hot med / p99 / max | "
@@ -511,14 +516,14 @@ def _dense_table(hard: dict) -> list[str]:
 
 
 def _fastest_cell(best: tuple[str, dict] | None, stat: str, ratio: str) -> str:
-    """Summary cell of the fastest anchor: its figure and ratio (the bracketed one, marked *b*,
-    where there is one)."""
+    """Summary cell of the fastest anchor: its figure and ratio; where it was timed twice, both
+    (*1st*; *b*: between our 2nd and 3rd passes), the verdict taking the smaller ratio."""
     if not best:
         return "-"
     key, e = best
     b = e.get("bracket")
     if b:
-        return f"{_f(b[stat])} {key} ({b[ratio]:.1f}x b; 1st {_f(e[stat])}, {e[ratio]:.1f}x)"
+        return f"{key} 1st {_f(e[stat])} ({e[ratio]:.1f}x), b {_f(b[stat])} ({b[ratio]:.1f}x)"
     return f"{_f(e[stat])} {key} ({e[ratio]:.1f}x)"
 
 

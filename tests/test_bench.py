@@ -169,3 +169,14 @@ def test_hard_targets_use_the_bracketed_anchor_timing():
     speed = [t for t in out if t["target"].startswith("hard: update >= 3x")]
     assert len(speed) == 1 and speed[0]["met"] is False  # 2.5x bracketed, though 3.5x and 4x at the 1st timing
     assert "against our 12.0 us (2.5x)" in speed[0]["detail"]
+    # the other way round: a slower second timing (6x) does not lift the 1st timing's 3.5x ...
+    anchors["piqp/reduced/cold"]["bracket"] = dict(anchors["daqp/reduced/cold"]["bracket"], ratio_median=6.0,
+                                                   ratio_p99=6.0)
+    anchors["daqp/reduced/cold"]["bracket"].update(ratio_median=6.0, ratio_p99=6.0)
+    assert hard._ratio(anchors["piqp/reduced/cold"], "ratio_median") == 3.5
+    out = hard.evaluate({"horizons": {"16": {"random_hard": r}}, "binding_share": 0.1})
+    speed = [t for t in out if t["target"].startswith("hard: update >= 3x")]
+    assert speed[0]["met"] is True  # ... and with 3.5x (piqp, median) and 4x (daqp, p99) at worst, the target holds
+    anchors["piqp/reduced/cold"]["ratio_median"] = 2.9
+    out = hard.evaluate({"horizons": {"16": {"random_hard": r}}, "binding_share": 0.1})
+    assert [t for t in out if t["target"].startswith("hard: update >= 3x")][0]["met"] is False
