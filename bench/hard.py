@@ -163,11 +163,14 @@ def _add_ratios(anchors: dict, ours_update: np.ndarray) -> None:
     for e in anchors.values():
         if "error" in e:
             continue
-        ours_k = ours_update[: e["n_problems"]]
-        e["ours_median_us_same"] = float(np.median(ours_k))
-        e["ours_p99_us_same"] = float(np.percentile(ours_k, 99))
-        e["ratio_median"] = e["median_us"] / e["ours_median_us_same"]
-        e["ratio_p99"] = e["p99_us"] / e["ours_p99_us_same"]
+        e.update(_ratio_fields(e["median_us"], e["p99_us"], ours_update[: e["n_problems"]]))
+
+
+def _ratio_fields(median_us: float, p99_us: float, ours_k: np.ndarray) -> dict:
+    """An anchor's median and p99 over ours on the same problems (``ours_k``)."""
+    med, p99 = float(np.median(ours_k)), float(np.percentile(ours_k, 99))
+    return {"ours_median_us_same": med, "ours_p99_us_same": p99,
+            "ratio_median": median_us / med, "ratio_p99": p99_us / p99}
 
 
 def _time_headline(pset: ProblemSet, robot: str, cfg: HardConfig, headline: str) -> np.ndarray:
@@ -191,20 +194,17 @@ def _ours_again(pset: ProblemSet, robot: str, cfg: HardConfig, headline: str, fi
 
 def _ratios_against(t: np.ndarray, ours: np.ndarray) -> dict:
     """An anchor's per-problem times ``t`` against ours on the same (first) problems."""
-    ours_k = ours[: t.size]
-    med, p99 = float(np.median(ours_k)), float(np.percentile(ours_k, 99))
     stats = time_stats(t)
     return {"median_us": stats["median_us"], "p99_us": stats["p99_us"], "n_problems": int(t.size),
-            "ours_median_us_same": med, "ours_p99_us_same": p99,
-            "ratio_median": stats["median_us"] / med, "ratio_p99": stats["p99_us"] / p99}
+            **_ratio_fields(stats["median_us"], stats["p99_us"], ours[: t.size])}
 
 
 def _bracket(pset: ProblemSet, robot: str, cfg: HardConfig, headline: str, anchors: dict, second: np.ndarray,
              progress: Callable[[str], None]) -> None:
     """The two fastest anchors at the median and at the p99 timed again right after our second
     pass, then ours a third time: each such anchor gets ``bracket``, its ratios against the
-    slower of our two passes around it, seconds apart (the machine's drift over minutes
-    cancels; per problem the slower of ours still counts)."""
+    slower of our two passes around it, seconds apart (per problem the slower of ours);
+    :func:`_ratio` then takes the smaller of an anchor's two ratios."""
     keys: list[str] = []
     for ratio in ("ratio_median", "ratio_p99"):
         rest = dict(anchors)

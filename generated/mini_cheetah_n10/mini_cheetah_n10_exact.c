@@ -775,7 +775,7 @@ static mini_cheetah_n10_real exact_distance(const exact_prob *p, int id,
     return ((id % MINI_CHEETAH_N10_EXACT_ROWS) < 4) ? v * p->pscale : v;
 }
 
-/** 1 if @p id is already in guess[0..n) or active. */
+/** 1 if @p id is already in guess[0..n) (round 0 runs before any row is active). */
 static int exact_guessed(const mini_cheetah_n10_exact_work *w, int id, int n)
 {
     int i;
@@ -784,7 +784,7 @@ static int exact_guessed(const mini_cheetah_n10_exact_work *w, int id, int n)
             return 1;
         }
     }
-    return (w->amask[id / MINI_CHEETAH_N10_EXACT_ROWS] >> (id % MINI_CHEETAH_N10_EXACT_ROWS)) & 1;
+    return 0;
 }
 
 /* Warm start, round 0's neighbours (see mini_cheetah_n10_exact_set_feet()): for each row in
@@ -954,42 +954,35 @@ static void exact_residuals(const exact_prob *p, const mini_cheetah_n10_real *z,
     *dist = pdist;
 }
 
-/** 1 if z may be reported as solved: finite residuals and every row within
- *  MINI_CHEETAH_N10_EXACT_TOL_SOLVED (see mini_cheetah_n10_internal.h) as a distance; res[0..1] =
- *  exact_residuals' raw
- *  and distance (the report reuses them). */
-static int exact_accept(const exact_prob *p, const mini_cheetah_n10_real *z,
-                        mini_cheetah_n10_real tol_primal,
-                        mini_cheetah_n10_real *res)
+/** 1 if z may be reported as solved, from its residuals res (exact_residuals' raw and
+ *  distance): finite, and every row within MINI_CHEETAH_N10_EXACT_TOL_SOLVED (see
+ *  mini_cheetah_n10_internal.h) as a
+ *  distance. */
+static int exact_accept(const exact_prob *p, const mini_cheetah_n10_real *res,
+                        mini_cheetah_n10_real tol_primal)
 {
     mini_cheetah_n10_real fmax = 1;
     int k;
     for (k = 0; k < p->m; ++k) {
         fmax = (p->fmax[k] > fmax) ? p->fmax[k] : fmax;
     }
-    exact_residuals(p, z, &res[0], &res[1]);
     return exact_is_finite(res[0]) && res[1] <= MINI_CHEETAH_N10_EXACT_TOL_SOLVED(tol_primal, fmax);
 }
 
 /** Fills info's residuals and objective for the returned z (rows of the active set, and
- *  the row being added when the budget ran out, pend_id >= 0, with its multiplier);
- *  res: exact_residuals' raw and distance at z if already computed (exact_accept), else
- *  res[0] < 0. */
+ *  the row being added when the budget ran out, pend_id >= 0, with its multiplier); res:
+ *  z's primal residuals (exact_finish). */
 static void exact_report(mini_cheetah_n10_exact_work *w, const exact_prob *pr,
                          int compute_residuals,
                          const mini_cheetah_n10_real *H, const mini_cheetah_n10_real *g,
                              const mini_cheetah_n10_real *z,
-                         int pend_id, mini_cheetah_n10_real pend_lam, mini_cheetah_n10_real *res,
-                             mini_cheetah_n10_exact_info *info)
+                         int pend_id, mini_cheetah_n10_real pend_lam,
+                             const mini_cheetah_n10_real *res,
+                         mini_cheetah_n10_exact_info *info)
 {
     const exact_prob prob = *pr;
     const int nv = prob.nv;
     int i, j;
-    /* not computed yet (a NaN residual is recomputed too)
-     * */
-    if (!(res[0] >= (mini_cheetah_n10_real)0)) {
-        exact_residuals(&prob, z, &res[0], &res[1]);
-    }
     info->n_active = w->n_active;
     info->primal_residual = res[0];
     if (compute_residuals) {
@@ -1356,8 +1349,8 @@ static int exact_add_row(mini_cheetah_n10_exact_work *w, const exact_prob *prob,
 }
 
 /* Finish and refine: recompute z from the multipliers (removes drift) and refine once,
- * zero a non-finite z, check every row, and keep the active set for the next warm start.
- * Returns the final status. */
+ * zero a non-finite z, check every row (z's primal residuals into res[0..1]: raw, distance),
+ * and keep the active set for the next warm start. Returns the final status. */
 static int exact_finish(mini_cheetah_n10_exact_work *w, const exact_prob *prob,
                         mini_cheetah_n10_real tol_primal,
                         int status, mini_cheetah_n10_real *z, mini_cheetah_n10_real *res)
@@ -1379,7 +1372,8 @@ static int exact_finish(mini_cheetah_n10_exact_work *w, const exact_prob *prob,
             z[i] = 0;
         }
     }
-    if (status == MINI_CHEETAH_N10_EXACT_SOLVED && !exact_accept(prob, z, tol_primal, res)) {
+    exact_residuals(prob, z, &res[0], &res[1]);
+    if (status == MINI_CHEETAH_N10_EXACT_SOLVED && !exact_accept(prob, res, tol_primal)) {
         status = MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR; /* the answer does not satisfy every row */
     }
     if (status == MINI_CHEETAH_N10_EXACT_NUMERICAL_ERROR) {
@@ -1406,7 +1400,7 @@ static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr,
     int iter, status = MINI_CHEETAH_N10_EXACT_SOLVED;
     int pend_id = -1;          /* row being added when the budget ran out */
     mini_cheetah_n10_real pend_lam = 0;
-    mini_cheetah_n10_real res[2] = {-1, -1}; /* primal residual (raw, distance) at the returned z */
+    mini_cheetah_n10_real res[2]; /* primal residuals (raw, distance) of the returned z */
 
     iter = exact_start(w, &prob, g, &set, z);
     /* ---- dual active-set loop: pick the most violated row, add it ---- */
