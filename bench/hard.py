@@ -42,6 +42,9 @@ TOLERANCES = {
 }
 #: a set is "binding" when at least this share of its problems has an active constraint
 BINDING_SHARE = 0.1
+#: the order sets are run, judged and shown in: the recorded sets as hard_sets lists them, then
+#: the random set (results.json stores them sorted by name, so its key order is not this)
+SET_ORDER = (*(h.name for h in hard_sets.HARD_SETS), "random_hard")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -284,6 +287,13 @@ def run_hard(cfg: HardConfig, progress: Callable[[str], None], horizons: tuple[i
     return out
 
 
+def set_items(sets: dict) -> list[tuple[str, dict]]:
+    """A horizon's sets in :data:`SET_ORDER` (unknown names after, sorted): the same order for
+    a fresh run and for ``--render-only`` on its results.json."""
+    rank = {name: i for i, name in enumerate(SET_ORDER)}
+    return sorted(sets.items(), key=lambda kv: (rank.get(kv[0], len(rank)), kv[0]))
+
+
 def closed_loop_check(progress: Callable[[str], None]) -> dict:
     """Item 6: the in-loop C time of the recorded 1 m/s trot against the same problems
     in the harness, hot and cold-cache (warm-started, as in the loop)."""
@@ -372,7 +382,7 @@ def evaluate(hard: dict) -> list[dict]:
     for n, sets in sorted(hard.get("horizons", {}).items(), key=lambda kv: int(kv[0])):
         if n not in ("10", "16"):
             continue
-        for name, r in sets.items():
+        for name, r in set_items(sets):
             _speed_target(add, n, name, r)
             ours = r["ours"]
             if r["recorded"]:
@@ -467,13 +477,13 @@ def render(hard: dict) -> list[str]:
                   "iterations cold / warm | 2nd pass med (2nd / 1st) | fastest anchor med (x) | "
                   "fastest anchor p99 (x) |",
                   "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-        for name, r in sets.items():
+        for name, r in set_items(sets):
             lines.append(_summary_row(name, r))
         keys = [f"{s}/{f}/{st}" for s, f, st in ANCHORS]
         lines += ["", f"Anchors at N = {n}: median / p99 us (problems solved of the set where the budget stopped "
                   "it; max |U - U_ref| N):", "",
                   "| set | " + " | ".join(keys) + " |", "|---|" + "---|" * len(keys)]
-        for name, r in sets.items():
+        for name, r in set_items(sets):
             cells = []
             for k in keys:
                 e = r["anchors"].get(k)
@@ -501,7 +511,7 @@ def _dense_table(hard: dict) -> list[str]:
              "faster).", "",
              "| N | set | start | stage-wise | dense | dense / stage-wise (median) | (p99) |", "|---|---|---|---|---|---|---|"]
     for n, sets in sorted(hard.get("horizons", {}).items(), key=lambda kv: int(kv[0])):
-        for name, r in sets.items():
+        for name, r in set_items(sets):
             for start in ("cold", "warm"):
                 pair = {e["factorization"]: e for e in (r["ours"].get(f"{v}/{start}/hot") for v in ("exact", "exact_alt"))
                         if e and "factorization" in e}

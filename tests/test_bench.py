@@ -180,3 +180,17 @@ def test_hard_targets_use_the_bracketed_anchor_timing():
     anchors["piqp/reduced/cold"]["ratio_median"] = 2.9
     out = hard.evaluate({"horizons": {"16": {"random_hard": r}}, "binding_share": 0.1})
     assert [t for t in out if t["target"].startswith("hard: update >= 3x")][0]["met"] is False
+
+
+def test_hard_sets_keep_their_order_through_results_json():
+    """A fresh run and ``--render-only`` list the hard sets in one order, though results.json
+    stores them sorted by name."""
+    from mpcgen.bench import hard
+
+    run_order = {name: i for i, name in enumerate(hard.SET_ORDER)}
+    stored = json.loads(run.dumps(run_order))
+    assert list(stored) != list(hard.SET_ORDER)  # sorted by name on disk
+    assert [k for k, _ in hard.set_items(stored)] == list(hard.SET_ORDER)
+    assert [k for k, _ in hard.set_items(run_order)] == list(hard.SET_ORDER)
+    extra = hard.set_items({**stored, "zz_new": 0, "aa_new": 0})
+    assert [k for k, _ in extra][-2:] == ["aa_new", "zz_new"]
