@@ -63,6 +63,7 @@ class HardConfig:
     evict_samples: int = 60  # cold-cache updates timed per set (an eviction costs ~0.1 s here)
     min_problems: int = 30
     closed_loop: bool = True
+    instruction_horizons: tuple[int, ...] = (10,)  # recorded sets counted per update under callgrind
 
 
 HARD_FULL = HardConfig()
@@ -100,6 +101,8 @@ def _ours(pset: ProblemSet, robot: str, cfg: HardConfig, u_ref: np.ndarray, prog
                  "not_solved": int(np.count_nonzero(r.status != 0)), "n_problems": len(pset),
                  "evict_bytes": evict, "factorization": spec.factorization.value}
             e.update({k: v for k, v in error_stats(r.u, u_ref).items() if k != "worst"})
+            if key == "exact/warm/hot":
+                e["guess"] = guess_quality(spec, pset.params, r.u)
             if key == "exact/cold/hot":
                 act = r.n_active[r.n_active > 0]
                 e["active"] = {"share": float(np.mean(r.n_active > 0)),
@@ -241,6 +244,8 @@ def run_set(name: str, label: str, robot: str, params: np.ndarray, cfg: HardConf
     progress(f"hard N={spec.horizon} {name}: reference (DAQP, reduced QP) on {len(pset)} problems")
     u_ref = np.stack([others.reference_u(pset.qp("reduced", i)) for i in range(len(pset))])
     ours, per = _ours(pset, robot, cfg, u_ref, progress, recorded=recorded)
+    if recorded:
+        _count_instructions(pset, robot, cfg, ours["exact/warm/hot"], progress)
     headline = "exact/warm/hot" if recorded else "exact/cold/hot"
     anchors = _anchors(pset, cfg, u_ref, progress, recorded=recorded)
     ours[headline + "/after"], slower, second = _ours_again(pset, robot, cfg, headline, per[headline], progress)
@@ -249,6 +254,69 @@ def run_set(name: str, label: str, robot: str, params: np.ndarray, cfg: HardConf
     pset.drop_qps()
     return {"label": label, "robot": robot, "recorded": recorded, "n_problems": len(pset), "headline": headline,
             "meta": meta or {}, "ours": ours, "anchors": anchors}
+
+
+#: a row counts as at its bound when its slack is below this (N; the answers hold 1e-9)
+ZERO_SLACK_N = 1e-7
+
+
+def zero_slack_rows(spec, params: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rows at their bound in the answers ``u`` (M, 12 N): (M, N, 4, 6) booleans, rows in
+    mpcg_exact's order (four pyramid faces, fz >= 0, fz <= f_max; a foot at f = 0 has five),
+    and the stance pattern (M, N, 4)."""
+    n, m = spec.horizon, params.shape[0]
+    off = spec.layout.offsets()
+    c0 = off["contacts"][0]
+    stance = params[:, c0:c0 + 4 * n].reshape(m, n, 4) > 0.5
+    mu = params[:, off["mu"][0]][:, None, None]
+    fmax = params[:, off["f_max"][0]][:, None, None]
+    f = u.reshape(m, n, 4, 3)
+    fx, fy, fz = f[..., 0], f[..., 1], f[..., 2]
+    slack = np.stack([mu * fz + fx, mu * fz - fx, mu * fz + fy, mu * fz - fy, fz, fmax - fz], axis=-1)
+    return (np.abs(slack) < ZERO_SLACK_N) & stance[..., None], stance
+
+
+def guess_quality(spec, params: np.ndarray, u: np.ndarray) -> dict:
+    """How far the warm start's guess is from each answer of a recorded sequence: the rows at
+    their bound in the previous answer, one step on (the MPC shift), against this answer's,
+    as the number of rows in one and not the other; statistics over the problems (after the
+    first) with a row at its bound; ``per_problem`` (all problems, 0 for the first)."""
+    rows, stance = zero_slack_rows(spec, params, u)
+    shifted = np.zeros_like(rows)
+    shifted[1:, :-1] = rows[:-1, 1:]
+    shifted &= stance[..., None]
+    off = (shifted ^ rows).reshape(len(params), -1).sum(axis=1)
+    off[0] = 0
+    binding = rows.reshape(len(params), -1).any(axis=1)
+    binding[0] = False
+    out: dict = {"per_problem": off.tolist(), "rows": rows.reshape(len(params), -1).sum(axis=1).tolist(),
+                 "binding_problems": int(binding.sum())}
+    if binding.any():
+        d = off[binding]
+        out.update(exact_share=float(np.mean(d == 0)), off_median=float(np.median(d)),
+                   off_p99=float(np.percentile(d, 99)), off_max=int(d.max()))
+    return out
+
+
+def _count_instructions(pset: ProblemSet, robot: str, cfg: HardConfig, warm: dict,
+                        progress: Callable[[str], None]) -> None:
+    """Per-update instruction counts of the warm-started sequence (callgrind; the horizons of
+    ``cfg.instruction_horizons``) into ``warm["instructions"]``, with the worst problem's rows
+    at their bound and its guess's distance; drops the guess's per-problem lists."""
+    g = warm.get("guess", {})
+    off, rows = g.pop("per_problem", None), g.pop("rows", None)
+    n = pset.spec.horizon
+    if n not in cfg.instruction_horizons or not harness.have_valgrind():
+        return
+    progress(f"hard N={n} {pset.name}: callgrind, instructions per warm-started update ({len(pset)} problems)")
+    spec = hard_sets.spec_for(robot, n)
+    counts = harness.callgrind_per_update(harness.compile_harness(spec, problem_folder(spec), "O2"), pset.params, spec)
+    worst = int(np.argmax(counts))
+    med = float(np.median(counts))
+    warm["instructions"] = {"median": med, "p99": float(np.percentile(counts, 99)), "max": int(counts[worst]),
+                            "max_over_median": float(counts[worst] / med), "worst_problem": worst,
+                            "worst_rows_at_bound": int(rows[worst]) if rows else None,
+                            "worst_guess_off": int(off[worst]) if off else None}
 
 
 def _spec_matching(robot: str, n_params: int):
@@ -397,9 +465,12 @@ def evaluate(hard: dict) -> list[dict]:
                     f"active constraint in {share * 100:.0f} % of the problems")
                 if n == "10":
                     u = warm["update"]
+                    ins = warm.get("instructions")
                     add(f"hard: max update <= 4x median, hot, warm ({name}, N = 10)",
                         u["max_us"] <= 4 * u["median_us"],
-                        f"max {u['max_us']:.1f} us, median {u['median_us']:.1f} us ({u['max_us'] / u['median_us']:.1f}x)")
+                        f"max {u['max_us']:.1f} us, median {u['median_us']:.1f} us ({u['max_us'] / u['median_us']:.1f}x)"
+                        + (f"; in instructions (callgrind, the same sequence) {ins['max_over_median']:.2f}x"
+                           if ins else ""))
             else:
                 u = ours["exact/cold/hot"]["update"]
                 bp = _fastest(r["anchors"], "ratio_p99")
@@ -497,11 +568,43 @@ def render(hard: dict) -> list[str]:
                     cells.append(f"{_f(e['median_us'])} / {_f(e['p99_us'])}{part}{cpu}; {e['err_max_N']:.0e}")
             lines.append(f"| {name} | " + " | ".join(cells) + " |")
         lines.append("")
+    lines += _worst_case_table(hard)
     lines += _dense_table(hard)
     cl = hard.get("closed_loop")
     if cl:
         lines += ["### Closed-loop median", "", closed_loop_text(cl) if "error" not in cl else cl["error"], ""]
     return lines
+
+
+def _worst_case_table(hard: dict) -> list[str]:
+    """Instructions per update of the warm-started sequences and the warm start's guess."""
+    rows = []
+    for n, sets in sorted(hard.get("horizons", {}).items(), key=lambda kv: int(kv[0])):
+        for name, r in set_items(sets):
+            warm = r["ours"].get("exact/warm/hot", {})
+            ins, g, u = warm.get("instructions"), warm.get("guess"), warm.get("update")
+            if not ins:
+                continue
+            guess = (f"{g['exact_share'] * 100:.0f} % | {g['off_median']:.0f} / {g['off_p99']:.0f} / {g['off_max']}"
+                     if g and g.get("binding_problems") else "- | -")
+            rows.append(f"| {n} | {name} | {ins['median'] / 1e3:,.1f}k / {ins['p99'] / 1e3:,.1f}k / "
+                        f"{ins['max'] / 1e3:,.1f}k | {ins['max_over_median']:.2f} | "
+                        f"{u['max_us'] / u['median_us']:.2f} | #{ins['worst_problem']}: "
+                        f"{ins['worst_rows_at_bound']}, {ins['worst_guess_off']} | {guess} |")
+    if not rows:
+        return []
+    return ["### Worst case of the warm-started sequences", "",
+            "Instructions per whole update (callgrind on the harness's `seq` pass: each problem warm-started "
+            "from the one before, as on the robot; collection inside the top-level solve only; deterministic), "
+            "beside the wall clock's max / median (hot, warm, as the target judges it). *Rows at bound*: rows "
+            f"whose slack in our answer is below {ZERO_SLACK_N:.0e} N (a foot at f = 0 has five). *Guess off*: "
+            "rows at their bound in the previous answer one step on (what the warm start starts from) but not "
+            "in this one, or the other way round; *exact* and *off* over the problems with a row at its bound. "
+            "Each row the dual active-set method adds costs it one solve with H (a backward and a forward "
+            "sweep over the horizon).", "",
+            "| N | set | instructions med / p99 / max | max / median (instructions) | max / median (wall) | "
+            "worst problem: rows at bound, guess off | guess exact | guess off med / p99 / max |",
+            "|---|---|---|---|---|---|---|---|", *rows, ""]
 
 
 def _dense_table(hard: dict) -> list[str]:

@@ -194,3 +194,42 @@ def test_hard_sets_keep_their_order_through_results_json():
     assert [k for k, _ in hard.set_items(run_order)] == list(hard.SET_ORDER)
     extra = hard.set_items({**stored, "zz_new": 0, "aa_new": 0})
     assert [k for k, _ in extra][-2:] == ["aa_new", "zz_new"]
+
+
+def test_guess_quality_counts_rows_that_join_or_leave():
+    """Rows at their bound are read from the forces (a foot at f = 0 has five, f_max one), and
+    the warm start's guess is the previous answer's rows one step on."""
+    from mpcgen.bench import hard, hard_sets
+
+    spec = hard_sets.spec_for("mini_cheetah", 5)
+    off = spec.layout.offsets()
+    params = np.zeros((3, spec.layout.size))
+    c0 = off["contacts"][0]
+    params[:, c0:c0 + 20] = 1.0
+    params[:, off["mu"][0]] = 0.5
+    params[:, off["f_max"][0]] = 100.0
+    u = np.zeros((3, 5, 4, 3))
+    u[..., 2] = 50.0  # interior: 50 N up, no tangential force
+    u[0, 1, 0] = 0.0  # step 1, leg 0 at the vertex
+    u[1, 0, 0] = 0.0  # the same foot one step on: the guess is exact
+    u[2, 2, 1, 2] = 100.0  # a new row (f_max); the old one left the horizon
+    u[2, 3, 1, 0] = 25.0  # on the +x face: mu fz - fx = 0
+    g = hard.guess_quality(spec, params, u.reshape(3, -1))
+    assert g["rows"] == [5, 5, 2]
+    assert g["per_problem"] == [0, 0, 2]
+    assert g["binding_problems"] == 2 and g["exact_share"] == 0.5 and g["off_max"] == 2
+
+
+def test_instructions_per_update_add_up_to_the_whole_run():
+    """Per-call counts (collection inside the top-level solve only) sum to the whole run's
+    inclusive count of the solve, and differ from problem to problem."""
+    from mpcgen.bench import hard_sets, harness
+    from mpcgen.bench.sets import problem_folder
+
+    spec = hard_sets.spec_for("mini_cheetah", 5)
+    binary = harness.compile_harness(spec, problem_folder(spec), "O2")
+    params = hard_sets.random_hard_params(spec, 6)
+    per = harness.callgrind_per_update(binary, params, spec)
+    whole = harness.callgrind(binary, params, spec, ("solve",))["solve"]["instructions_total"]
+    assert per.shape == (6,) and (per > 0).all() and len(set(per.tolist())) > 1
+    assert abs(int(per.sum()) - whole) <= 1e-4 * whole, (per.sum(), whole)
