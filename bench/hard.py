@@ -363,15 +363,17 @@ def set_items(sets: dict) -> list[tuple[str, dict]]:
 
 
 def closed_loop_check(progress: Callable[[str], None]) -> dict:
-    """Item 6: the in-loop C time of the recorded 1 m/s trot against the same problems
-    in the harness, hot and cold-cache (warm-started, as in the loop)."""
-    loaded = hard_sets.load_hard(hard_sets.CLOSED_LOOP, 10)
-    if loaded is None or loaded[2] is None:
-        return {"error": "bench/data/hard_trot1_n10.npz not recorded (python -m mpcgen.bench.hard_sets --sets trot1)"}
-    params, meta, sim_us = loaded
+    """Item 6: the in-loop C time of the 1 m/s trot, run again in MuJoCo now, against the same
+    problems in the harness right after, hot and cold-cache (warm-started, as in the loop);
+    also whether the run reproduced the stored recording's problems."""
+    progress("closed-loop check: MuJoCo trot at 1 m/s, N = 10 (in-loop C time of every solve)")
+    rec = hard_sets.run_closed_loop(hard_sets.CLOSED_LOOP, 10)
+    params = rec["params"]
+    stored = hard_sets.load_hard(hard_sets.CLOSED_LOOP, 10)
     spec = hard_sets.spec_for("mini_cheetah", 10)
     binary = harness.compile_harness(spec, problem_folder(spec), "O2")
-    out = {"meta": meta, "in_loop": time_stats(sim_us), "n_problems": int(params.shape[0])}
+    out = {"meta": rec["meta"], "in_loop": time_stats(rec["sim_solve_us"]), "n_problems": int(params.shape[0]),
+           "same_as_recording": stored is not None and np.array_equal(stored[0], params)}
     every = 4
     out["evict_every"] = every
     for label, mode, reps, ev in (("hot_warm", "warm", 15, 0), ("hot_cold", "cold", 15, 0),
@@ -497,7 +499,11 @@ def closed_loop_text(cl: dict) -> str:
     return (f"in the MuJoCo loop {loop:.1f} us median (p99 {cl['in_loop']['p99_us']:.1f}); the same "
             f"{cl['n_problems']} problems in the harness: hot {hot:.1f} us warm / {cl['hot_cold']['median_us']:.1f} us "
             f"cold, after evicting the caches {ev:.1f} us warm / {cl['evict_cold']['median_us']:.1f} us cold "
-            f"(max iterations {cl['hot_warm']['iterations_max']}: nothing binds, so binding is not the cause). "
+            f"(max iterations {cl['hot_warm']['iterations_max']}: nothing binds, so binding is not the cause; the "
+            "loop was run again in this bench run, just before the harness"
+            + ("" if "same_as_recording" not in cl else
+               f", and its problems {'are' if cl['same_as_recording'] else 'are not'} bit for bit those of "
+               "`bench/data/hard_trot1_n10.npz`") + "). "
             f"The loop's median lies {frac:.0f} % of the way from the hot to the fully evicted figure (warm): the "
             "loop runs with partly cold caches; what the loop adds inside its timer (reference and gait table, "
             "`mpc_runtime.c`; a -fPIC shared-library build) is at most the loop-minus-hot difference")

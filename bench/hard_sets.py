@@ -99,6 +99,19 @@ def spec_for(robot: str, horizon: int, *, factorization: str | None = None, suff
 
 def record_one(hs: HardSet, horizon: int, n_problems: int = N_PROBLEMS) -> Path:
     """Run the closed loop and save ``n_problems`` solves from the gait start."""
+    rec = run_closed_loop(hs, horizon, n_problems)
+    path = hs.path(horizon)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(path, params=rec["params"], t=rec["t"], robot=np.array(hs.robot), horizon=np.array(horizon),
+                        sim_solve_us=rec["sim_solve_us"], sim_iterations=rec["sim_iterations"],
+                        meta=np.array(json.dumps(rec["meta"], sort_keys=True)))
+    return path
+
+
+def run_closed_loop(hs: HardSet, horizon: int, n_problems: int = N_PROBLEMS) -> dict:
+    """The closed loop of ``hs`` at ``horizon``: its first ``n_problems`` solves from the gait
+    start (``params``, ``t``), each solve's in-loop C time (``sim_solve_us``) and iterations,
+    and ``meta``."""
     from mpcgen.sim import simulate as sim_mod
     from mpcgen.sim.record import recording_stage
 
@@ -124,13 +137,8 @@ def record_one(hs: HardSet, horizon: int, n_problems: int = N_PROBLEMS) -> Path:
             "wall_s": round(time.perf_counter() - t0, 1),
             "how": "mpcgen.sim.simulate(SCENARIOS[scenario].with_(...), stage_factory=recording_stage(sink)); "
                    "solves from the gait start (solve_t >= 0) on; python -m mpcgen.bench.hard_sets"}
-    path = hs.path(horizon)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    np.savez_compressed(path, params=np.stack([sink[i] for i in keep]).astype(np.float64),
-                        t=solve_t[keep].astype(np.float64), robot=np.array(hs.robot), horizon=np.array(horizon),
-                        sim_solve_us=sim_us, sim_iterations=its.astype(np.int32),
-                        meta=np.array(json.dumps(meta, sort_keys=True)))
-    return path
+    return {"params": np.stack([sink[i] for i in keep]).astype(np.float64), "t": solve_t[keep].astype(np.float64),
+            "sim_solve_us": sim_us, "sim_iterations": its.astype(np.int32), "meta": meta}
 
 
 def load_hard(hs: HardSet, horizon: int) -> tuple[np.ndarray, dict, np.ndarray | None] | None:

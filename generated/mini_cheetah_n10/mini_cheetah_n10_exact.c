@@ -789,7 +789,9 @@ static int exact_guessed(const mini_cheetah_n10_exact_work *w, int id, int n)
 
 /* Warm start, round 0's neighbours (see mini_cheetah_n10_exact_set_feet()): for each row in
  * guess[0..n) (violated at z0), the same row of the same leg one step earlier and later,
- * when its slack at z0 is below half that row's violation. Returns the guess's new length. */
+ * when its slack at z0 is below half that row's violation. Returns the guess's new length.
+ * The feet are distinct and ascending, at most 4 a step, so the feet one step away from
+ * foot k lie within k - 4 .. k + 4. */
 static int exact_warm_neighbours(mini_cheetah_n10_exact_work *w, const exact_prob *p, int n)
 {
     const int n0 = n;
@@ -797,8 +799,9 @@ static int exact_warm_neighbours(mini_cheetah_n10_exact_work *w, const exact_pro
     for (i = 0; i < n0 && w->feet != 0; ++i) {
         const int k = w->guess[i] / MINI_CHEETAH_N10_EXACT_ROWS,
             row = w->guess[i] % MINI_CHEETAH_N10_EXACT_ROWS;
+        const int jl = (k > 4) ? k - 4 : 0, jh = (k + 5 < p->m) ? k + 5 : p->m;
         const mini_cheetah_n10_real viol = exact_distance(p, w->guess[i], w->z0);
-        for (j = 0; j < p->m && n < MINI_CHEETAH_N10_EXACT_NGUESS_MAX; ++j) {
+        for (j = jl; j < jh && n < MINI_CHEETAH_N10_EXACT_NGUESS_MAX; ++j) {
             const int d = w->feet[j] - w->feet[k]; /* same leg one step away: +-4 */
             const int id = MINI_CHEETAH_N10_EXACT_ROWS * j + row;
             mini_cheetah_n10_real s;
