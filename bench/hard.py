@@ -63,7 +63,7 @@ class HardConfig:
     evict_samples: int = 60  # cold-cache updates timed per set (an eviction costs ~0.1 s here)
     min_problems: int = 30
     closed_loop: bool = True
-    instruction_horizons: tuple[int, ...] = (10,)  # recorded sets counted per update under callgrind
+    instruction_horizons: tuple[int, ...] = (10, 16)  # recorded sets counted per update under callgrind
 
 
 HARD_FULL = HardConfig()

@@ -233,3 +233,18 @@ def test_instructions_per_update_add_up_to_the_whole_run():
     whole = harness.callgrind(binary, params, spec, ("solve",))["solve"]["instructions_total"]
     assert per.shape == (6,) and (per > 0).all() and len(set(per.tolist())) > 1
     assert abs(int(per.sum()) - whole) <= 1e-4 * whole, (per.sum(), whole)
+
+
+def test_closed_loop_rerun_reproduces_the_recording():
+    """The bench's closed-loop check re-runs the trot in MuJoCo; the simulation is deterministic,
+    so its first problems are bit for bit those of the stored recording, and every solve has
+    an in-loop C time."""
+    from mpcgen.bench import hard_sets
+
+    rec = hard_sets.run_closed_loop(hard_sets.CLOSED_LOOP, 10, n_problems=12)
+    stored = hard_sets.load_hard(hard_sets.CLOSED_LOOP, 10)
+    assert stored is not None, "bench/data/hard_trot1_n10.npz is committed"
+    assert rec["params"].shape == (12, stored[0].shape[1])
+    assert np.array_equal(rec["params"], stored[0][:12])
+    assert rec["sim_solve_us"].shape == (12,) and (rec["sim_solve_us"] > 0).all()
+    assert not rec["meta"]["fell"] and rec["meta"]["n_problems"] == 12
