@@ -492,21 +492,30 @@ def evaluate(hard: dict) -> list[dict]:
 
 
 def closed_loop_text(cl: dict) -> str:
-    """The closed-loop timing check in words: where the loop's median lies between the
-    hot and the cache-evicted harness figures on the same problems."""
+    """The closed-loop timing check in words: where the loop's median lies against the hot and
+    the cache-evicted harness figures on the same problems, and what that leaves to explain."""
     loop, hot, ev = cl["in_loop"]["median_us"], cl["hot_warm"]["median_us"], cl["evict_warm"]["median_us"]
-    frac = (loop - hot) / (ev - hot) * 100 if ev > hot else float("nan")
-    return (f"in the MuJoCo loop {loop:.1f} us median (p99 {cl['in_loop']['p99_us']:.1f}); the same "
-            f"{cl['n_problems']} problems in the harness: hot {hot:.1f} us warm / {cl['hot_cold']['median_us']:.1f} us "
-            f"cold, after evicting the caches {ev:.1f} us warm / {cl['evict_cold']['median_us']:.1f} us cold "
-            f"(max iterations {cl['hot_warm']['iterations_max']}: nothing binds, so binding is not the cause; the "
-            "loop was run again in this bench run, just before the harness"
-            + ("" if "same_as_recording" not in cl else
-               f", and its problems {'are' if cl['same_as_recording'] else 'are not'} bit for bit those of "
-               "`bench/data/hard_trot1_n10.npz`") + "). "
-            f"The loop's median lies {frac:.0f} % of the way from the hot to the fully evicted figure (warm): the "
-            "loop runs with partly cold caches; what the loop adds inside its timer (reference and gait table, "
-            "`mpc_runtime.c`; a -fPIC shared-library build) is at most the loop-minus-hot difference")
+    rerun = ("" if "same_as_recording" not in cl else
+             f"; the loop was run again in this bench run, just before the harness, and its problems "
+             f"{'are' if cl['same_as_recording'] else 'are not'} bit for bit those of `bench/data/hard_trot1_n10.npz`")
+    facts = (f"in the MuJoCo loop {loop:.1f} us median (p99 {cl['in_loop']['p99_us']:.1f}); the same "
+             f"{cl['n_problems']} problems in the harness: hot {hot:.1f} us warm / {cl['hot_cold']['median_us']:.1f} us "
+             f"cold, after evicting the caches {ev:.1f} us warm / {cl['evict_cold']['median_us']:.1f} us cold "
+             f"(max iterations {cl['hot_warm']['iterations_max']}: nothing binds, so binding is not the cause{rerun}). ")
+    extra = ("the loop's timer also covers the runtime's gait table and reference (`mpc_solve` in "
+             "`mpc_runtime.c`, a -fPIC shared-library build) and counts whole us")
+    if loop <= hot:
+        return facts + f"The loop is as fast as the hot harness: the caches cost it nothing measurable; {extra}"
+    if ev > hot and loop <= ev:
+        frac = (loop - hot) / (ev - hot) * 100
+        return (facts + f"The loop's median lies {frac:.0f} % of the way from the hot to the fully evicted figure "
+                f"(warm): the loop runs with partly cold caches; {extra}, which is at most the loop-minus-hot "
+                f"difference ({loop - hot:.1f} us)")
+    cache = max(ev - hot, 0.0)
+    return (facts + f"The loop's median is above even the evicted figure: cold caches explain at most "
+            f"{cache:.1f} of the {loop - hot:.1f} us between the loop and the hot harness; the rest, at least "
+            f"{loop - hot - cache:.1f} us, is not a matter of data caches: {extra}, and it runs right after the "
+            "simulation's own code (branch predictors and TLB as the simulation left them)")
 
 
 # ------------------------------------------------------------------ README

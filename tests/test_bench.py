@@ -248,3 +248,21 @@ def test_closed_loop_rerun_reproduces_the_recording():
     assert np.array_equal(rec["params"], stored[0][:12])
     assert rec["sim_solve_us"].shape == (12,) and (rec["sim_solve_us"] > 0).all()
     assert not rec["meta"]["fell"] and rec["meta"]["n_problems"] == 12
+
+
+def test_closed_loop_text_fits_where_the_loop_median_lies():
+    """The explanation depends on where the loop's median lies against the hot and the evicted
+    harness figures: between them (partly cold caches), or above both (not only caches)."""
+    from mpcgen.bench import hard
+
+    def cl(loop: float, hot: float, ev: float) -> dict:
+        stat = lambda v: {"median_us": v, "p99_us": 2 * v}  # noqa: E731
+        return {"in_loop": stat(loop), "hot_warm": {**stat(hot), "iterations_max": 0}, "hot_cold": stat(hot),
+                "evict_warm": stat(ev), "evict_cold": stat(ev), "n_problems": 5, "same_as_recording": True}
+
+    between = hard.closed_loop_text(cl(40.0, 20.0, 60.0))
+    assert "50 % of the way" in between and "partly cold caches" in between
+    above = hard.closed_loop_text(cl(34.0, 25.0, 31.0))
+    assert "above even the evicted figure" in above and "at most 6.0 of the 9.0 us" in above
+    assert "partly cold" not in above and "are bit for bit" in above
+    assert "as fast as the hot harness" in hard.closed_loop_text(cl(19.0, 20.0, 60.0))
