@@ -140,7 +140,9 @@ typedef struct mini_cheetah_n10_settings {
                          new unconstrained minimiser and adds violated rows in rounds
                          (mini_cheetah_n10_exact_settings.warm_start). On every recorded hard set of
                          the bench it takes fewer iterations in total than cold and the
-                         same forces (bench/README.md). 0: cold. */
+                         same forces (bench/README.md). 0: cold; use it when consecutive
+                         problems are unrelated (there the rounds cost about 2x cold's
+                         work: docs/FORMULATION.md, warm start). */
     int warm_shift; /**< MPC steps the horizon advanced since that update: the active
                          set of foot (step i, leg) seeds (i - warm_shift, leg). Default 1
                          (consecutive MPC ticks); 0 for the same problem again. */
