@@ -302,7 +302,9 @@ def _count_instructions(pset: ProblemSet, robot: str, cfg: HardConfig, warm: dic
                         progress: Callable[[str], None]) -> None:
     """Per-update instruction counts of the warm-started sequence (callgrind; the horizons of
     ``cfg.instruction_horizons``) into ``warm["instructions"]``, with the worst problem's rows
-    at their bound and its guess's distance; drops the guess's per-problem lists."""
+    at their bound and its guess's distance, and the same problems solved cold
+    (``["cold"]``: what the warm start saves in work, not in iterations); drops the guess's
+    per-problem lists."""
     g = warm.get("guess", {})
     off, rows = g.pop("per_problem", None), g.pop("rows", None)
     n = pset.spec.horizon
@@ -310,13 +312,17 @@ def _count_instructions(pset: ProblemSet, robot: str, cfg: HardConfig, warm: dic
         return
     progress(f"hard N={n} {pset.name}: callgrind, instructions per warm-started update ({len(pset)} problems)")
     spec = hard_sets.spec_for(robot, n)
-    counts = harness.callgrind_per_update(harness.compile_harness(spec, problem_folder(spec), "O2"), pset.params, spec)
+    binary = harness.compile_harness(spec, problem_folder(spec), "O2")
+    counts = harness.callgrind_per_update(binary, pset.params, spec)
+    cold = harness.callgrind_per_update(binary, pset.params, spec, mode="cold")
     worst = int(np.argmax(counts))
     med = float(np.median(counts))
     warm["instructions"] = {"median": med, "p99": float(np.percentile(counts, 99)), "max": int(counts[worst]),
-                            "max_over_median": float(counts[worst] / med), "worst_problem": worst,
-                            "worst_rows_at_bound": int(rows[worst]) if rows else None,
-                            "worst_guess_off": int(off[worst]) if off else None}
+                            "total": int(counts.sum()), "max_over_median": float(counts[worst] / med),
+                            "worst_problem": worst, "worst_rows_at_bound": int(rows[worst]) if rows else None,
+                            "worst_guess_off": int(off[worst]) if off else None,
+                            "cold": {"median": float(np.median(cold)), "p99": float(np.percentile(cold, 99)),
+                                     "max": int(cold.max()), "total": int(cold.sum())}}
 
 
 def _spec_matching(robot: str, n_params: int):
@@ -604,7 +610,7 @@ def _worst_case_table(hard: dict) -> list[str]:
                      if g and g.get("binding_problems") else "- | -")
             rows.append(f"| {n} | {name} | {ins['median'] / 1e3:,.1f}k / {ins['p99'] / 1e3:,.1f}k / "
                         f"{ins['max'] / 1e3:,.1f}k | {ins['max_over_median']:.2f} | "
-                        f"{u['max_us'] / u['median_us']:.2f} | #{ins['worst_problem']}: "
+                        f"{u['max_us'] / u['median_us']:.2f} | {warm_vs_cold_cell(ins)} | #{ins['worst_problem']}: "
                         f"{ins['worst_rows_at_bound']}, {ins['worst_guess_off']} | {guess} |")
     if not rows:
         return []
@@ -616,10 +622,22 @@ def _worst_case_table(hard: dict) -> list[str]:
             "rows at their bound in the previous answer one step on (what the warm start starts from) but not "
             "in this one, or the other way round; *exact* and *off* over the problems with a row at its bound. "
             "Each row the dual active-set method adds costs it one solve with H (a backward and a forward "
-            "sweep over the horizon).", "",
+            "sweep over the horizon). *Warm vs cold*: the warm pass's instructions against the same problems "
+            "solved cold (harness mode `cold`), over the set / at the p99 / at the max (negative: the warm "
+            "start does less work); the iterations it saves (above) cost their rows' solves all the same.", "",
             "| N | set | instructions med / p99 / max | max / median (instructions) | max / median (wall) | "
-            "worst problem: rows at bound, guess off | guess exact | guess off med / p99 / max |",
-            "|---|---|---|---|---|---|---|---|", *rows, ""]
+            "warm vs cold: total / p99 / max | worst problem: rows at bound, guess off | guess exact | "
+            "guess off med / p99 / max |",
+            "|---|---|---|---|---|---|---|---|---|", *rows, ""]
+
+
+def warm_vs_cold_cell(ins: dict) -> str:
+    """The warm pass's instructions against the cold pass's: total / p99 / max, in per cent
+    ("-" when the cold pass is missing, as in results.json from before it was counted)."""
+    cold = ins.get("cold")
+    if not cold or "total" not in ins:
+        return "-"
+    return " / ".join(f"{100 * (ins[k] / cold[k] - 1):+.1f} %" for k in ("total", "p99", "max"))
 
 
 def _dense_table(hard: dict) -> list[str]:

@@ -225,18 +225,21 @@ def have_valgrind() -> bool:
     return shutil.which("valgrind") is not None
 
 
-def callgrind_per_update(binary: Path, params: np.ndarray, spec: ProblemSpec) -> np.ndarray:
-    """Instructions (Ir) of each ``<name>_solve`` call, one per case, over one warm-started
-    pass of the cases in order (harness mode ``seq``, the robot's sequence): callgrind
-    collects inside the top-level solve only and dumps after each call. Deterministic for a
-    given binary and data, so a ratio of two of them does not move with the machine's load."""
+def callgrind_per_update(binary: Path, params: np.ndarray, spec: ProblemSpec, mode: str = "seq") -> np.ndarray:
+    """Instructions (Ir) of each ``<name>_solve`` call, one per case, over one pass of the
+    cases in order: ``mode`` "seq" warm-starts each from the one before (the robot's
+    sequence), "cold" solves each from scratch. Callgrind collects inside the top-level solve
+    only and dumps after each call. Deterministic for a given binary and data, so a ratio of
+    two of them does not move with the machine's load."""
+    if mode not in ("seq", "cold"):
+        raise ValueError(f"mode must be seq or cold, not {mode!r}")
     fn = f"{spec.name}_solve"  # the exact name: a pattern would also match nested *_solve
     counts: dict[int, int] = {}
     with tempfile.TemporaryDirectory(dir=bench_dir()) as tmp:
         pfile, cg = Path(tmp, "params.bin"), Path(tmp, "callgrind.out")
         np.ascontiguousarray(params, dtype=np.float64).tofile(pfile)
         _run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={cg}", f"--toggle-collect={fn}",
-              f"--dump-after={fn}", str(binary), str(pfile), "1", "seq"])
+              f"--dump-after={fn}", str(binary), str(pfile), "1", mode])
         for f in Path(tmp).glob("callgrind.out.*"):
             m = re.search(r"^summary:\s*(\d+)", f.read_text(), flags=re.M)
             if m and f.suffix[1:].isdigit():

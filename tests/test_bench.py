@@ -235,6 +235,37 @@ def test_instructions_per_update_add_up_to_the_whole_run():
     assert abs(int(per.sum()) - whole) <= 1e-4 * whole, (per.sum(), whole)
 
 
+def test_cold_instructions_per_update_do_not_depend_on_the_problem_before():
+    """Mode "cold" solves each case from scratch: a problem costs the same (to 1e-4; 0.5 % for
+    the pass's first call, which also resolves libm's symbols) whatever came before, while the warm pass
+    starts it from its predecessor: two unrelated random hard cases, where the warm start
+    costs more than cold (docs/FORMULATION.md, warm start)."""
+    from mpcgen.bench import hard_sets, harness
+    from mpcgen.bench.sets import problem_folder
+
+    spec = hard_sets.spec_for("mini_cheetah", 5)
+    binary = harness.compile_harness(spec, problem_folder(spec), "O2")
+    p0, p1 = hard_sets.random_hard_params(spec, 2)
+    params = np.stack([p1, p0, p0, p1, p0])
+    cold = harness.callgrind_per_update(binary, params, spec, mode="cold")
+    seq = harness.callgrind_per_update(binary, params, spec)
+    assert cold.shape == (5,)
+    for i, j, tol in ((1, 2, 1e-4), (1, 4, 1e-4), (0, 3, 5e-3)):
+        assert abs(int(cold[i]) - int(cold[j])) <= tol * cold[i], (i, j, cold)
+    assert abs(int(cold[1]) - int(cold[3])) > 1e-2 * cold[1]  # two different problems
+    assert seq[4] > 1.05 * cold[4], (seq, cold)  # p0 warm-started from p1
+    with pytest.raises(ValueError):
+        harness.callgrind_per_update(binary, params, spec, mode="warm")
+
+
+def test_warm_vs_cold_cell_gives_the_warm_pass_against_the_cold_one():
+    from mpcgen.bench import hard
+
+    ins = {"total": 90.0, "p99": 110.0, "max": 100, "cold": {"total": 100.0, "p99": 100.0, "max": 100}}
+    assert hard.warm_vs_cold_cell(ins) == "-10.0 % / +10.0 % / +0.0 %"
+    assert hard.warm_vs_cold_cell({"total": 1.0, "p99": 1.0, "max": 1}) == "-"
+
+
 def test_closed_loop_rerun_reproduces_the_recording():
     """The bench's closed-loop check re-runs the trot in MuJoCo; the simulation is deterministic,
     so its first problems are bit for bit those of the stored recording, and every solve has
