@@ -310,7 +310,7 @@ def _count_instructions(pset: ProblemSet, robot: str, cfg: HardConfig, warm: dic
     n = pset.spec.horizon
     if n not in cfg.instruction_horizons or not harness.have_valgrind():
         return
-    progress(f"hard N={n} {pset.name}: callgrind, instructions per warm-started update ({len(pset)} problems)")
+    progress(f"hard N={n} {pset.name}: callgrind, instructions per update, warm and cold ({len(pset)} problems)")
     spec = hard_sets.spec_for(robot, n)
     binary = harness.compile_harness(spec, problem_folder(spec), "O2")
     counts = harness.callgrind_per_update(binary, pset.params, spec)
