@@ -316,13 +316,16 @@ def _count_instructions(pset: ProblemSet, robot: str, cfg: HardConfig, warm: dic
     counts = harness.callgrind_per_update(binary, pset.params, spec)
     cold = harness.callgrind_per_update(binary, pset.params, spec, mode="cold")
     worst = int(np.argmax(counts))
-    med = float(np.median(counts))
-    warm["instructions"] = {"median": med, "p99": float(np.percentile(counts, 99)), "max": int(counts[worst]),
-                            "total": int(counts.sum()), "max_over_median": float(counts[worst] / med),
+    stats = _instruction_stats(counts)
+    warm["instructions"] = {**stats, "max_over_median": float(counts[worst] / stats["median"]),
                             "worst_problem": worst, "worst_rows_at_bound": int(rows[worst]) if rows else None,
-                            "worst_guess_off": int(off[worst]) if off else None,
-                            "cold": {"median": float(np.median(cold)), "p99": float(np.percentile(cold, 99)),
-                                     "max": int(cold.max()), "total": int(cold.sum())}}
+                            "worst_guess_off": int(off[worst]) if off else None, "cold": _instruction_stats(cold)}
+
+
+def _instruction_stats(counts: np.ndarray) -> dict:
+    """Median, p99, max and total of per-update instruction counts."""
+    return {"median": float(np.median(counts)), "p99": float(np.percentile(counts, 99)), "max": int(counts.max()),
+            "total": int(counts.sum())}
 
 
 def _spec_matching(robot: str, n_params: int):
