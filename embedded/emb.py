@@ -94,6 +94,10 @@ def toolchain_missing() -> list[str]:
 #: Rows of W = H^-1 N_A the boards' exact solver keeps: none, the least-RAM layout
 #: (``ProblemSpec.exact_w_rows``; hosted builds keep every row, the fastest).
 EXACT_W_ROWS = 0
+#: When the boards' exact solver switches to its primal-dual active-set phase: never, which
+#: also leaves its workspace out (``ProblemSpec.exact_pdas_at``; hosted builds use the
+#: default).
+EXACT_PDAS_AT = 0
 
 
 def problem_spec(*, horizon: int, scalar: Scalar) -> ProblemSpec:
@@ -101,7 +105,7 @@ def problem_spec(*, horizon: int, scalar: Scalar) -> ProblemSpec:
     named emb_n<N>_d|f."""
     suffix = "f" if scalar is Scalar.FLOAT else "d"
     return ProblemSpec(name=f"emb_n{horizon}_{suffix}", horizon=horizon, scalar=scalar,
-                       exact_w_rows=EXACT_W_ROWS)
+                       exact_w_rows=EXACT_W_ROWS, exact_pdas_at=EXACT_PDAS_AT)
 
 
 def _digest(paths: Sequence[Path], extra: str = "") -> str:

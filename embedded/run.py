@@ -239,7 +239,10 @@ def _method(root: Path) -> str:
             "of W = H^-1 N_A (q x nv reals, 57.6 KB of the float build at N = 10 otherwise) and applies W by one "
             "more stage-wise solve per product instead; the x86 builds (bench, tests) keep every row, the "
             "fastest (on x86 the least-RAM layout costs 6-35 % more instructions on binding sets, nothing "
-            "where no constraint binds).\n")
+            f"where no constraint binds); and `exact_pdas_at = {emb.EXACT_PDAS_AT}` (`--exact-pdas-at "
+            f"{emb.EXACT_PDAS_AT}`): no primal-dual active-set phase for large active sets, whose workspace "
+            "(the restricted Hessian's factors, rows and cost-to-go matrices, 60.6 KB in double at N = 10) "
+            "the hosted builds keep.\n")
 
 
 def _ram_section(rows: list[SizeRow], root: Path) -> str:

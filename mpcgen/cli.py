@@ -17,7 +17,7 @@ import numpy as np
 from . import api, codegen
 from .api import DEFAULT_ROBOT, CaseFormat
 from .build import build_problem
-from .problem import DENSE_MAX_HORIZON, Discretization, Factorization, FeetMode, ProblemSpec, SolverKind
+from .problem import DEFAULT_PDAS_AT, DENSE_MAX_HORIZON, Discretization, Factorization, FeetMode, ProblemSpec, SolverKind
 
 
 def _add_problem_args(p: argparse.ArgumentParser) -> None:
@@ -47,6 +47,10 @@ def _add_problem_args(p: argparse.ArgumentParser) -> None:
                    help="exact solver: rows of W = H^-1 N_A the workspace keeps (default: all, the "
                         "fastest; 0: none, the least RAM, for microcontrollers: each product with the "
                         "rows not kept costs one more stage-wise solve)")
+    p.add_argument("--exact-pdas-at", type=int, default=None, metavar="ROWS",
+                   help="exact solver, stage-wise: active-set size from which a solve switches to "
+                        f"its primal-dual active-set phase (default {DEFAULT_PDAS_AT}; 0: never, and "
+                        "its workspace is left out)")
 
 
 def _spec_from_args(a: argparse.Namespace) -> ProblemSpec:
@@ -54,12 +58,15 @@ def _spec_from_args(a: argparse.Namespace) -> ProblemSpec:
         raise SystemExit("mpcgen: --factorization riccati is for the exact solver (ADMM factorises H densely)")
     if a.solver == "admm" and a.exact_w_rows is not None:
         raise SystemExit("mpcgen: --exact-w-rows is for the exact solver")
+    if a.solver == "admm" and a.exact_pdas_at is not None:
+        raise SystemExit("mpcgen: --exact-pdas-at is for the exact solver")
     return api.spec_for_robot(a.robot, horizon=a.horizon, dt=a.dt, name=a.name, urdf=a.urdf, srdf=a.srdf,
                               discretization=Discretization(a.discretization), feet=FeetMode(a.feet),
                               scalar=a.scalar, solver=SolverKind(a.solver),
                               factorization=None if a.factorization is None else Factorization(a.factorization),
                               mass=a.mass, inertia=a.inertia, q_standing=a.q_standing,
-                              export_full_qp=a.export_full_qp, exact_w_rows=a.exact_w_rows)
+                              export_full_qp=a.export_full_qp, exact_w_rows=a.exact_w_rows,
+                              exact_pdas_at=a.exact_pdas_at)
 
 
 def cmd_generate(a: argparse.Namespace) -> int:

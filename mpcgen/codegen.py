@@ -464,6 +464,9 @@ def _option_macros(spec: ProblemSpec, up: str) -> list[str]:
     if spec.w_rows is not None:
         lines.append(_define(up, "EXACT_W_ROWS", spec.w_rows,
                              "rows of W = H^-1 N_A kept (the rest: one more solve each)"))
+    if spec.solver is SolverKind.EXACT:  # (0 for the dense factorisation, which has no PDAS phase)
+        lines.append(_define(up, "EXACT_PDAS_AT", spec.pdas_at or 0,
+                             "active-set size that starts the PDAS phase (0: never)"))
     dims: list[tuple[str, object, str]] = [
         ("N", spec.horizon, "horizon length"),
         ("NX", NX, "state size"),

@@ -82,6 +82,10 @@ DEFAULT_FACTORIZATION = Factorization.AUTO
 #: 12-29 % faster at N = 4-5, 7-18 % faster on the binding sets and within 5 % on the trot
 #: set at N = 6, and stage-wise wins from N = 8 (trot 1.33x).
 DENSE_MAX_HORIZON = 6
+#: Exact solver, stage-wise builds: the active-set size (guessed or active rows plus rows
+#: violated at the unconstrained minimiser) from which a solve switches to the primal-dual
+#: active-set phase (``MPCG_EXACT_PDAS_AT`` in the generated config; mpcg_exact.h).
+DEFAULT_PDAS_AT = 32
 
 
 def auto_factorization(horizon: int) -> Factorization:
@@ -204,6 +208,11 @@ class ProblemSpec:
     #: with the others cost one more solve with H each). None: every row (the fastest);
     #: 0: none (the least RAM, as the Cortex-M builds use).
     exact_w_rows: int | None = None
+    #: exact solver, stage-wise builds: active-set size that switches a solve to the
+    #: primal-dual active-set phase (one Riccati factorisation per iteration, no H^-1 row per
+    #: active row). None: DEFAULT_PDAS_AT; 0: never (its workspace, 60.6 KB in double at
+    #: N = 10, is left out: the Cortex-M builds).
+    exact_pdas_at: int | None = None
 
     def __post_init__(self) -> None:
         check_horizon(self.horizon)
@@ -232,6 +241,10 @@ class ProblemSpec:
             w = self.exact_w_rows
             if isinstance(w, bool) or not isinstance(w, int) or not 0 <= w <= self.nu:
                 raise ValueError(f"exact_w_rows must be an integer in 0..{self.nu} (12 N), got {w!r}")
+        if self.exact_pdas_at is not None:
+            a = self.exact_pdas_at
+            if isinstance(a, bool) or not isinstance(a, int) or a < 0:
+                raise ValueError(f"exact_pdas_at must be a non-negative integer, got {a!r}")
         object.__setattr__(self, "inertia", tuple(tuple(float(v) for v in row) for row in self.inertia))
         object.__setattr__(self, "weights", tuple(float(w) for w in self.weights))
 
@@ -243,6 +256,15 @@ class ProblemSpec:
         if self.solver is not SolverKind.EXACT:
             return None
         return self.nu if self.exact_w_rows is None else self.exact_w_rows
+
+    @property
+    def pdas_at(self) -> int | None:
+        """When the exact stage-wise solver switches to its PDAS phase (``exact_pdas_at``,
+        None meaning DEFAULT_PDAS_AT; 0: never); None where there is no such phase (ADMM,
+        dense factorisation)."""
+        if self.solver is not SolverKind.EXACT or self.factorization is not Factorization.RICCATI:
+            return None
+        return DEFAULT_PDAS_AT if self.exact_pdas_at is None else self.exact_pdas_at
 
     @property
     def nu(self) -> int:
@@ -307,6 +329,7 @@ class ProblemSpec:
             "factorization": self.factorization.value,
             "export_full_qp": bool(self.export_full_qp),
             "exact_w_rows": self.w_rows,
+            "exact_pdas_at": self.pdas_at,
         }
 
     def options_hash(self) -> str:

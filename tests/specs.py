@@ -8,14 +8,18 @@ from mpcgen.problem import Discretization, Factorization, FeetMode, ProblemSpec,
 def std_spec(horizon: int = 10, *, discretization: Discretization | str = Discretization.ZOH,
              feet: FeetMode | str = FeetMode.FIXED, scalar: Scalar | str = Scalar.DOUBLE,
              solver: SolverKind | str = SolverKind.EXACT,
-             factorization: Factorization | str | None = None) -> ProblemSpec:
+             factorization: Factorization | str | None = None,
+             exact_pdas_at: int | None = None) -> ProblemSpec:
     """The default factorization (auto: by horizon) gets no suffix; an exact solver asked for
-    the other one gets "_d" (dense) or "_r" (riccati)."""
+    the other one gets "_d" (dense) or "_r" (riccati); a PDAS threshold other than the
+    default gets "_p<at>"."""
     d, f, s, k = Discretization(discretization), FeetMode(feet), Scalar(scalar), SolverKind(solver)
     fact = Factorization.AUTO if factorization is None else Factorization(factorization)
     other = k is SolverKind.EXACT and fact not in (Factorization.AUTO, auto_factorization(horizon))
     name = f"t{horizon}" + ("_e" if d is Discretization.EULER else "") + ("_ps" if f is FeetMode.PER_STEP else "") \
         + ("_f" if s is Scalar.FLOAT else "") + ("_a" if k is SolverKind.ADMM else "") \
-        + (("_d" if fact is Factorization.DENSE else "_r") if other else "")
+        + (("_d" if fact is Factorization.DENSE else "_r") if other else "") \
+        + ("" if exact_pdas_at is None else f"_p{exact_pdas_at}")
     return ProblemSpec(name=name, horizon=horizon, discretization=d, feet=f, scalar=s, solver=k,
-                       factorization=None if factorization is None else Factorization(factorization))
+                       factorization=None if factorization is None else Factorization(factorization),
+                       exact_pdas_at=exact_pdas_at)

@@ -71,8 +71,8 @@ def test_w_rows_same_path_and_forces(scalar, tmp_path_factory):
 def test_w_rows_workspace_size(tmp_path):
     """sizeof(exact_work) drops by exactly W_ROWS x NV_MAX reals, as the header's formula says."""
     sizes = {}
-    for w in (None, 0, 7):
-        spec = _spec(std_spec(10), w)
+    for w in (None, 0, 7):  # (without the PDAS phase's workspace: tests/test_pdas.py sizes it)
+        spec = _spec(std_spec(10, exact_pdas_at=0), w)
         folder = codegen.generate(spec, tmp_path / spec.name)
         up = spec.name.upper()
         prog = tmp_path / f"size_{spec.name}.c"

@@ -33,7 +33,9 @@ def _update_lib(spec: ProblemSpec, root) -> Solver:
 ])
 def test_riccati_equals_dense(horizon, kw, n_cases, tol, tmp_path_factory):
     root = tmp_path_factory.mktemp("ric")
-    spec_r = std_spec(horizon, factorization="riccati", **kw)
+    # the GI path alone (no PDAS phase, which the dense build lacks): the same iterations;
+    # tests/test_pdas.py compares the PDAS phase with it
+    spec_r = std_spec(horizon, factorization="riccati", exact_pdas_at=0, **kw)
     spec_d = std_spec(horizon, factorization="dense", **kw)
     assert spec_r.factorization.value == "riccati" and spec_d.factorization.value == "dense"
     ric, dense = _update_lib(spec_r, root), _update_lib(spec_d, root)
@@ -94,8 +96,9 @@ def test_admm_is_always_dense(tmp_path):
 
 
 def test_generated_riccati_problem_has_no_dense_hessian(tmp_path):
-    """A stage-wise problem never forms H: no nv x nv array in its workspace, no Cholesky."""
-    spec = std_spec(10)
+    """A stage-wise problem never forms H: no nv x nv array in its workspace, no Cholesky.
+    (Without the PDAS phase, whose O(N) workspace tests/test_pdas.py sizes.)"""
+    spec = std_spec(10, exact_pdas_at=0)
     folder = codegen.generate(spec, tmp_path / spec.name)
     header = (folder / f"{spec.name}.h").read_text()
     assert f"#define {spec.name.upper()}_EXACT_RICCATI 1" in header

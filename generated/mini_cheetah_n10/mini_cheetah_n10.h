@@ -29,6 +29,9 @@ extern "C" {
 /** rows of W = H^-1 N_A kept (the rest: one more solve each)
  * */
 #define MINI_CHEETAH_N10_EXACT_W_ROWS 120
+/** active-set size that starts the PDAS phase (0: never)
+ * */
+#define MINI_CHEETAH_N10_EXACT_PDAS_AT 32
 #define MINI_CHEETAH_N10_N 10 /**< horizon length */
 #define MINI_CHEETAH_N10_NX 13 /**< state size */
 #define MINI_CHEETAH_N10_NU_STEP 12 /**< forces per step (4 legs x 3, leg-major) */

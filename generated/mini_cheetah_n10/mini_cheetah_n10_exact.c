@@ -1151,14 +1151,10 @@ int mini_cheetah_n10_exact_solve_stagewise(mini_cheetah_n10_exact_work *w, mini_
 }
 #endif
 
-/* Start: the unconstrained minimiser z0 = -H^-1 g, then a warm (rows violated at z0 and
- * the stored active set, exact_warm_start) or cold (z = z0) start. The stored set is taken
- * whole when it is this solver's own last active set (a re-solve or a slowly varying
- * problem with the same rows), else only its rows violated at z0 (a set mapped from
- * another problem, e.g. the MPC shift). Returns the iterations used. */
-static int exact_start(mini_cheetah_n10_exact_work *w, const exact_prob *prob,
-                       const mini_cheetah_n10_real *g,
-                       const mini_cheetah_n10_exact_settings *set, mini_cheetah_n10_real *z)
+/* The unconstrained minimiser z0 = -H^-1 g, and an empty active set. Returns 1 if the
+ * stored set is this solver's own last active set (exact_start). */
+static int exact_unconstrained(mini_cheetah_n10_exact_work *w, const exact_prob *prob,
+                               const mini_cheetah_n10_real *g)
 {
     const int m = prob->m, nv = prob->nv;
     int i, k, own = w->n_guess == w->n_active;
@@ -1178,12 +1174,21 @@ static int exact_start(mini_cheetah_n10_exact_work *w, const exact_prob *prob,
     for (k = 0; k < m; ++k) {
         w->amask[k] = 0;
     }
+    return own;
+}
+
+/* Start from z0: a warm (rows violated at z0 and the stored active set, exact_warm_start)
+ * or cold (z = z0) start. The stored set is taken whole when it is this solver's own last
+ * active set (own: a re-solve or a slowly varying problem with the same rows), else only
+ * its rows violated at z0 (a set mapped from another problem, e.g. the MPC shift). Returns
+ * the iterations used. */
+static int exact_start(mini_cheetah_n10_exact_work *w, const exact_prob *prob, int own,
+                       const mini_cheetah_n10_exact_settings *set, mini_cheetah_n10_real *z)
+{
     if (set->warm_start) {
         return exact_warm_start(w, prob, set, own, z);
     }
-    for (i = 0; i < nv; ++i) {
-        z[i] = w->z0[i];
-    }
+    exact_copy(z, w->z0, prob->nv);
     return 0;
 }
 
@@ -1351,16 +1356,21 @@ static int exact_add_row(mini_cheetah_n10_exact_work *w, const exact_prob *prob,
     }
 }
 
-/* Finish and refine: recompute z from the multipliers (removes drift) and refine once,
+/* Finish and refine: recompute z from the multipliers (removes drift) and refine once
+ * (not after the PDAS phase, whose z solves its equality QP directly),
  * zero a non-finite z, check every row (z's primal residuals into res[0..1]: raw, distance),
  * and keep the active set for the next warm start. Returns the final status. */
 static int exact_finish(mini_cheetah_n10_exact_work *w, const exact_prob *prob,
                         mini_cheetah_n10_real tol_primal,
-                        int status, mini_cheetah_n10_real *z, mini_cheetah_n10_real *res)
+                        int status, int from_pdas, mini_cheetah_n10_real *z,
+                            mini_cheetah_n10_real *res)
 {
     const int nv = prob->nv;
     int i, bad = 0;
-    if (status == MINI_CHEETAH_N10_EXACT_SOLVED) {
+    /* (PDAS keeps no W, R: its z is exact)
+     * */
+    if (status == MINI_CHEETAH_N10_EXACT_SOLVED
+        && !from_pdas) {
         exact_z_from_lam(w, prob, z);
         exact_refine(w, prob, z);
     }
@@ -1390,6 +1400,560 @@ static int exact_finish(mini_cheetah_n10_exact_work *w, const exact_prob *prob,
     return status;
 }
 
+/* ---- PDAS phase (stage-wise builds, see MINI_CHEETAH_N10_EXACT_PDAS_AT in
+ * mini_cheetah_n10_internal.h) -------- */
+#if MINI_CHEETAH_N10_EXACT_HAVE_PDAS
+
+/** Rows are numerically dependent on a foot's earlier ones when their remainder after
+ *  projection is below this fraction of their norm (the structural minimum is 0.577). */
+#define MINI_CHEETAH_N10_EXACT_PDAS_TOL_DEP ((mini_cheetah_n10_real)1e-3)
+
+/** n = the normal of @p row (c = 1/mu). */
+static void pdas_normal(mini_cheetah_n10_real c, int row, mini_cheetah_n10_real *n)
+{
+    int a;
+    for (a = 0; a < 3; ++a) {
+        n[a] = exact_normal1[row][a];
+    }
+    n[0] *= c;
+    n[1] *= c;
+}
+
+/** T of foot k: an orthonormal basis of the complement of the span of its nr normals
+ *  (the identity when no row is active, so that the rows are those of H). */
+static void pdas_null_basis(mini_cheetah_n10_exact_pdas *pd, int k)
+{
+    mini_cheetah_n10_real *t = pd->t[k];
+    const mini_cheetah_n10_real *q = pd->q[k];
+    int a, im = 0;
+    for (a = 0; a < 9; ++a) {
+        t[a] = (a % 4 == 0) ? (mini_cheetah_n10_real)1 : (mini_cheetah_n10_real)0;
+    }
+    if (pd->nr[k] == 1) { /* t1 = e_im minus its q part, t2 = q x t1 */
+        mini_cheetah_n10_real s, t1[3];
+        for (a = 1; a < 3; ++a) {
+            im = (MINI_CHEETAH_N10_EXACT_FABS(q[a]) < MINI_CHEETAH_N10_EXACT_FABS(q[im])) ? a : im;
+        }
+        for (a = 0; a < 3; ++a) {
+            t1[a] = ((a == im) ? (mini_cheetah_n10_real)1 : (mini_cheetah_n10_real)0) - q[im]
+                * q[a];
+        }
+        s = (mini_cheetah_n10_real)1
+            / MINI_CHEETAH_N10_EXACT_SQRT(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2]);
+        for (a = 0; a < 3; ++a) {
+            t[3 * a] = t1[a] * s;
+        }
+        t[1] = q[1] * t[6] - q[2] * t[3];
+        t[4] = q[2] * t[0] - q[0] * t[6];
+        t[7] = q[0] * t[3] - q[1] * t[0];
+    } else if (pd->nr[k] == 2) { /* t = q0 x q1 */
+        t[0] = q[1] * q[5] - q[2] * q[4];
+        t[3] = q[2] * q[3] - q[0] * q[5];
+        t[6] = q[0] * q[4] - q[1] * q[3];
+    }
+}
+
+/** Foot k's active rows from the candidates cand[0..nc) in order: Gram-Schmidt keeps each
+ *  row independent of the ones before it (at most 3), giving Q, R (N_A = Q R), the
+ *  particular forces fp = Q R^-T b_A and the null basis T. */
+static void pdas_foot_rows(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p, int k,
+                           const unsigned char *cand, int nc)
+{
+    mini_cheetah_n10_real *q = pd->q[k], *rr = pd->rr[k], beta[3];
+    int i, l, a, nr = 0;
+    for (i = 0; i < nc && nr < 3; ++i) {
+        mini_cheetah_n10_real n[3], v[3], nn, s;
+        pdas_normal(p->c, cand[i], n);
+        for (a = 0; a < 3; ++a) {
+            v[a] = n[a];
+        }
+        for (l = 0; l < nr; ++l) {
+            const mini_cheetah_n10_real d = q[3 * l] * n[0] + q[3 * l + 1] * n[1] + q[3 * l + 2]
+                * n[2];
+            rr[3 * l + nr] = d;
+            for (a = 0; a < 3; ++a) {
+                v[a] -= d * q[3 * l + a];
+            }
+        }
+        nn = MINI_CHEETAH_N10_EXACT_SQRT(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        s = MINI_CHEETAH_N10_EXACT_SQRT(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        if (!(s > MINI_CHEETAH_N10_EXACT_PDAS_TOL_DEP * nn)) {
+            continue; /* dependent on the rows before it */
+        }
+        rr[3 * nr + nr] = s;
+        for (a = 0; a < 3; ++a) {
+            q[3 * nr + a] = v[a] / s;
+        }
+        pd->rid[k][nr++] = cand[i];
+    }
+    pd->nr[k] = (unsigned char)nr;
+    pd->dirty[k] = 1;
+    pd->last = (p->ric->fstage[k] > pd->last) ? p->ric->fstage[k] : pd->last;
+    for (i = 0; i < nr; ++i) { /* R^T beta = b_A */
+        mini_cheetah_n10_real s = exact_rhs(p, MINI_CHEETAH_N10_EXACT_ROWS * k + pd->rid[k][i]);
+        for (l = 0; l < i; ++l) {
+            s -= rr[3 * l + i] * beta[l];
+        }
+        beta[i] = s / rr[3 * i + i];
+    }
+    for (a = 0; a < 3; ++a) {
+        mini_cheetah_n10_real s = 0;
+        for (l = 0; l < nr; ++l) {
+            s += q[3 * l + a] * beta[l];
+        }
+        pd->fp[k][a] = s;
+    }
+    pdas_null_basis(pd, k);
+}
+
+/** Foot k's B^T rows T_k^T B_k^T into its slots 3 p .. 3 p + 2 of its stage's rows (p: its
+ *  place among the stage's feet), with their non-zero lists. */
+static void pdas_foot_b(mini_cheetah_n10_exact_pdas *pd, const mini_cheetah_n10_ric *h, int k)
+{
+    const int st = h->fstage[k], j0 = 3 * k - h->off[st], d = 3 - pd->nr[k];
+    int j, a, i;
+    for (j = 0; j < d; ++j) {
+        const int row = MINI_CHEETAH_N10_RIC_NU_MAX * st + j0 + j;
+        mini_cheetah_n10_real *out = pd->rows + MINI_CHEETAH_N10_RIC_NX * row;
+        unsigned char *nz = pd->nz[row];
+        int cnt = 0;
+        for (i = 0; i < MINI_CHEETAH_N10_RIC_NX; ++i) {
+            out[i] = 0;
+        }
+        for (a = 0; a < 3; ++a) {
+            const mini_cheetah_n10_real ta = pd->t[k][3 * a + j];
+            const mini_cheetah_n10_real *b = h->brow + h->bstride * st + h->boff[st][j0 + a];
+            if (ta != (mini_cheetah_n10_real)0) {
+                for (i = 0; i < MINI_CHEETAH_N10_RIC_NX; ++i) {
+                    out[i] += ta * b[i];
+                }
+            }
+        }
+        for (i = 0; i < MINI_CHEETAH_N10_RIC_NX; ++i) {
+            if (out[i] != (mini_cheetah_n10_real)0) {
+                nz[++cnt] = (unsigned char)i;
+            }
+        }
+        nz[0] = (unsigned char)cnt;
+    }
+    pd->dirty[k] = 0;
+}
+
+/** The restricted Hessian T^T H T (mini_cheetah_n10_ric_setup_rows) from the rows of every foot,
+ *  reloading those that changed, and its factorisation from the latest changed stage. */
+static int pdas_factor(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p)
+{
+    const mini_cheetah_n10_ric *h = p->ric;
+    int nu[MINI_CHEETAH_N10_N];
+    int t, k, j;
+    for (t = 0; t < h->n; ++t) {
+        nu[t] = 0;
+    }
+    for (k = 0; k < p->m; ++k) {
+        const int st = h->fstage[k], j0 = 3 * k - h->off[st];
+        if (pd->dirty[k]) {
+            pdas_foot_b(pd, h, k);
+        }
+        for (j = 0; j < 3 - pd->nr[k]; ++j) {
+            pd->boff[MINI_CHEETAH_N10_RIC_NU_MAX * st + nu[st]++]
+                = (unsigned char)(MINI_CHEETAH_N10_RIC_NX * (j0 + j));
+        }
+    }
+    if (mini_cheetah_n10_ric_setup_rows(&pd->ric, h, nu, pd->boff, pd->rows, pd->nz[0]) != 0
+        || mini_cheetah_n10_ric_refactor(&pd->ric, pd->last, pd->pst) != 0) {
+        return -1;
+    }
+    pd->last = -1;
+    return 0;
+}
+
+/** Solves the QP with the active rows of every foot as equalities: z = fp + T y with
+ *  T^T H T y = -T^T (H fp + g), then grad = H z + g and each foot's multipliers from
+ *  R lambda = Q^T grad_k. Returns 0, or -1 if the restricted Hessian failed to factor. */
+static int pdas_solve_eqp(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
+                          const mini_cheetah_n10_real *g)
+{
+    const int nv = p->nv;
+    int k, j, a, i, ny = 0, any_fp = 0;
+    if (pdas_factor(pd, p) != 0) {
+        return -1;
+    }
+    for (k = 0; k < p->m; ++k) {
+        for (a = 0; a < 3; ++a) {
+            pd->z[3 * k + a] = pd->fp[k][a];
+            any_fp |= pd->fp[k][a] != (mini_cheetah_n10_real)0;
+        }
+    }
+    if (any_fp) {
+        mini_cheetah_n10_ric_multiply(p->ric, pd->z, pd->grad); /* H fp */
+    } else {
+        for (i = 0; i < nv; ++i) {
+            pd->grad[i] = 0;
+        }
+    }
+    for (k = 0; k < p->m; ++k) { /* y's right-hand side, feet in order (= stage order) */
+        for (j = 0; j < 3 - pd->nr[k]; ++j) {
+            mini_cheetah_n10_real s = 0;
+            for (a = 0; a < 3; ++a) {
+                s -= pd->t[k][3 * a + j] * (pd->grad[3 * k + a] + g[3 * k + a]);
+            }
+            pd->y[ny++] = s;
+        }
+    }
+    mini_cheetah_n10_ric_solve(&pd->ric, pd->y, pd->ric.n - 1);
+    for (k = 0, ny = 0; k < p->m; ++k) {
+        for (j = 0; j < 3 - pd->nr[k]; ++j, ++ny) {
+            for (a = 0; a < 3; ++a) {
+                pd->z[3 * k + a] += pd->t[k][3 * a + j] * pd->y[ny];
+            }
+        }
+    }
+    mini_cheetah_n10_ric_multiply(p->ric, pd->z, pd->grad);
+    for (k = 0; k < p->m; ++k) {
+        const int nr = pd->nr[k];
+        const mini_cheetah_n10_real *q = pd->q[k], *rr = pd->rr[k];
+        mini_cheetah_n10_real *lam = pd->lam[k];
+        for (i = 0; i < nr; ++i) {
+            lam[i] = q[3 * i] * (pd->grad[3 * k] + g[3 * k])
+                     + q[3 * i + 1] * (pd->grad[3 * k + 1] + g[3 * k + 1])
+                     + q[3 * i + 2] * (pd->grad[3 * k + 2] + g[3 * k + 2]);
+        }
+        for (i = nr - 1; i >= 0; --i) {
+            for (j = i + 1; j < nr; ++j) {
+                lam[i] -= rr[3 * i + j] * lam[j];
+            }
+            lam[i] /= rr[3 * i + i];
+        }
+    }
+    return 0;
+}
+
+/** The most violated row of foot k at the PDAS iterate that is not among its active rows,
+ *  with a distance below *best: its row (and *best lowered), or -1. */
+static int pdas_most_violated(const mini_cheetah_n10_exact_pdas *pd, const exact_prob *p, int k,
+                                    mini_cheetah_n10_real *best)
+{
+    const mini_cheetah_n10_real ps = p->pscale, *f = pd->z + 3 * k;
+    const mini_cheetah_n10_real cx = p->c * f[0], cy = p->c * f[1];
+    const mini_cheetah_n10_real v[MINI_CHEETAH_N10_EXACT_ROWS] = {
+        (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
+        f[2], p->fmax[k] - f[2]
+    };
+    int r, i, mask = 0, best_r = -1;
+    for (i = 0; i < pd->nr[k]; ++i) {
+        mask |= 1 << pd->rid[k][i];
+    }
+    for (r = 0; r < MINI_CHEETAH_N10_EXACT_ROWS; ++r) {
+        if (v[r] < *best && !((mask >> r) & 1)) {
+            *best = v[r];
+            best_r = r;
+        }
+    }
+    return best_r;
+}
+
+/** Foot k's violated rows at z (distance below -tol), not already in cand[0..n), appended
+ *  most violated first. Returns the new length. */
+static int pdas_add_violated(const exact_prob *p, const mini_cheetah_n10_real *z, int k,
+                             mini_cheetah_n10_real tol,
+                             unsigned char *cand, int n)
+{
+    const mini_cheetah_n10_real ps = p->pscale, *f = z + 3 * k;
+    const mini_cheetah_n10_real cx = p->c * f[0], cy = p->c * f[1];
+    const mini_cheetah_n10_real dist[MINI_CHEETAH_N10_EXACT_ROWS] = {
+        (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
+        f[2], p->fmax[k] - f[2]
+    }; /* the distances of exact_distance, as exact_foot_violated has them */
+    int r, i, taken = 0;
+    for (i = 0; i < n; ++i) {
+        taken |= 1 << cand[i];
+    }
+    if (!(dist[0] < -tol || dist[1] < -tol || dist[2] < -tol || dist[3] < -tol
+          || dist[4] < -tol || dist[5] < -tol)) {
+        return n;
+    }
+    for (;;) {
+        int best = -1;
+        for (r = 0; r < MINI_CHEETAH_N10_EXACT_ROWS; ++r) {
+            if (!((taken >> r) & 1) && dist[r] < -tol && (best < 0 || dist[r] < dist[best])) {
+                best = r;
+            }
+        }
+        if (best < 0) {
+            return n;
+        }
+        taken |= 1 << best;
+        cand[n++] = (unsigned char)best;
+    }
+}
+
+/** The PDAS update at the iterate: each foot keeps its rows with lambda >= 0 and takes its
+ *  violated rows. Returns 1 if nothing is dropped or violated (z is the KKT point), 0 if
+ *  the active rows changed, -1 if they did not although some row is (a violated row
+ *  dependent on the kept ones: the phase stops). */
+static int pdas_update(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
+                       mini_cheetah_n10_real tol, int *e)
+{
+    int k, i, kkt = 1, changed = 0;
+    *e = 0;
+    for (k = 0; k < p->m; ++k) {
+        unsigned char cand[MINI_CHEETAH_N10_EXACT_ROWS], old[3];
+        const int nr = pd->nr[k];
+        int n = 0, kept;
+        for (i = 0; i < nr; ++i) {
+            old[i] = pd->rid[k][i];
+            if (pd->lam[k][i] >= (mini_cheetah_n10_real)0) {
+                cand[n++] = pd->rid[k][i];
+            }
+        }
+        kept = n;
+        n = pdas_add_violated(p, pd->z, k, tol, cand, n);
+        *e += (nr - kept) + (n - kept);
+        if (n == nr && kept == nr) {
+            continue; /* every row kept, none violated */
+        }
+        kkt = 0;
+        pdas_foot_rows(pd, p, k, cand, n);
+        for (i = 0; i < 3; ++i) {
+            changed |= i < pd->nr[k] && (pd->nr[k] != nr || pd->rid[k][i] != old[i]);
+        }
+        changed |= pd->nr[k] != nr;
+    }
+    return kkt ? 1 : (changed ? 0 : -1);
+}
+
+/** A 32-bit FNV-1a hash of every foot's active rows. */
+static unsigned long pdas_hash(const mini_cheetah_n10_exact_pdas *pd, int m)
+{
+    unsigned long h = 2166136261UL;
+    int k, i;
+    for (k = 0; k < m; ++k) {
+        for (i = 0; i < pd->nr[k]; ++i) {
+            h = ((h ^ (unsigned long)(8 * k + pd->rid[k][i])) * 16777619UL) & 0xffffffffUL;
+        }
+    }
+    return h;
+}
+
+/** The cycle breaker: the most violated row at the iterate joins its foot, or if none is
+ *  violated, the row with the most negative multiplier leaves. Returns 1 if neither exists
+ *  (z is the KKT point), else 0. */
+static int pdas_one_change(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
+                           mini_cheetah_n10_real tol)
+{
+    mini_cheetah_n10_real best = -tol, lmin = 0;
+    int k, i, kv = -1, rv = 0, kl = -1, il = 0;
+    for (k = 0; k < p->m; ++k) {
+        const int r = pdas_most_violated(pd, p, k, &best);
+        if (r >= 0) {
+            kv = k;
+            rv = r;
+        }
+        for (i = 0; i < pd->nr[k]; ++i) {
+            if (pd->lam[k][i] < lmin) {
+                lmin = pd->lam[k][i];
+                kl = k;
+                il = i;
+            }
+        }
+    }
+    if (kv >= 0) {
+        unsigned char cand[4];
+        for (i = 0; i < pd->nr[kv]; ++i) {
+            cand[i] = pd->rid[kv][i];
+        }
+        cand[i] = (unsigned char)rv;
+        pdas_foot_rows(pd, p, kv, cand, i + 1);
+        return 0;
+    }
+    if (kl >= 0) {
+        unsigned char cand[3];
+        int n = 0;
+        for (i = 0; i < pd->nr[kl]; ++i) {
+            if (i != il) {
+                cand[n++] = pd->rid[kl][i];
+            }
+        }
+        pdas_foot_rows(pd, p, kl, cand, n);
+        return 0;
+    }
+    return 1;
+}
+
+/** The KKT point found: its active set and multipliers, for the report and the next warm
+ *  start. */
+static void pdas_commit(mini_cheetah_n10_exact_work *w, const exact_prob *p)
+{
+    mini_cheetah_n10_exact_pdas *pd = &w->pd;
+    int k, i, q = 0;
+    for (k = 0; k < p->m; ++k) {
+        w->amask[k] = 0;
+        for (i = 0; i < pd->nr[k]; ++i) {
+            w->active[q] = MINI_CHEETAH_N10_EXACT_ROWS * k + pd->rid[k][i];
+            w->lam[q++] = pd->lam[k][i];
+            w->amask[k] |= 1 << pd->rid[k][i];
+        }
+    }
+    w->n_active = q;
+}
+
+/** Copies the per-foot active rows (nr, rid) of m feet to (nr2, rid2). */
+static void pdas_copy_set(const unsigned char *nr, unsigned char (*rid)[3],
+                          unsigned char *nr2, unsigned char (*rid2)[3], int m)
+{
+    int k, i;
+    for (k = 0; k < m; ++k) {
+        nr2[k] = nr[k];
+        for (i = 0; i < nr[k]; ++i) {
+            rid2[k][i] = rid[k][i];
+        }
+    }
+}
+
+/** After a PDAS phase that did not converge: its best active set as the warm-start guess
+ *  (ids in foot order). Returns its size (0 if no iteration was counted). */
+static int pdas_best_guess(mini_cheetah_n10_exact_work *w, const exact_prob *p)
+{
+    const mini_cheetah_n10_exact_pdas *pd = &w->pd;
+    int k, i, n = 0;
+    if (pd->best_e < 0) {
+        return 0;
+    }
+    for (k = 0; k < p->m; ++k) {
+        for (i = 0; i < pd->best_nr[k]; ++i) {
+            w->guess[n++] = MINI_CHEETAH_N10_EXACT_ROWS * k + pd->best_rid[k][i];
+        }
+    }
+    w->n_guess = n;
+    return n;
+}
+
+/** The PDAS phase from the rows ids[0..n) (ids out of range are skipped) and the rows
+ *  violated at z. Returns 1 (w->pd.z, the active set and multipliers are the minimiser's)
+ *  or 0 (nothing changed but *iter: the dual loop goes on). */
+static int exact_pdas(mini_cheetah_n10_exact_work *w, const exact_prob *p,
+                      const mini_cheetah_n10_real *g,
+                      mini_cheetah_n10_real tol, const mini_cheetah_n10_real *z, const int *ids,
+                          int nids, int *iter)
+{
+    mini_cheetah_n10_exact_pdas *pd = &w->pd;
+    int k, i, it, st;
+    pd->last = p->ric->n - 1;
+    pd->best_e = -1;
+    for (k = 0; k < p->m; ++k) {
+        unsigned char cand[MINI_CHEETAH_N10_EXACT_ROWS];
+        int n = 0;
+        for (i = 0; i < nids && n < MINI_CHEETAH_N10_EXACT_ROWS; ++i) {
+            if (ids[i] / MINI_CHEETAH_N10_EXACT_ROWS == k && ids[i] >= 0) {
+                const unsigned char r = (unsigned char)(ids[i] % MINI_CHEETAH_N10_EXACT_ROWS);
+                int j, dup = 0;
+                for (j = 0; j < n; ++j) {
+                    dup |= cand[j] == r;
+                }
+                if (!dup) {
+                    cand[n++] = r;
+                }
+            }
+        }
+        n = pdas_add_violated(p, z, k, tol, cand, n);
+        pdas_foot_rows(pd, p, k, cand, n);
+    }
+    for (it = 0; it < MINI_CHEETAH_N10_EXACT_PDAS_MAX_ITER; ++it) {
+        ++*iter;
+        if (pdas_solve_eqp(pd, p, g) != 0) {
+            return 0;
+        }
+        {
+            const unsigned long h = pdas_hash(pd, p->m);
+            int j, cycle = 0, e = -1;
+            unsigned char nr0[MINI_CHEETAH_N10_EXACT_M_MAX], rid0[MINI_CHEETAH_N10_EXACT_M_MAX][3];
+            for (j = 0; j < MINI_CHEETAH_N10_EXACT_PDAS_HISTORY && j < it; ++j) {
+                cycle |= pd->seen[j] == h;
+            }
+            pd->seen[it % MINI_CHEETAH_N10_EXACT_PDAS_HISTORY] = h;
+            pdas_copy_set(pd->nr, pd->rid, nr0, rid0, p->m);
+            st = cycle ? pdas_one_change(pd, p, tol) : pdas_update(pd, p, tol, &e);
+            if (e >= 0 && (pd->best_e < 0 || e < pd->best_e)) {
+                pd->best_e = e;
+                pdas_copy_set(nr0, rid0, pd->best_nr, pd->best_rid, p->m);
+            }
+        }
+        switch (st) {
+        case 1:
+            pdas_commit(w, p);
+            return 1;
+        case 0:
+            break;
+        default:
+            return 0;
+        }
+    }
+    return 0;
+}
+
+/** n (active or guessed rows) plus the inactive rows violated at z, counted until it
+ *  reaches MINI_CHEETAH_N10_EXACT_PDAS_AT; -1 if n plus every row of every foot stays below it (not
+ *  counted). */
+static int pdas_count(const mini_cheetah_n10_exact_work *w, const exact_prob *p,
+                      const mini_cheetah_n10_real *z,
+                      mini_cheetah_n10_real tol, int n)
+{
+    int k, r;
+    if (n + MINI_CHEETAH_N10_EXACT_ROWS * p->m < MINI_CHEETAH_N10_EXACT_PDAS_AT) {
+        return -1;
+    }
+    for (k = 0; k < p->m && n < MINI_CHEETAH_N10_EXACT_PDAS_AT; ++k) {
+        const mini_cheetah_n10_real ps = p->pscale, *f = z + 3 * k;
+        const mini_cheetah_n10_real cx = p->c * f[0], cy = p->c * f[1];
+        const mini_cheetah_n10_real v[MINI_CHEETAH_N10_EXACT_ROWS] = {
+            (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
+            f[2], p->fmax[k] - f[2]
+        }; /* as exact_foot_violated */
+        MINI_CHEETAH_N10_UNROLL
+        for (r = 0; r < MINI_CHEETAH_N10_EXACT_ROWS; ++r) {
+            n += v[r] < -tol && !((w->amask[k] >> r) & 1);
+        }
+    }
+    return n;
+}
+
+#endif /* MINI_CHEETAH_N10_EXACT_HAVE_PDAS */
+
+/* z0, then the start: with the PDAS phase, a large guess or many rows violated at z0 try
+ * the phase first (if it does not converge, the warm start takes its best set whole), and
+ * z0 violating no row is the answer whatever the guess; else exact_start. Counts the
+ * iterations in *iter; returns the dual loop's pdas state (see exact_core). */
+static int exact_begin(mini_cheetah_n10_exact_work *w, const exact_prob *prob,
+                       const mini_cheetah_n10_real *g,
+                       const mini_cheetah_n10_exact_settings *set, mini_cheetah_n10_real *z,
+                           int *iter)
+{
+    const int own = exact_unconstrained(w, prob, g);
+    int pdas = 0;
+#if MINI_CHEETAH_N10_EXACT_HAVE_PDAS
+    const int ng = set->warm_start ? w->n_guess : 0;
+    const int cnt = pdas_count(w, prob, w->z0, set->tol_primal, ng);
+    if (cnt >= MINI_CHEETAH_N10_EXACT_PDAS_AT
+        && set->max_iter >= MINI_CHEETAH_N10_EXACT_PDAS_MAX_ITER) {
+        pdas = 1 + exact_pdas(w, prob, g, set->tol_primal, w->z0, w->guess, ng, iter);
+    } else if (cnt == ng && cnt < MINI_CHEETAH_N10_EXACT_PDAS_AT) {
+        pdas = 3;
+    }
+    if (pdas >= 2) {
+        exact_copy(z, pdas == 2 ? w->pd.z : w->z0, prob->nv);
+        return pdas;
+    }
+    if (pdas == 1 && pdas_best_guess(w, prob) > 0) {
+        mini_cheetah_n10_exact_settings left = *set; /* the budget the phase left */
+        left.max_iter -= *iter;
+        *iter += exact_warm_start(w, prob, &left, 1, z); /* from its best set, taken whole */
+        return pdas;
+    }
+#endif
+    *iter += exact_start(w, prob, own, set, z);
+    return pdas;
+}
+
 /* The dual active-set loop and the report, once H's factor (dense or stage-wise) is in
  * place. */
 static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr,
@@ -1405,9 +1969,12 @@ static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr,
     mini_cheetah_n10_real pend_lam = 0;
     mini_cheetah_n10_real res[2]; /* primal residuals (raw, distance) of the returned z */
 
-    iter = exact_start(w, &prob, g, &set, z);
+    int pdas; /* 1: the PDAS phase was tried, 2: it found the minimiser, 3: z0 is it */
+
+    iter = 0;
+    pdas = exact_begin(w, &prob, g, &set, z, &iter);
     /* ---- dual active-set loop: pick the most violated row, add it ---- */
-    for (;;) {
+    while (pdas < 2) {
         const int p = exact_most_violated(w, &prob, z, set.tol_primal);
         if (p < 0) {
             break; /* termination: every row holds */
@@ -1416,12 +1983,24 @@ static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr,
             status = MINI_CHEETAH_N10_EXACT_MAX_ITER; /* termination: budget spent */
             break;
         }
+#if MINI_CHEETAH_N10_EXACT_HAVE_PDAS
+        if (!pdas && set.max_iter - iter >= MINI_CHEETAH_N10_EXACT_PDAS_MAX_ITER
+            && pdas_count(w, &prob, z, set.tol_primal,
+                          w->n_active) >= MINI_CHEETAH_N10_EXACT_PDAS_AT) {
+            pdas = 1 + exact_pdas(w, &prob, g, set.tol_primal, z, w->active, w->n_active, &iter);
+            if (pdas == 2) {
+                exact_copy(z, w->pd.z, prob.nv);
+                break; /* termination: the KKT point */
+            }
+            continue;
+        }
+#endif
         status = exact_add_row(w, &prob, set.max_iter, p, z, &iter, &pend_id, &pend_lam);
         if (status != MINI_CHEETAH_N10_EXACT_SOLVED) {
             break;
         }
     }
-    status = exact_finish(w, &prob, set.tol_primal, status, z, res);
+    status = exact_finish(w, &prob, set.tol_primal, status, pdas == 2, z, res);
     if (info != 0) {
         exact_report(w, &prob, set.compute_residuals, H, g, z, pend_id, pend_lam, res, info);
         info->status = status;

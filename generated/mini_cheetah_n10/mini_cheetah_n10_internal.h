@@ -204,6 +204,34 @@ int mini_cheetah_n10_ric_setup(mini_cheetah_n10_ric *r, const double *a_d, const
                    double alpha, const int *foot, int m);
 
 /**
+ * @brief Loads a Hessian with the model of @p full (A, Q, alpha) and other inputs: input j
+ *        of stage t has the B^T row rows + 144 t + boff[12 t + j] (12 entries; boff a
+ *        multiple of 12, below 144) with the non-zero list nz + 13 (12 t + boff[12 t + j] /
+ *        12) (an mini_cheetah_n10_ric_bnz), j < nu[t]. With the rows T_f^T B_f^T of orthonormal
+ *        bases T_f
+ *        of each stance foot's forces, this is the Hessian T^T H T of the same horizon with
+ *        the forces restricted to z = T y (the input weight stays 2 alpha I because
+ *        T^T T = I). @p rows and @p nz are read by later calls, not copied: they must stay
+ *        unchanged while @p r is used (mini_cheetah_n10_ric_refactor() may follow changes).
+ * @return 0, or -1 if some nu[t] is outside 0..MINI_CHEETAH_N10_RIC_NU_MAX (r is then not usable).
+ */
+int mini_cheetah_n10_ric_setup_rows(mini_cheetah_n10_ric *r, const mini_cheetah_n10_ric *full,
+                                    const int *nu,
+                        const unsigned char *boff, const mini_cheetah_n10_real *rows,
+                        const unsigned char *nz);
+
+/**
+ * @brief mini_cheetah_n10_ric_factor() that keeps the cost-to-go P_t of every stage t >= 1 in
+ *        @p pst (144 reals each, P_t at pst + 144 (t - 1)) and can start at stage @p last:
+ *        when only the inputs of stages 0..last changed since the previous
+ *        mini_cheetah_n10_ric_refactor() on the same @p r and @p pst, the stages after @p last keep
+ *        their factors and the recursion starts from the stored P_{last + 1}.
+ *        last >= n - 1 (or after any other change) factorises everything.
+ * @return 0 (and r->factored = 1), or -1 as mini_cheetah_n10_ric_factor().
+ */
+int mini_cheetah_n10_ric_refactor(mini_cheetah_n10_ric *r, int last, mini_cheetah_n10_real *pst);
+
+/**
  * @brief The backward Riccati recursion on the data of mini_cheetah_n10_ric_setup().
  * @return 0 (and r->factored = 1), or -1 if a pivot of some G_t is not positive and
  *         finite: H is not numerically positive definite, or the data is not finite
@@ -268,6 +296,10 @@ void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n
  * replace it with mini_cheetah_n10_exact_set_active() (e.g. shifted by one MPC step) and read
  * it with mini_cheetah_n10_exact_get_active(). The minimiser z is unique (H > 0), so a warm
  * start changes the work done, never the answer.
+ *
+ * Large active sets (stage-wise builds): see MINI_CHEETAH_N10_EXACT_PDAS_AT. The phase changes the
+ * work
+ * done, not the answer or what the status guarantees.
  */
 
 /** @brief Fills @p s with the defaults documented in ::mini_cheetah_n10_exact_settings. */

@@ -63,22 +63,22 @@ static mini_cheetah_n10_real ric_dot12(const mini_cheetah_n10_real *x,
 /* L_t packed by rows: entry (j, e), e <= j. */
 #define RIC_L(j, e) ((j) * ((j) + 1) / 2 + (e))
 
-/* B^T of every leg for stage t's foot set; row j of B_t^T is at ric_bt(r, t) + boff[t][j]. */
+/* The B^T rows of stage t; row j of B_t^T is at ric_bt(r, t) + boff[t][j]. */
 static const mini_cheetah_n10_real *ric_bt(const mini_cheetah_n10_ric *r, int t)
 {
-    return r->bt[MINI_CHEETAH_N10_N_FEET_SETS == 1 ? 0 : t];
+    return r->brow + r->bstride * t;
 }
 
 /* b[j] = row j of B_t^T (the input j of stage t), j < nu_t; nz[j] its non-zero entries. */
 static void ric_rows(const mini_cheetah_n10_ric *r, int t, const mini_cheetah_n10_real **b,
                      const unsigned char **nz)
 {
-    const int s = (MINI_CHEETAH_N10_N_FEET_SETS == 1) ? 0 : t;
-    const mini_cheetah_n10_real *bt = r->bt[s];
+    const mini_cheetah_n10_real *bt = ric_bt(r, t);
+    const unsigned char *nzt = r->bnzrow + r->nzstride * t;
     int j;
     for (j = 0; j < r->nu[t]; ++j) {
         b[j] = bt + r->boff[t][j];
-        nz[j] = r->bnz[s][r->boff[t][j] / NX];
+        nz[j] = nzt + (NX + 1) * (r->boff[t][j] / NX);
     }
 }
 
@@ -164,12 +164,54 @@ int mini_cheetah_n10_ric_setup(mini_cheetah_n10_ric *r, const double *a_d, const
             ric_load_column(r, t, c, b_d + NXS * (12 * t + c));
         }
     }
+    r->brow = r->bt[0];
+    r->bnzrow = r->bnz[0][0];
+    /* set t or 0
+     * */
+    r->bstride = (MINI_CHEETAH_N10_N_FEET_SETS == 1) ? 0 : MINI_CHEETAH_N10_RIC_NU_MAX
+        * NX;
+    r->nzstride = (MINI_CHEETAH_N10_N_FEET_SETS == 1) ? 0 : MINI_CHEETAH_N10_RIC_NU_MAX * (NX + 1);
     for (f = 0; f < m; ++f) {
         const int st = foot[f] / 4, leg = foot[f] % 4;
         const int j0 = 3 * f - r->off[st];
         int axis;
         for (axis = 0; axis < 3; ++axis) {
             r->boff[st][j0 + axis] = (unsigned char)(NX * (3 * leg + axis));
+        }
+    }
+    return 0;
+}
+
+int mini_cheetah_n10_ric_setup_rows(mini_cheetah_n10_ric *r, const mini_cheetah_n10_ric *full,
+                                    const int *nu,
+                        const unsigned char *boff, const mini_cheetah_n10_real *rows,
+                        const unsigned char *nz)
+{
+    int t, j, i;
+    r->factored = 0;
+    r->n = full->n;
+    r->m = full->m;
+    r->alpha2 = full->alpha2;
+    r->fblock = full->fblock;
+    for (i = 0; i < NX; ++i) {
+        r->q2[i] = full->q2[i];
+    }
+    for (i = 0; i < MINI_CHEETAH_N10_RIC_F_SIZE; ++i) {
+        r->f[i] = full->f[i];
+    }
+    r->brow = rows;
+    r->bnzrow = nz;
+    r->bstride = MINI_CHEETAH_N10_RIC_NU_MAX * NX;
+    r->nzstride = MINI_CHEETAH_N10_RIC_NU_MAX * (NX + 1);
+    r->off[0] = 0;
+    for (t = 0; t < r->n; ++t) {
+        if (nu[t] < 0 || nu[t] > MINI_CHEETAH_N10_RIC_NU_MAX) {
+            return -1;
+        }
+        r->nu[t] = nu[t];
+        r->off[t + 1] = r->off[t] + nu[t];
+        for (j = 0; j < nu[t]; ++j) {
+            r->boff[t][j] = boff[MINI_CHEETAH_N10_RIC_NU_MAX * t + j];
         }
     }
     return 0;
@@ -464,14 +506,26 @@ static void ric_cost_to_go(const mini_cheetah_n10_ric *r, int t, mini_cheetah_n1
     }
 }
 
-int mini_cheetah_n10_ric_factor(mini_cheetah_n10_ric *r)
+/* The recursion for stages last..0 from P_{last + 1} = p1 (NULL: P_N = 2 Q, last = n - 1);
+ * with pst, each P_t (t >= 1) is kept at pst + 144 (t - 1). The one body of
+ * mini_cheetah_n10_ric_factor() and mini_cheetah_n10_ric_refactor() (kept out of line so that its
+ * helpers, called
+ * only here, stay inlined; P is local, so it aliases nothing). */
+MINI_CHEETAH_N10_NOINLINE static int ric_factor_stages(mini_cheetah_n10_ric *r, int last,
+                                                       const mini_cheetah_n10_real *p1,
+                                           mini_cheetah_n10_real *pst)
 {
-    const int n = r->n;
-    mini_cheetah_n10_real P[NX * NX]; /* P_{t+1}, full symmetric; local, so it aliases nothing */
-    int t;
+    mini_cheetah_n10_real P[NX * NX]; /* P_{t+1}, full symmetric */
+    int t, i;
     r->factored = 0;
-    ric_terminal_cost(r, P);
-    for (t = n - 1; t >= 0; --t) {
+    if (p1 == 0) {
+        ric_terminal_cost(r, P);
+    } else {
+        for (i = 0; i < NX * NX; ++i) {
+            P[i] = p1[i];
+        }
+    }
+    for (t = last; t >= 0; --t) {
         if (ric_stage_factor(r, t, P) != 0) {
             return -1;
         }
@@ -480,9 +534,27 @@ int mini_cheetah_n10_ric_factor(mini_cheetah_n10_ric *r)
         }
         ric_atpa(r, P);
         ric_cost_to_go(r, t, P);
+        if (pst != 0) {
+            for (i = 0; i < NX * NX; ++i) {
+                pst[NX * NX * (t - 1) + i] = P[i];
+            }
+        }
     }
     r->factored = 1;
     return 0;
+}
+
+int mini_cheetah_n10_ric_refactor(mini_cheetah_n10_ric *r, int last, mini_cheetah_n10_real *pst)
+{
+    if (last >= r->n - 1 || last < 0) {
+        return ric_factor_stages(r, r->n - 1, 0, pst);
+    }
+    return ric_factor_stages(r, last, pst + NX * NX * last, pst); /* from P_{last + 1} */
+}
+
+int mini_cheetah_n10_ric_factor(mini_cheetah_n10_ric *r)
+{
+    return ric_factor_stages(r, r->n - 1, 0, 0);
 }
 
 /* F(e, c) of a block-diagonal F, written out with constant indices below. */

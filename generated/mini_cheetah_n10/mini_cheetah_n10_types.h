@@ -31,6 +31,14 @@ typedef double mini_cheetah_n10_real;         /**< Scalar type of every array (d
 #define MINI_CHEETAH_N10_UNROLL
 #endif
 
+/** Keeps a static function out of line (GCC, Clang): for a body with two callers, so that
+ *  its own helpers keep a single call site each and stay inlined into it. */
+#if defined(__GNUC__)
+#define MINI_CHEETAH_N10_NOINLINE __attribute__((noinline))
+#else
+#define MINI_CHEETAH_N10_NOINLINE
+#endif
+
 /* ---- condense ---- */
 /** stance feet in a horizon, at most
  * */
@@ -97,9 +105,19 @@ typedef struct mini_cheetah_n10_ric {
      * */
     mini_cheetah_n10_ric_bnz bnz[MINI_CHEETAH_N10_N_FEET_SETS][MINI_CHEETAH_N10_RIC_NU_MAX];
     unsigned char boff[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_NU_MAX];
-        /**< offset in bt[set of t] of input j
+        /**< offset in brow[t] of input j
             of
-                                                 stage t (12 (3 leg + axis)) */
+                                                 stage t (12 (3 leg + axis), or 12 j for rows
+                                                 loaded by mini_cheetah_n10_ric_setup_rows()) */
+    const mini_cheetah_n10_real *brow;                  /**< the B^T rows stage t reads start at
+                                                 brow + bstride t: bt[set of t], or the
+                                                 caller's rows (mini_cheetah_n10_ric_setup_rows())
+                                                 */
+    const unsigned char *bnzrow; /**< their non-zero lists (mini_cheetah_n10_ric_bnz, 13 bytes
+                                                 each): list boff / 12 of stage t at
+                                                 bnzrow + nzstride t + 13 (boff / 12) */
+    int bstride;                            /**< see brow */
+    int nzstride;                           /**< see bnzrow */
     mini_cheetah_n10_real l[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_L_SIZE];
         /**< L_t, lower, packed by rows: L(j, e)
             at
@@ -142,6 +160,87 @@ typedef struct mini_cheetah_n10_ric {
 #if MINI_CHEETAH_N10_EXACT_W_ROWS < 0 \
     || MINI_CHEETAH_N10_EXACT_W_ROWS > MINI_CHEETAH_N10_EXACT_NACT_MAX
 #error "MINI_CHEETAH_N10_EXACT_W_ROWS must be in 0..MINI_CHEETAH_N10_EXACT_NACT_MAX"
+#endif
+
+/**
+ * Stage-wise builds: when the dual loop meets a large active set (its active rows plus the
+ * feet with a violated row reach this many), it switches to a primal-dual active-set
+ * (PDAS) phase: each iteration solves the QP with the guessed rows as equalities by one
+ * Riccati factorisation of the forces restricted to those rows (T^T H T, T an orthonormal
+ * basis per foot, mini_cheetah_n10_ric_setup_rows()), reads the multipliers from the gradient, then
+ * drops the rows with a negative multiplier and adds every violated row. It stops at the
+ * KKT point (the same unique minimiser) or after MINI_CHEETAH_N10_EXACT_PDAS_MAX_ITER iterations,
+ * when
+ * the dual loop goes on from where it was. 0 disables it (and its workspace). Generated
+ * problems fix it; in the source tree, -D sets it.
+ */
+/** Most iterations of one PDAS phase (see MINI_CHEETAH_N10_EXACT_PDAS_AT). */
+#define MINI_CHEETAH_N10_EXACT_PDAS_MAX_ITER 30
+/** Active sets the PDAS phase remembers: an iteration that meets one of them again (a
+ *  cycle) changes one row only (the most violated joins, else the most negative leaves). */
+#define MINI_CHEETAH_N10_EXACT_PDAS_HISTORY 8
+#if defined(MINI_CHEETAH_N10_EXACT_RICCATI) && MINI_CHEETAH_N10_EXACT_PDAS_AT > 0
+#define MINI_CHEETAH_N10_EXACT_HAVE_PDAS 1
+#else
+#define MINI_CHEETAH_N10_EXACT_HAVE_PDAS 0
+#endif
+
+#if MINI_CHEETAH_N10_EXACT_HAVE_PDAS
+/** @brief PDAS workspace (stage-wise builds with MINI_CHEETAH_N10_EXACT_PDAS_AT > 0); part of
+ *         ::mini_cheetah_n10_exact_work. */
+typedef struct mini_cheetah_n10_exact_pdas {
+    mini_cheetah_n10_ric ric;                            /**< T^T H T (restricted forces) */
+    /** its B^T rows, T_f^T B_f^T
+     * */
+    mini_cheetah_n10_real rows[MINI_CHEETAH_N10_N * MINI_CHEETAH_N10_RIC_NU_MAX
+                               * MINI_CHEETAH_N10_RIC_NX];
+    /** their non-zero lists
+     * */
+    mini_cheetah_n10_ric_bnz nz[MINI_CHEETAH_N10_N
+                                * MINI_CHEETAH_N10_RIC_NU_MAX];
+    /** per foot: null basis T, T(a, j) at 3 a + j
+     * */
+    mini_cheetah_n10_real t[MINI_CHEETAH_N10_EXACT_M_MAX][9];
+    mini_cheetah_n10_real q[MINI_CHEETAH_N10_EXACT_M_MAX][9];
+        /**< per foot: orthonormal basis of the
+            active
+                                                  normals, q_l at 3 l */
+    /** per foot: N_A = Q R, R(l, i) at 3 l + i
+     * */
+    mini_cheetah_n10_real rr[MINI_CHEETAH_N10_EXACT_M_MAX][9];
+    /** per foot: particular forces, N_A^T f = b_A
+     * */
+    mini_cheetah_n10_real fp[MINI_CHEETAH_N10_EXACT_M_MAX][3];
+    unsigned char rid[MINI_CHEETAH_N10_EXACT_M_MAX][3];  /**< per foot: its active rows */
+    unsigned char nr[MINI_CHEETAH_N10_EXACT_M_MAX];      /**< per foot: how many (the rank) */
+    unsigned char boff[MINI_CHEETAH_N10_N
+                       * MINI_CHEETAH_N10_RIC_NU_MAX];
+        /**< input j of stage t: its row's
+            offset
+                                                  (slots 3 p + c for the p-th foot of t) */
+    /** P_t of the last factorisation
+     * */
+    mini_cheetah_n10_real pst[MINI_CHEETAH_N10_N * MINI_CHEETAH_N10_RIC_NX
+                              * MINI_CHEETAH_N10_RIC_NX];
+    /** per foot: rows changed since they were loaded
+     * */
+    unsigned char dirty[MINI_CHEETAH_N10_EXACT_M_MAX];
+    int last;                                /**< latest stage whose rows changed since the
+                                                  last factorisation (-1: none) */
+    /** hashes of the latest active sets
+     * */
+    unsigned long seen[MINI_CHEETAH_N10_EXACT_PDAS_HISTORY];
+    unsigned char best_rid[MINI_CHEETAH_N10_EXACT_M_MAX][3];
+        /**< the active set with the fewest
+            negative
+                                                  multipliers plus violated rows so far */
+    unsigned char best_nr[MINI_CHEETAH_N10_EXACT_M_MAX]; /**< its rows per foot */
+    int best_e;                              /**< its count */
+    mini_cheetah_n10_real y[MINI_CHEETAH_N10_NV_MAX]; /**< restricted unknowns; scratch */
+    mini_cheetah_n10_real z[MINI_CHEETAH_N10_NV_MAX];                /**< PDAS iterate */
+    mini_cheetah_n10_real grad[MINI_CHEETAH_N10_NV_MAX];             /**< H z (then + g); scratch */
+    mini_cheetah_n10_real lam[MINI_CHEETAH_N10_EXACT_M_MAX][3]; /**< per foot: multipliers of rid */
+} mini_cheetah_n10_exact_pdas;
 #endif
 
 /** Default settings.tol_primal (N).
@@ -223,7 +322,8 @@ typedef struct mini_cheetah_n10_exact_info {
     int iterations;           /**< Iterations used: one per constraint added or dropped
                                    in the dual active-set loop; a warm start counts one
                                    per round (building a batch of rows) plus one per row
-                                   it drops. */
+                                   it drops; the PDAS phase (MINI_CHEETAH_N10_EXACT_PDAS_AT) one per
+                                   equality-constrained solve. */
     int n_active;             /**< Rows in the final active set. */
     mini_cheetah_n10_real primal_residual;/**< max over rows of max(0, b - n^T f) (N). */
     mini_cheetah_n10_real dual_residual;  /**< max_i |(H z + g - sum lambda_id n_id)_i|, or -1 if
@@ -240,8 +340,11 @@ typedef struct mini_cheetah_n10_exact_info {
  *   (W NV + NV (NV + 1) / 2 + 9 NV + 1) sizeof(mini_cheetah_n10_real)
  *   + (NV^2 + NV) sizeof(mini_cheetah_n10_real)    (dense builds only: U and 1 / diag U)
  *   + (3 NV + NV / 3 + 3) sizeof(int) + sizeof(int *)   (plus alignment padding)
- * e.g. NV = 120 (N = 10), stage-wise, double, 64-bit: 183,552 bytes with W = NV (the
- * default), 68,352 with W = 0 (half in float); on a 32-bit MCU a pointer is an int's size.
+ *   + sizeof(mini_cheetah_n10_exact_pdas)          (stage-wise builds with the PDAS phase on:
+ *   60,624 bytes
+ *                                       in double at N = 10, 64-bit; linear in N)
+ * e.g. NV = 120 (N = 10), stage-wise, double, 64-bit, PDAS off: 183,552 bytes with W = NV,
+ * 68,352 with W = 0 (half in float); on a 32-bit MCU a pointer is an int's size.
  * sizeof(mini_cheetah_n10_exact_work) is authoritative.
  */
 typedef struct mini_cheetah_n10_exact_work {
@@ -283,6 +386,9 @@ typedef struct mini_cheetah_n10_exact_work {
     int factor_nv;                           /**< nv of the stored factor, 0 if none. */
     const int *feet;                         /**< m foot ids (4 step + leg) or NULL: see
                                                   mini_cheetah_n10_exact_set_feet(). */
+#if MINI_CHEETAH_N10_EXACT_HAVE_PDAS
+    mini_cheetah_n10_exact_pdas pd; /**< the PDAS phase (MINI_CHEETAH_N10_EXACT_PDAS_AT) */
+#endif
 } mini_cheetah_n10_exact_work;
 
 #endif /* MINI_CHEETAH_N10_TYPES_H */

@@ -32,4 +32,12 @@ typedef double mpcg_real;         /**< Scalar type of every array (double build)
 #define MPCG_UNROLL
 #endif
 
+/** Keeps a static function out of line (GCC, Clang): for a body with two callers, so that
+ *  its own helpers keep a single call site each and stay inlined into it. */
+#if defined(__GNUC__)
+#define MPCG_NOINLINE __attribute__((noinline))
+#else
+#define MPCG_NOINLINE
+#endif
+
 #endif /* MPCG_CONFIG_H */

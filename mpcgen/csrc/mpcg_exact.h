@@ -37,6 +37,9 @@
  * replace it with mpcg_exact_set_active() (e.g. shifted by one MPC step) and read
  * it with mpcg_exact_get_active(). The minimiser z is unique (H > 0), so a warm
  * start changes the work done, never the answer.
+ *
+ * Large active sets (stage-wise builds): see MPCG_EXACT_PDAS_AT. The phase changes the work
+ * done, not the answer or what the status guarantees.
  */
 #ifndef MPCG_EXACT_H
 #define MPCG_EXACT_H
@@ -69,6 +72,63 @@
 #if MPCG_EXACT_W_ROWS < 0 \
     || MPCG_EXACT_W_ROWS > MPCG_EXACT_NACT_MAX
 #error "MPCG_EXACT_W_ROWS must be in 0..MPCG_EXACT_NACT_MAX"
+#endif
+
+/**
+ * Stage-wise builds: when the dual loop meets a large active set (its active rows plus the
+ * feet with a violated row reach this many), it switches to a primal-dual active-set
+ * (PDAS) phase: each iteration solves the QP with the guessed rows as equalities by one
+ * Riccati factorisation of the forces restricted to those rows (T^T H T, T an orthonormal
+ * basis per foot, mpcg_ric_setup_rows()), reads the multipliers from the gradient, then
+ * drops the rows with a negative multiplier and adds every violated row. It stops at the
+ * KKT point (the same unique minimiser) or after MPCG_EXACT_PDAS_MAX_ITER iterations, when
+ * the dual loop goes on from where it was. 0 disables it (and its workspace). Generated
+ * problems fix it; in the source tree, -D sets it.
+ */
+#ifndef MPCG_EXACT_PDAS_AT
+#define MPCG_EXACT_PDAS_AT 32
+#endif
+/** Most iterations of one PDAS phase (see MPCG_EXACT_PDAS_AT). */
+#define MPCG_EXACT_PDAS_MAX_ITER 30
+/** Active sets the PDAS phase remembers: an iteration that meets one of them again (a
+ *  cycle) changes one row only (the most violated joins, else the most negative leaves). */
+#define MPCG_EXACT_PDAS_HISTORY 8
+#if defined(MPCG_EXACT_RICCATI) && MPCG_EXACT_PDAS_AT > 0
+#define MPCG_EXACT_HAVE_PDAS 1
+#else
+#define MPCG_EXACT_HAVE_PDAS 0
+#endif
+
+#if MPCG_EXACT_HAVE_PDAS
+/** @brief PDAS workspace (stage-wise builds with MPCG_EXACT_PDAS_AT > 0); part of
+ *         ::mpcg_exact_work. */
+typedef struct mpcg_exact_pdas {
+    mpcg_ric ric;                            /**< T^T H T (restricted forces) */
+    mpcg_real rows[MPCG_N * MPCG_RIC_NU_MAX * MPCG_RIC_NX]; /**< its B^T rows, T_f^T B_f^T */
+    mpcg_ric_bnz nz[MPCG_N * MPCG_RIC_NU_MAX]; /**< their non-zero lists */
+    mpcg_real t[MPCG_EXACT_M_MAX][9];        /**< per foot: null basis T, T(a, j) at 3 a + j */
+    mpcg_real q[MPCG_EXACT_M_MAX][9];        /**< per foot: orthonormal basis of the active
+                                                  normals, q_l at 3 l */
+    mpcg_real rr[MPCG_EXACT_M_MAX][9];       /**< per foot: N_A = Q R, R(l, i) at 3 l + i */
+    mpcg_real fp[MPCG_EXACT_M_MAX][3];       /**< per foot: particular forces, N_A^T f = b_A */
+    unsigned char rid[MPCG_EXACT_M_MAX][3];  /**< per foot: its active rows */
+    unsigned char nr[MPCG_EXACT_M_MAX];      /**< per foot: how many (the rank) */
+    unsigned char boff[MPCG_N * MPCG_RIC_NU_MAX]; /**< input j of stage t: its row's offset
+                                                  (slots 3 p + c for the p-th foot of t) */
+    mpcg_real pst[MPCG_N * MPCG_RIC_NX * MPCG_RIC_NX]; /**< P_t of the last factorisation */
+    unsigned char dirty[MPCG_EXACT_M_MAX];   /**< per foot: rows changed since they were loaded */
+    int last;                                /**< latest stage whose rows changed since the
+                                                  last factorisation (-1: none) */
+    unsigned long seen[MPCG_EXACT_PDAS_HISTORY]; /**< hashes of the latest active sets */
+    unsigned char best_rid[MPCG_EXACT_M_MAX][3]; /**< the active set with the fewest negative
+                                                  multipliers plus violated rows so far */
+    unsigned char best_nr[MPCG_EXACT_M_MAX]; /**< its rows per foot */
+    int best_e;                              /**< its count */
+    mpcg_real y[MPCG_NV_MAX];                /**< restricted unknowns; scratch */
+    mpcg_real z[MPCG_NV_MAX];                /**< PDAS iterate */
+    mpcg_real grad[MPCG_NV_MAX];             /**< H z (then + g); scratch */
+    mpcg_real lam[MPCG_EXACT_M_MAX][3];      /**< per foot: multipliers of rid */
+} mpcg_exact_pdas;
 #endif
 
 #ifdef MPCG_USE_FLOAT
@@ -148,7 +208,8 @@ typedef struct mpcg_exact_info {
     int iterations;           /**< Iterations used: one per constraint added or dropped
                                    in the dual active-set loop; a warm start counts one
                                    per round (building a batch of rows) plus one per row
-                                   it drops. */
+                                   it drops; the PDAS phase (MPCG_EXACT_PDAS_AT) one per
+                                   equality-constrained solve. */
     int n_active;             /**< Rows in the final active set. */
     mpcg_real primal_residual;/**< max over rows of max(0, b - n^T f) (N). */
     mpcg_real dual_residual;  /**< max_i |(H z + g - sum lambda_id n_id)_i|, or -1 if
@@ -165,8 +226,10 @@ typedef struct mpcg_exact_info {
  *   (W NV + NV (NV + 1) / 2 + 9 NV + 1) sizeof(mpcg_real)
  *   + (NV^2 + NV) sizeof(mpcg_real)    (dense builds only: U and 1 / diag U)
  *   + (3 NV + NV / 3 + 3) sizeof(int) + sizeof(int *)   (plus alignment padding)
- * e.g. NV = 120 (N = 10), stage-wise, double, 64-bit: 183,552 bytes with W = NV (the
- * default), 68,352 with W = 0 (half in float); on a 32-bit MCU a pointer is an int's size.
+ *   + sizeof(mpcg_exact_pdas)          (stage-wise builds with the PDAS phase on: 60,624 bytes
+ *                                       in double at N = 10, 64-bit; linear in N)
+ * e.g. NV = 120 (N = 10), stage-wise, double, 64-bit, PDAS off: 183,552 bytes with W = NV,
+ * 68,352 with W = 0 (half in float); on a 32-bit MCU a pointer is an int's size.
  * sizeof(mpcg_exact_work) is authoritative.
  */
 typedef struct mpcg_exact_work {
@@ -207,6 +270,9 @@ typedef struct mpcg_exact_work {
     int factor_nv;                           /**< nv of the stored factor, 0 if none. */
     const int *feet;                         /**< m foot ids (4 step + leg) or NULL: see
                                                   mpcg_exact_set_feet(). */
+#if MPCG_EXACT_HAVE_PDAS
+    mpcg_exact_pdas pd;                      /**< the PDAS phase (MPCG_EXACT_PDAS_AT) */
+#endif
 } mpcg_exact_work;
 
 /** @brief Fills @p s with the defaults documented in ::mpcg_exact_settings. */

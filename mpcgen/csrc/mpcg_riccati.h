@@ -66,8 +66,17 @@ typedef struct mpcg_ric {
     mpcg_real bt[MPCG_N_FEET_SETS][MPCG_RIC_NU_MAX * MPCG_RIC_NX]; /**< B^T of every leg, one per
                                                  foot set: row 3 leg + axis, 12 row-major */
     mpcg_ric_bnz bnz[MPCG_N_FEET_SETS][MPCG_RIC_NU_MAX]; /**< non-zero entries of each row of bt */
-    unsigned char boff[MPCG_N][MPCG_RIC_NU_MAX]; /**< offset in bt[set of t] of input j of
-                                                 stage t (12 (3 leg + axis)) */
+    unsigned char boff[MPCG_N][MPCG_RIC_NU_MAX]; /**< offset in brow[t] of input j of
+                                                 stage t (12 (3 leg + axis), or 12 j for rows
+                                                 loaded by mpcg_ric_setup_rows()) */
+    const mpcg_real *brow;                  /**< the B^T rows stage t reads start at
+                                                 brow + bstride t: bt[set of t], or the
+                                                 caller's rows (mpcg_ric_setup_rows()) */
+    const unsigned char *bnzrow;            /**< their non-zero lists (mpcg_ric_bnz, 13 bytes
+                                                 each): list boff / 12 of stage t at
+                                                 bnzrow + nzstride t + 13 (boff / 12) */
+    int bstride;                            /**< see brow */
+    int nzstride;                           /**< see bnzrow */
     mpcg_real l[MPCG_N][MPCG_RIC_L_SIZE];   /**< L_t, lower, packed by rows: L(j, e) at
                                                  j (j + 1) / 2 + e, e <= j */
     mpcg_real ldinv[MPCG_N][MPCG_RIC_NU_MAX];  /**< 1 / L_t(i, i) */
@@ -91,6 +100,32 @@ typedef struct mpcg_ric {
  */
 int mpcg_ric_setup(mpcg_ric *r, const double *a_d, const double *b_d, const double *q,
                    double alpha, const int *foot, int m);
+
+/**
+ * @brief Loads a Hessian with the model of @p full (A, Q, alpha) and other inputs: input j
+ *        of stage t has the B^T row rows + 144 t + boff[12 t + j] (12 entries; boff a
+ *        multiple of 12, below 144) with the non-zero list nz + 13 (12 t + boff[12 t + j] /
+ *        12) (an mpcg_ric_bnz), j < nu[t]. With the rows T_f^T B_f^T of orthonormal bases T_f
+ *        of each stance foot's forces, this is the Hessian T^T H T of the same horizon with
+ *        the forces restricted to z = T y (the input weight stays 2 alpha I because
+ *        T^T T = I). @p rows and @p nz are read by later calls, not copied: they must stay
+ *        unchanged while @p r is used (mpcg_ric_refactor() may follow changes).
+ * @return 0, or -1 if some nu[t] is outside 0..MPCG_RIC_NU_MAX (r is then not usable).
+ */
+int mpcg_ric_setup_rows(mpcg_ric *r, const mpcg_ric *full, const int *nu,
+                        const unsigned char *boff, const mpcg_real *rows,
+                        const unsigned char *nz);
+
+/**
+ * @brief mpcg_ric_factor() that keeps the cost-to-go P_t of every stage t >= 1 in
+ *        @p pst (144 reals each, P_t at pst + 144 (t - 1)) and can start at stage @p last:
+ *        when only the inputs of stages 0..last changed since the previous
+ *        mpcg_ric_refactor() on the same @p r and @p pst, the stages after @p last keep
+ *        their factors and the recursion starts from the stored P_{last + 1}.
+ *        last >= n - 1 (or after any other change) factorises everything.
+ * @return 0 (and r->factored = 1), or -1 as mpcg_ric_factor().
+ */
+int mpcg_ric_refactor(mpcg_ric *r, int last, mpcg_real *pst);
 
 /**
  * @brief The backward Riccati recursion on the data of mpcg_ric_setup().

@@ -2,8 +2,10 @@
  * dynamics x_{t+1} = A x_t + B_t u_t), on random data: both products with F (the
  * block-diagonal F of the generated models and a dense F, which they never produce) and a
  * dense B. Checks H e_j (mpcg_ric_multiply), the residual of H z = v (mpcg_ric_factor,
- * mpcg_ric_solve) and the solve's `last` shortcut. Prints one line a case; exit 0 if all
- * pass.
+ * mpcg_ric_solve) and the solve's `last` shortcut; then the restricted Hessian T^T H T of
+ * random orthonormal bases T_f per foot (mpcg_ric_setup_rows, mpcg_ric_refactor: the residual
+ * of T^T H T y = v, and a refactorisation from a stage after the rows of stages 0..s changed,
+ * bit for bit the full one). Prints one line a case; exit 0 if all pass.
  *
  * Build: -DMPCG_N=4 -DMPCG_N_FEET_SETS=1 -DMPCG_NX=13 -DMPCG_NU_STEP=12 (-I mpcgen/csrc)
  * with mpcg_riccati.c (and mpcg_condense.c for its header's sizes). */
@@ -170,6 +172,122 @@ static double check_solve(const int *foot, int m, double *last_diff)
     return worst / (max_abs(h, nz * nz) * zmax);
 }
 
+static mpcg_ric rred, rfull;
+static mpcg_real rows[MPCG_N * MPCG_RIC_NU_MAX * MPCG_RIC_NX];
+static mpcg_ric_bnz rnz[MPCG_N * MPCG_RIC_NU_MAX];
+static mpcg_real pst[MPCG_N * MPCG_RIC_NX * MPCG_RIC_NX], pst2[MPCG_N * MPCG_RIC_NX * MPCG_RIC_NX];
+static double tb[4 * MPCG_N][9];  /* per foot: orthonormal columns, T(a, j) at 3 a + j */
+static int dof[4 * MPCG_N];
+
+/* A random orthonormal basis of d columns (Gram-Schmidt of random vectors) for foot f. */
+static void make_basis(int f, int d)
+{
+    int j, l, a;
+    dof[f] = d;
+    for (j = 0; j < d; ++j) {
+        double v[3], nn;
+        for (a = 0; a < 3; ++a) v[a] = urand();
+        for (l = 0; l < j; ++l) {
+            const double dd = v[0] * tb[f][l] + v[1] * tb[f][3 + l] + v[2] * tb[f][6 + l];
+            for (a = 0; a < 3; ++a) v[a] -= dd * tb[f][3 * a + l];
+        }
+        nn = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        for (a = 0; a < 3; ++a) tb[f][3 * a + j] = v[a] / nn;
+    }
+}
+
+/* The rows T_f^T B_f^T of every foot into its slots (3 p + j, p its place in its stage),
+ * with boff, nu and the non-zero lists; then mpcg_ric_setup_rows on r. */
+static int load_rows(mpcg_ric *r, const int *foot, int m, unsigned char *boff)
+{
+    int nu[MPCG_N], f, j, i, a, t;
+    for (t = 0; t < MPCG_N; ++t) nu[t] = 0;
+    for (f = 0; f < m; ++f) {
+        const int st = foot[f] / 4, slot0 = 3 * (f - ric.off[st] / 3);
+        for (j = 0; j < dof[f]; ++j) {
+            const int row = MPCG_RIC_NU_MAX * st + slot0 + j;
+            unsigned char *nz = rnz[row];
+            int cnt = 0;
+            for (i = 0; i < NP; ++i) {
+                double sum = 0.0;
+                for (a = 0; a < 3; ++a) sum += tb[f][3 * a + j] * b_d[NS * (3 * (foot[f] % 4) + a) + i];
+                rows[MPCG_RIC_NX * row + i] = (mpcg_real)sum;
+                if (rows[MPCG_RIC_NX * row + i] != (mpcg_real)0) nz[++cnt] = (unsigned char)i;
+            }
+            nz[0] = (unsigned char)cnt;
+            boff[MPCG_RIC_NU_MAX * st + nu[st]++] = (unsigned char)(MPCG_RIC_NX * (slot0 + j));
+        }
+    }
+    return mpcg_ric_setup_rows(r, &ric, nu, boff, rows, rnz[0]);
+}
+
+/* |T^T H T y - v| / (|H| |y|) for y = (T^T H T)^-1 v, v random (T^T H T from the dense H). */
+static double check_restricted(int m, int ny)
+{
+    static double tht[NZ * NZ], tfull[NZ * NZ];
+    mpcg_real v[NZ], y[NZ];
+    double worst = 0.0, ymax = 0.0;
+    int f, j, a, i, k, col = 0;
+    const int nz = 3 * m;
+    for (i = 0; i < nz * ny; ++i) tfull[i] = 0.0;
+    for (f = 0; f < m; ++f) {
+        for (j = 0; j < dof[f]; ++j, ++col) {
+            for (a = 0; a < 3; ++a) tfull[ny * (3 * f + a) + col] = tb[f][3 * a + j];
+        }
+    }
+    for (i = 0; i < ny; ++i) {
+        for (k = 0; k < ny; ++k) {
+            double sum = 0.0;
+            int r1, r2;
+            for (r1 = 0; r1 < nz; ++r1) {
+                if (tfull[ny * r1 + i] == 0.0) continue;
+                for (r2 = 0; r2 < nz; ++r2) sum += tfull[ny * r1 + i] * h[nz * r1 + r2] * tfull[ny * r2 + k];
+            }
+            tht[ny * i + k] = sum;
+        }
+    }
+    for (i = 0; i < ny; ++i) v[i] = y[i] = (mpcg_real)urand();
+    mpcg_ric_solve(&rred, y, MPCG_N - 1);
+    for (i = 0; i < ny; ++i) {
+        double r = -(double)v[i];
+        for (k = 0; k < ny; ++k) r += tht[ny * i + k] * (double)y[k];
+        worst = fabs(r) > worst ? fabs(r) : worst;
+        ymax = fabs((double)y[i]) > ymax ? fabs((double)y[i]) : ymax;
+    }
+    return worst / (max_abs(h, nz * nz) * (ymax > 0.0 ? ymax : 1.0));
+}
+
+/* The restricted Hessian of random bases; then the feet of stages 0..s get new bases and a
+ * refactorisation from s must equal a full one exactly (solutions compared bit for bit).
+ * Returns the residual of check_restricted, or -1 on a failure. */
+static double check_rows(const int *foot, int m)
+{
+    static unsigned char boff[MPCG_N * MPCG_RIC_NU_MAX], boff2[MPCG_N * MPCG_RIC_NU_MAX];
+    mpcg_real y1[NZ], y2[NZ];
+    int f, i, ny = 0, s;
+    double res;
+    for (f = 0; f < m; ++f) {
+        make_basis(f, (int)((urand() + 1.0) * 2.0)); /* 0..3 columns */
+        ny += dof[f];
+    }
+    if (load_rows(&rred, foot, m, boff) != 0 || mpcg_ric_refactor(&rred, MPCG_N - 1, pst) != 0) return -1.0;
+    res = check_restricted(m, ny);
+    s = foot[0] / 4; /* change every foot of the first stance stage */
+    for (f = 0, ny = 0; f < m; ++f) {
+        if (foot[f] / 4 == s) make_basis(f, (int)((urand() + 1.0) * 2.0));
+        ny += dof[f];
+    }
+    if (load_rows(&rred, foot, m, boff) != 0 || mpcg_ric_refactor(&rred, s, pst) != 0) return -1.0;
+    if (load_rows(&rfull, foot, m, boff2) != 0 || mpcg_ric_refactor(&rfull, MPCG_N - 1, pst2) != 0) return -1.0;
+    for (i = 0; i < ny; ++i) y1[i] = y2[i] = (mpcg_real)urand();
+    mpcg_ric_solve(&rred, y1, MPCG_N - 1);
+    mpcg_ric_solve(&rfull, y2, MPCG_N - 1);
+    for (i = 0; i < ny; ++i) {
+        if (y1[i] != y2[i]) return -1.0;
+    }
+    return res;
+}
+
 int main(void)
 {
     int c, fails = 0;
@@ -177,7 +295,7 @@ int main(void)
         const int dense_f = c % 2;
         const double alpha = (c % 4 < 2) ? 1e-3 : 4e-5;
         int foot[4 * MPCG_N], m;
-        double em, es, el;
+        double em, es, el, er;
         make_model(dense_f, 0.026 + 0.01 * urand());
         m = make_feet(foot);
         if (mpcg_ric_setup(&ric, a_d, b_d, q, alpha, foot, m) != 0 || ric.fblock != !dense_f) {
@@ -193,9 +311,11 @@ int main(void)
             continue;
         }
         es = check_solve(foot, m, &el);
-        printf("case %2d: %s F, m = %2d, multiply %.1e, solve residual %.1e, last shortcut %.1e\n", c,
-               dense_f ? "dense" : "block", m, em, es, el);
-        if (!(em <= TOL && es <= TOL * 100 && el <= TOL * 100)) ++fails;
+        er = check_rows(foot, m);
+        printf("case %2d: %s F, m = %2d, multiply %.1e, solve residual %.1e, last shortcut %.1e, "
+               "restricted residual %.1e%s\n", c, dense_f ? "dense" : "block", m, em, es, el, er,
+               er < 0.0 ? " (setup, refactor or partial refactor failed)" : "");
+        if (!(em <= TOL && es <= TOL * 100 && el <= TOL * 100 && er >= 0.0 && er <= TOL * 100)) ++fails;
     }
     printf("%s (%d failed)\n", fails ? "FAILED" : "ok", fails);
     return fails != 0;

@@ -1,0 +1,89 @@
+"""The exact solver's primal-dual active-set (PDAS) phase (``ProblemSpec.exact_pdas_at``,
+mpcg_exact.h): the same forces as the dual active-set loop alone (``exact_pdas_at = 0``) on
+problems where it runs (random hard cases, cold, every one binding; recorded closed-loop
+sets with large active sets, warm), in double and float, at N = 10 and 16 (where some
+phases hit their iteration cap and hand their best active set to the dual loop); fewer
+iterations where the active set is large; and no workspace when it is off."""
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+from mpcgen import build, codegen
+from mpcgen.binding import Solver
+from mpcgen.bench import hard_sets
+from mpcgen.problem import DEFAULT_PDAS_AT
+from specs import std_spec
+import cbuild
+
+#: 0: the dual loop alone; None: the default threshold; 1: the phase whenever a row binds.
+THRESHOLDS = (0, None, 1)
+
+
+def _lib(spec, root) -> Solver:
+    folder = codegen.generate(spec, root / spec.name)
+    srcs = [s for s in build.problem_sources(folder) if not s.name.endswith("_qp_data.c")]
+    lib = build.compile_shared(srcs, root / f"lib{spec.name}.so", include_dirs=[folder])
+    return Solver(lib, spec)
+
+
+def _sequences(spec, n_random: int):
+    """(warm, problems): a recorded binding set in closed-loop order, and random hard cases."""
+    rec, _, _ = hard_sets.load_hard(hard_sets.ALL_RECORDED["slippery_push"], spec.horizon)
+    return [(True, rec[:200]), (False, hard_sets.random_hard_params(spec, n_random, seed=91))]
+
+
+@pytest.mark.parametrize("horizon,scalar,n_random", [(10, "double", 80), (16, "double", 60), (10, "float", 60)])
+def test_pdas_same_forces_as_the_dual_loop(horizon, scalar, n_random, tmp_path_factory):
+    root = tmp_path_factory.mktemp("pdas")
+    libs = {at: _lib(std_spec(horizon, scalar=scalar, exact_pdas_at=at), root) for at in THRESHOLDS}
+    tol = 1e-9 if scalar == "double" else 0.05  # N; relative to max(1, |u|) in double
+    worst = {at: 0.0 for at in THRESHOLDS[1:]}
+    iters = {(at, warm): 0 for at in THRESHOLDS for warm in (True, False)}
+    differ = capped = 0
+    for warm, problems in _sequences(libs[0].spec, n_random):
+        for lib in libs.values():
+            lib.reset()
+        for p in problems:
+            ref = libs[0].solve(p, warm_start=warm)
+            assert ref.status == "solved"
+            iters[0, warm] += ref.iterations
+            for at in THRESHOLDS[1:]:
+                r = libs[at].solve(p, warm_start=warm)
+                assert r.status == "solved", (at, warm, r)
+                iters[at, warm] += r.iterations
+                scale = 1.0 if scalar == "float" else max(1.0, float(np.abs(ref.u).max()))
+                worst[at] = max(worst[at], float(np.abs(r.u - ref.u).max()) / scale)
+                if at == 1:
+                    differ += r.iterations != ref.iterations
+                    capped += r.iterations > 30  # a phase at its cap went on in the dual loop
+    print(f"N = {horizon} {scalar}: max |u - u_dual_loop| {worst}, iterations {iters}, "
+          f"eager phase changed the path of {differ} problems, {capped} went past the cap")
+    for at in THRESHOLDS[1:]:
+        assert worst[at] <= tol
+    assert differ > n_random // 2  # the phase did run, on most problems
+    # random hard cases from scratch: far fewer iterations than the dual loop
+    assert iters[None, False] < 0.6 * iters[0, False]
+    if horizon == 16:
+        assert capped > 0  # the hand-over to the dual loop was exercised
+
+
+def test_pdas_threshold_default_and_workspace(tmp_path):
+    """The header's default threshold is DEFAULT_PDAS_AT, each generated config states its
+    own, and the phase's workspace exists only when it is on."""
+    text = (cbuild.CSRC / "mpcg_exact.h").read_text()
+    assert int(re.search(r"#define MPCG_EXACT_PDAS_AT (\d+)", text).group(1)) == DEFAULT_PDAS_AT
+    sizes = {}
+    for at in (0, None, 5):
+        spec = std_spec(10, exact_pdas_at=at)
+        folder = codegen.generate(spec, tmp_path / spec.name)
+        headers = "".join(h.read_text() for h in sorted(folder.glob("*.h")))
+        want = DEFAULT_PDAS_AT if at is None else at
+        assert re.search(rf"#define {spec.name.upper()}_EXACT_PDAS_AT {want}\b", headers)
+        srcs = [s for s in build.problem_sources(folder) if not s.name.endswith("_qp_data.c")]
+        sizes[at] = Solver(build.compile_shared(srcs, tmp_path / f"lib{spec.name}.so", include_dirs=[folder]),
+                           spec)._ws._length_
+    print("workspace bytes by threshold:", sizes)
+    assert sizes[None] == sizes[5] > sizes[0] + 30_000  # the restricted Hessian, rows and P_t
