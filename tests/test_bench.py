@@ -124,6 +124,9 @@ def test_targets_listed(results):
     assert [t["met"] for t in res["targets"]] == [None]
     fake = {"horizons": {"10": copy.deepcopy(res["horizons"]["5"])}}
     ours = fake["horizons"]["10"]["trot"]["ours"][run.HEADLINE]
+    # solve = update - build of medians can come out at or below 0 on a loaded machine
+    # (the tiny run's few repetitions): the verdicts below need a positive one
+    ours["solve"]["median_us"] = max(ours["solve"]["median_us"], 0.5 * ours["update"]["median_us"])
     targets = run.evaluate_targets(fake)
     for t in targets:
         assert set(t) == {"target", "met", "detail"}
