@@ -721,6 +721,16 @@ static int exact_warm_drop_negative(mini_cheetah_n10_exact_work *w, const exact_
     return iters;
 }
 
+/** Initializer of the six rows' distances (n^T f - b) / |n| of the forces f of foot k
+ *  (negative: violated), in row order: the one formula of every sweep over the rows (an
+ *  initializer, not a function, so that the values stay in registers). */
+#define MINI_CHEETAH_N10_EXACT_FOOT_DIST(p, f, k) \
+    {                                                                                      \
+        ((f)[2] + (p)->c * (f)[0]) * (p)->pscale, ((f)[2] - (p)->c * (f)[0]) * (p)->pscale, \
+        ((f)[2] + (p)->c * (f)[1]) * (p)->pscale, ((f)[2] - (p)->c * (f)[1]) * (p)->pscale, \
+        (f)[2], (p)->fmax[k] - (f)[2]                                                      \
+    }
+
 /**
  * The most violated inactive row of foot k at z whose violation, as a distance
  * (n^T f - b) / |n|, is below *best: its row (and *best lowered to its distance), or -1.
@@ -728,14 +738,9 @@ static int exact_warm_drop_negative(mini_cheetah_n10_exact_work *w, const exact_
 static int exact_foot_violated(const mini_cheetah_n10_exact_work *w, const exact_prob *p,
                                const mini_cheetah_n10_real *z, int k, mini_cheetah_n10_real *best)
 {
-    const mini_cheetah_n10_real ps = p->pscale;
     const mini_cheetah_n10_real *f = z + 3 * k;
-    const mini_cheetah_n10_real cx = p->c * f[0];
-    const mini_cheetah_n10_real cy = p->c * f[1];
-    const mini_cheetah_n10_real v[MINI_CHEETAH_N10_EXACT_ROWS] = {
-        (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
-        f[2], p->fmax[k] - f[2]
-    };
+    const mini_cheetah_n10_real v[MINI_CHEETAH_N10_EXACT_ROWS]
+        = MINI_CHEETAH_N10_EXACT_FOOT_DIST(p, f, k);
     const int mask = w->amask[k];
     int r, best_r = -1;
     MINI_CHEETAH_N10_UNROLL
@@ -1633,12 +1638,9 @@ static int pdas_solve_eqp(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
 static int pdas_most_violated(const mini_cheetah_n10_exact_pdas *pd, const exact_prob *p, int k,
                                     mini_cheetah_n10_real *best)
 {
-    const mini_cheetah_n10_real ps = p->pscale, *f = pd->z + 3 * k;
-    const mini_cheetah_n10_real cx = p->c * f[0], cy = p->c * f[1];
-    const mini_cheetah_n10_real v[MINI_CHEETAH_N10_EXACT_ROWS] = {
-        (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
-        f[2], p->fmax[k] - f[2]
-    };
+    const mini_cheetah_n10_real *f = pd->z + 3 * k;
+    const mini_cheetah_n10_real v[MINI_CHEETAH_N10_EXACT_ROWS]
+        = MINI_CHEETAH_N10_EXACT_FOOT_DIST(p, f, k);
     int r, i, mask = 0, best_r = -1;
     for (i = 0; i < pd->nr[k]; ++i) {
         mask |= 1 << pd->rid[k][i];
@@ -1658,12 +1660,9 @@ static int pdas_add_violated(const exact_prob *p, const mini_cheetah_n10_real *z
                              mini_cheetah_n10_real tol,
                              unsigned char *cand, int n)
 {
-    const mini_cheetah_n10_real ps = p->pscale, *f = z + 3 * k;
-    const mini_cheetah_n10_real cx = p->c * f[0], cy = p->c * f[1];
-    const mini_cheetah_n10_real dist[MINI_CHEETAH_N10_EXACT_ROWS] = {
-        (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
-        f[2], p->fmax[k] - f[2]
-    }; /* the distances of exact_distance, as exact_foot_violated has them */
+    const mini_cheetah_n10_real *f = z + 3 * k;
+    const mini_cheetah_n10_real dist[MINI_CHEETAH_N10_EXACT_ROWS]
+        = MINI_CHEETAH_N10_EXACT_FOOT_DIST(p, f, k);
     int r, i, taken = 0;
     for (i = 0; i < n; ++i) {
         taken |= 1 << cand[i];
@@ -1903,12 +1902,9 @@ static int pdas_count(const mini_cheetah_n10_exact_work *w, const exact_prob *p,
         return -1;
     }
     for (k = 0; k < p->m && n < MINI_CHEETAH_N10_EXACT_PDAS_AT; ++k) {
-        const mini_cheetah_n10_real ps = p->pscale, *f = z + 3 * k;
-        const mini_cheetah_n10_real cx = p->c * f[0], cy = p->c * f[1];
-        const mini_cheetah_n10_real v[MINI_CHEETAH_N10_EXACT_ROWS] = {
-            (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
-            f[2], p->fmax[k] - f[2]
-        }; /* as exact_foot_violated */
+        const mini_cheetah_n10_real *f = z + 3 * k;
+        const mini_cheetah_n10_real v[MINI_CHEETAH_N10_EXACT_ROWS]
+            = MINI_CHEETAH_N10_EXACT_FOOT_DIST(p, f, k);
         MINI_CHEETAH_N10_UNROLL
         for (r = 0; r < MINI_CHEETAH_N10_EXACT_ROWS; ++r) {
             n += v[r] < -tol && !((w->amask[k] >> r) & 1);

@@ -696,6 +696,16 @@ static int exact_warm_drop_negative(mpcg_exact_work *w, const exact_prob *p)
     return iters;
 }
 
+/** Initializer of the six rows' distances (n^T f - b) / |n| of the forces f of foot k
+ *  (negative: violated), in row order: the one formula of every sweep over the rows (an
+ *  initializer, not a function, so that the values stay in registers). */
+#define MPCG_EXACT_FOOT_DIST(p, f, k)                                                       \
+    {                                                                                      \
+        ((f)[2] + (p)->c * (f)[0]) * (p)->pscale, ((f)[2] - (p)->c * (f)[0]) * (p)->pscale, \
+        ((f)[2] + (p)->c * (f)[1]) * (p)->pscale, ((f)[2] - (p)->c * (f)[1]) * (p)->pscale, \
+        (f)[2], (p)->fmax[k] - (f)[2]                                                      \
+    }
+
 /**
  * The most violated inactive row of foot k at z whose violation, as a distance
  * (n^T f - b) / |n|, is below *best: its row (and *best lowered to its distance), or -1.
@@ -703,14 +713,8 @@ static int exact_warm_drop_negative(mpcg_exact_work *w, const exact_prob *p)
 static int exact_foot_violated(const mpcg_exact_work *w, const exact_prob *p,
                                const mpcg_real *z, int k, mpcg_real *best)
 {
-    const mpcg_real ps = p->pscale;
     const mpcg_real *f = z + 3 * k;
-    const mpcg_real cx = p->c * f[0];
-    const mpcg_real cy = p->c * f[1];
-    const mpcg_real v[MPCG_EXACT_ROWS] = {
-        (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
-        f[2], p->fmax[k] - f[2]
-    };
+    const mpcg_real v[MPCG_EXACT_ROWS] = MPCG_EXACT_FOOT_DIST(p, f, k);
     const int mask = w->amask[k];
     int r, best_r = -1;
     MPCG_UNROLL
@@ -1563,12 +1567,8 @@ static int pdas_solve_eqp(mpcg_exact_pdas *pd, const exact_prob *p, const mpcg_r
 static int pdas_most_violated(const mpcg_exact_pdas *pd, const exact_prob *p, int k,
                                     mpcg_real *best)
 {
-    const mpcg_real ps = p->pscale, *f = pd->z + 3 * k;
-    const mpcg_real cx = p->c * f[0], cy = p->c * f[1];
-    const mpcg_real v[MPCG_EXACT_ROWS] = {
-        (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
-        f[2], p->fmax[k] - f[2]
-    };
+    const mpcg_real *f = pd->z + 3 * k;
+    const mpcg_real v[MPCG_EXACT_ROWS] = MPCG_EXACT_FOOT_DIST(p, f, k);
     int r, i, mask = 0, best_r = -1;
     for (i = 0; i < pd->nr[k]; ++i) {
         mask |= 1 << pd->rid[k][i];
@@ -1587,12 +1587,8 @@ static int pdas_most_violated(const mpcg_exact_pdas *pd, const exact_prob *p, in
 static int pdas_add_violated(const exact_prob *p, const mpcg_real *z, int k, mpcg_real tol,
                              unsigned char *cand, int n)
 {
-    const mpcg_real ps = p->pscale, *f = z + 3 * k;
-    const mpcg_real cx = p->c * f[0], cy = p->c * f[1];
-    const mpcg_real dist[MPCG_EXACT_ROWS] = {
-        (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
-        f[2], p->fmax[k] - f[2]
-    }; /* the distances of exact_distance, as exact_foot_violated has them */
+    const mpcg_real *f = z + 3 * k;
+    const mpcg_real dist[MPCG_EXACT_ROWS] = MPCG_EXACT_FOOT_DIST(p, f, k);
     int r, i, taken = 0;
     for (i = 0; i < n; ++i) {
         taken |= 1 << cand[i];
@@ -1827,12 +1823,8 @@ static int pdas_count(const mpcg_exact_work *w, const exact_prob *p, const mpcg_
         return -1;
     }
     for (k = 0; k < p->m && n < MPCG_EXACT_PDAS_AT; ++k) {
-        const mpcg_real ps = p->pscale, *f = z + 3 * k;
-        const mpcg_real cx = p->c * f[0], cy = p->c * f[1];
-        const mpcg_real v[MPCG_EXACT_ROWS] = {
-            (f[2] + cx) * ps, (f[2] - cx) * ps, (f[2] + cy) * ps, (f[2] - cy) * ps,
-            f[2], p->fmax[k] - f[2]
-        }; /* as exact_foot_violated */
+        const mpcg_real *f = z + 3 * k;
+        const mpcg_real v[MPCG_EXACT_ROWS] = MPCG_EXACT_FOOT_DIST(p, f, k);
         MPCG_UNROLL
         for (r = 0; r < MPCG_EXACT_ROWS; ++r) {
             n += v[r] < -tol && !((w->amask[k] >> r) & 1);
