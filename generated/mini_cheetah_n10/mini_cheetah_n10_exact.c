@@ -1713,10 +1713,10 @@ static int pdas_update(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
         }
         kkt = 0;
         pdas_foot_rows(pd, p, k, cand, n);
-        for (i = 0; i < 3; ++i) {
-            changed |= i < pd->nr[k] && (pd->nr[k] != nr || pd->rid[k][i] != old[i]);
-        }
         changed |= pd->nr[k] != nr;
+        for (i = 0; i < pd->nr[k] && i < nr; ++i) {
+            changed |= pd->rid[k][i] != old[i];
+        }
     }
     return kkt ? 1 : (changed ? 0 : -1);
 }

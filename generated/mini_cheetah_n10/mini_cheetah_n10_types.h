@@ -105,10 +105,11 @@ typedef struct mini_cheetah_n10_ric {
      * */
     mini_cheetah_n10_ric_bnz bnz[MINI_CHEETAH_N10_N_FEET_SETS][MINI_CHEETAH_N10_RIC_NU_MAX];
     unsigned char boff[MINI_CHEETAH_N10_N][MINI_CHEETAH_N10_RIC_NU_MAX];
-        /**< offset in brow[t] of input j
-            of
-                                                 stage t (12 (3 leg + axis), or 12 j for rows
-                                                 loaded by mini_cheetah_n10_ric_setup_rows()) */
+        /**< offset of input j of stage t in
+            that
+                                                 stage's rows (brow + bstride t): 12 (3 leg +
+                                                 axis), or the caller's
+                                                 (mini_cheetah_n10_ric_setup_rows()) */
     const mini_cheetah_n10_real *brow;                  /**< the B^T rows stage t reads start at
                                                  brow + bstride t: bt[set of t], or the
                                                  caller's rows (mini_cheetah_n10_ric_setup_rows())

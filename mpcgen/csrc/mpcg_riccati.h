@@ -66,9 +66,9 @@ typedef struct mpcg_ric {
     mpcg_real bt[MPCG_N_FEET_SETS][MPCG_RIC_NU_MAX * MPCG_RIC_NX]; /**< B^T of every leg, one per
                                                  foot set: row 3 leg + axis, 12 row-major */
     mpcg_ric_bnz bnz[MPCG_N_FEET_SETS][MPCG_RIC_NU_MAX]; /**< non-zero entries of each row of bt */
-    unsigned char boff[MPCG_N][MPCG_RIC_NU_MAX]; /**< offset in brow[t] of input j of
-                                                 stage t (12 (3 leg + axis), or 12 j for rows
-                                                 loaded by mpcg_ric_setup_rows()) */
+    unsigned char boff[MPCG_N][MPCG_RIC_NU_MAX]; /**< offset of input j of stage t in that
+                                                 stage's rows (brow + bstride t): 12 (3 leg +
+                                                 axis), or the caller's (mpcg_ric_setup_rows()) */
     const mpcg_real *brow;                  /**< the B^T rows stage t reads start at
                                                  brow + bstride t: bt[set of t], or the
                                                  caller's rows (mpcg_ric_setup_rows()) */
