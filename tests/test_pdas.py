@@ -3,7 +3,8 @@ mpcg_exact.h): the same forces as the dual active-set loop alone (``exact_pdas_a
 problems where it runs (random hard cases, cold, every one binding; recorded closed-loop
 sets with large active sets, warm), in double and float, at N = 10 and 16 (where some
 phases hit their iteration cap and hand their best active set to the dual loop); fewer
-iterations where the active set is large; and no workspace when it is off."""
+iterations where the active set is large, also where a warm start's rounds grow it (the
+go1 trot at 2.5 m/s); and no workspace when it is off."""
 from __future__ import annotations
 
 import re
@@ -11,7 +12,7 @@ import re
 import numpy as np
 import pytest
 
-from mpcgen import build, codegen
+from mpcgen import build, codegen, spec_for_robot
 from mpcgen.binding import Solver
 from mpcgen.bench import hard_sets
 from mpcgen.problem import DEFAULT_PDAS_AT
@@ -87,3 +88,32 @@ def test_pdas_threshold_default_and_workspace(tmp_path):
                            spec)._ws._length_
     print("workspace bytes by threshold:", sizes)
     assert sizes[None] == sizes[5] > sizes[0] + 30_000  # the restricted Hessian, rows and P_t
+
+
+def test_pdas_takes_large_warm_sets_from_the_rounds(tmp_path):
+    """go1 trot at 2.5 m/s, warm, in closed-loop order: ticks whose set grows in the warm
+    start's rounds to 32-50 rows. The rounds stop at the threshold and the phase takes the
+    set (mpcg_exact.h), so on the ticks that end with >= 32 active rows the phase uses well
+    under the dual loop's iterations (one per row), never more on any of them, with the
+    same forces. Without the hand-over the rounds paid one solve per row up to the end (84 %
+    of the dual loop's iterations on these ticks; 63 % with it)."""
+    rec, _, _ = hard_sets.load_hard(hard_sets.ALL_RECORDED["go1_trot25"], 10)
+    runs = {}
+    for at in (0, None):
+        spec = spec_for_robot("go1", horizon=10, dt=hard_sets.DT_MPC, exact_pdas_at=at,
+                              name="g1_n10" + ("_p0" if at == 0 else ""))
+        lib = _lib(spec, tmp_path)
+        lib.reset()
+        runs[at] = [lib.solve(p, warm_start=True) for p in rec]
+    large = [i for i, r in enumerate(runs[0]) if r.n_active >= DEFAULT_PDAS_AT]
+    it_dual = sum(runs[0][i].iterations for i in large)
+    it_pdas = sum(runs[None][i].iterations for i in large)
+    worst = max(float(np.abs(a.u - b.u).max()) / max(1.0, float(np.abs(a.u).max()))
+                for a, b in zip(runs[0], runs[None]))
+    print(f"{len(large)} ticks with >= {DEFAULT_PDAS_AT} rows: {it_dual} iterations (dual loop) vs "
+          f"{it_pdas} (phase); max relative |du| {worst:.1e}")
+    assert all(r.status == "solved" for rs in runs.values() for r in rs)
+    assert len(large) >= 10
+    assert worst <= 1e-9
+    assert it_pdas <= 0.7 * it_dual
+    assert all(runs[None][i].iterations <= runs[0][i].iterations for i in large)

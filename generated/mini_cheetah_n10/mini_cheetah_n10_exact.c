@@ -831,10 +831,14 @@ static int exact_warm_neighbours(mini_cheetah_n10_exact_work *w, const exact_pro
  * the most negative multiplier until lambda >= 0 and sets z = z0 + W^T lambda. Rounds
  * stop when nothing new joins, the objective does not grow or the budget is spent; the
  * start is dual feasible, so the dual loop takes over from there. Each round counts one
- * iteration plus one per row it drops. Returns the iterations used.
+ * iteration plus one per row it drops. With @p pdas_ok (and the PDAS phase built in),
+ * rounds also stop before a batch that would bring the active rows to
+ * MINI_CHEETAH_N10_EXACT_PDAS_AT:
+ * every row of a batch after round 0 is violated at z, so the dual loop's first test hands
+ * the set to the phase. Returns the iterations used.
  */
 static int exact_warm_start(mini_cheetah_n10_exact_work *w, const exact_prob *p,
-                            const mini_cheetah_n10_exact_settings *set, int own,
+                            const mini_cheetah_n10_exact_settings *set, int own, int pdas_ok,
                                 mini_cheetah_n10_real *z)
 {
     const int nv = p->nv;
@@ -855,6 +859,14 @@ static int exact_warm_start(mini_cheetah_n10_exact_work *w, const exact_prob *p,
         if (iters == 0 && !own) {
             w->n_guess = exact_warm_neighbours(w, p, w->n_guess);
         }
+#if MINI_CHEETAH_N10_EXACT_HAVE_PDAS
+        if (pdas_ok && iters > 0 && set->max_iter - iters >= MINI_CHEETAH_N10_EXACT_PDAS_MAX_ITER
+            && w->n_active + w->n_guess >= MINI_CHEETAH_N10_EXACT_PDAS_AT) {
+            break; /* a large set: the dual loop hands it to the PDAS phase */
+        }
+#else
+        (void)pdas_ok;
+#endif
         n = 0;
         exact_warm_add_guess(w, p);
         if (w->n_active == q0) {
@@ -1191,7 +1203,7 @@ static int exact_start(mini_cheetah_n10_exact_work *w, const exact_prob *prob, i
                        const mini_cheetah_n10_exact_settings *set, mini_cheetah_n10_real *z)
 {
     if (set->warm_start) {
-        return exact_warm_start(w, prob, set, own, z);
+        return exact_warm_start(w, prob, set, own, 1, z);
     }
     exact_copy(z, w->z0, prob->nv);
     return 0;
@@ -1942,7 +1954,7 @@ static int exact_begin(mini_cheetah_n10_exact_work *w, const exact_prob *prob,
     if (pdas == 1 && pdas_best_guess(w, prob) > 0) {
         mini_cheetah_n10_exact_settings left = *set; /* the budget the phase left */
         left.max_iter -= *iter;
-        *iter += exact_warm_start(w, prob, &left, 1, z); /* from its best set, taken whole */
+        *iter += exact_warm_start(w, prob, &left, 1, 0, z); /* from its best set, taken whole */
         return pdas;
     }
 #endif

@@ -76,7 +76,9 @@
 
 /**
  * Stage-wise builds: when the dual loop meets a large active set (its active rows plus the
- * feet with a violated row reach this many), it switches to a primal-dual active-set
+ * rows violated at its iterate reach this many; at the start the guess stands for the
+ * active rows, and a warm start stops its rounds once its active rows plus the next
+ * round's batch would reach it), it switches to a primal-dual active-set
  * (PDAS) phase: each iteration solves the QP with the guessed rows as equalities by one
  * Riccati factorisation of the forces restricted to those rows (T^T H T, T an orthonormal
  * basis per foot, mpcg_ric_setup_rows()), reads the multipliers from the gradient, then
