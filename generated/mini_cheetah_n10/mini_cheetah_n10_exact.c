@@ -1534,6 +1534,7 @@ static void pdas_foot_b(mini_cheetah_n10_exact_pdas *pd, const mini_cheetah_n10_
         mini_cheetah_n10_real *out = pd->rows + MINI_CHEETAH_N10_RIC_NX * row;
         unsigned char *nz = pd->nz[row];
         int cnt = 0;
+        MINI_CHEETAH_N10_UNROLL
         for (i = 0; i < MINI_CHEETAH_N10_RIC_NX; ++i) {
             out[i] = 0;
         }
@@ -1541,11 +1542,13 @@ static void pdas_foot_b(mini_cheetah_n10_exact_pdas *pd, const mini_cheetah_n10_
             const mini_cheetah_n10_real ta = pd->t[k][3 * a + j];
             const mini_cheetah_n10_real *b = h->brow + h->bstride * st + h->boff[st][j0 + a];
             if (ta != (mini_cheetah_n10_real)0) {
+                MINI_CHEETAH_N10_UNROLL
                 for (i = 0; i < MINI_CHEETAH_N10_RIC_NX; ++i) {
                     out[i] += ta * b[i];
                 }
             }
         }
+        MINI_CHEETAH_N10_UNROLL
         for (i = 0; i < MINI_CHEETAH_N10_RIC_NX; ++i) {
             if (out[i] != (mini_cheetah_n10_real)0) {
                 nz[++cnt] = (unsigned char)i;
@@ -1848,26 +1851,30 @@ static int exact_pdas(mini_cheetah_n10_exact_work *w, const exact_prob *p,
                           int nids, int *iter)
 {
     mini_cheetah_n10_exact_pdas *pd = &w->pd;
+    unsigned char cand[MINI_CHEETAH_N10_EXACT_M_MAX][MINI_CHEETAH_N10_EXACT_ROWS],
+        ncand[MINI_CHEETAH_N10_EXACT_M_MAX];
     int k, i, it, st;
     pd->last = p->ric->n - 1;
     pd->best_e = -1;
     for (k = 0; k < p->m; ++k) {
-        unsigned char cand[MINI_CHEETAH_N10_EXACT_ROWS];
-        int n = 0;
-        for (i = 0; i < nids && n < MINI_CHEETAH_N10_EXACT_ROWS; ++i) {
-            if (ids[i] / MINI_CHEETAH_N10_EXACT_ROWS == k && ids[i] >= 0) {
-                const unsigned char r = (unsigned char)(ids[i] % MINI_CHEETAH_N10_EXACT_ROWS);
-                int j, dup = 0;
-                for (j = 0; j < n; ++j) {
-                    dup |= cand[j] == r;
-                }
-                if (!dup) {
-                    cand[n++] = r;
-                }
+        ncand[k] = 0;
+    }
+    for (i = 0; i < nids; ++i) { /* each foot's rows among ids, in their order, once */
+        const int id = ids[i], kf = id / MINI_CHEETAH_N10_EXACT_ROWS;
+        if (id >= 0 && kf < p->m) {
+            const unsigned char r = (unsigned char)(id % MINI_CHEETAH_N10_EXACT_ROWS);
+            int j, dup = 0;
+            for (j = 0; j < ncand[kf]; ++j) {
+                dup |= cand[kf][j] == r;
+            }
+            if (!dup) {
+                cand[kf][ncand[kf]++] = r;
             }
         }
-        n = pdas_add_violated(p, z, k, tol, cand, n);
-        pdas_foot_rows(pd, p, k, cand, n);
+    }
+    for (k = 0; k < p->m; ++k) {
+        const int n = pdas_add_violated(p, z, k, tol, cand[k], ncand[k]);
+        pdas_foot_rows(pd, p, k, cand[k], n);
     }
     for (it = 0; it < MINI_CHEETAH_N10_EXACT_PDAS_MAX_ITER; ++it) {
         ++*iter;

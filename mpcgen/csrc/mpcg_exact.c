@@ -1464,6 +1464,7 @@ static void pdas_foot_b(mpcg_exact_pdas *pd, const mpcg_ric *h, int k)
         mpcg_real *out = pd->rows + MPCG_RIC_NX * row;
         unsigned char *nz = pd->nz[row];
         int cnt = 0;
+        MPCG_UNROLL
         for (i = 0; i < MPCG_RIC_NX; ++i) {
             out[i] = 0;
         }
@@ -1471,11 +1472,13 @@ static void pdas_foot_b(mpcg_exact_pdas *pd, const mpcg_ric *h, int k)
             const mpcg_real ta = pd->t[k][3 * a + j];
             const mpcg_real *b = h->brow + h->bstride * st + h->boff[st][j0 + a];
             if (ta != (mpcg_real)0) {
+                MPCG_UNROLL
                 for (i = 0; i < MPCG_RIC_NX; ++i) {
                     out[i] += ta * b[i];
                 }
             }
         }
+        MPCG_UNROLL
         for (i = 0; i < MPCG_RIC_NX; ++i) {
             if (out[i] != (mpcg_real)0) {
                 nz[++cnt] = (unsigned char)i;
@@ -1769,26 +1772,29 @@ static int exact_pdas(mpcg_exact_work *w, const exact_prob *p, const mpcg_real *
                       mpcg_real tol, const mpcg_real *z, const int *ids, int nids, int *iter)
 {
     mpcg_exact_pdas *pd = &w->pd;
+    unsigned char cand[MPCG_EXACT_M_MAX][MPCG_EXACT_ROWS], ncand[MPCG_EXACT_M_MAX];
     int k, i, it, st;
     pd->last = p->ric->n - 1;
     pd->best_e = -1;
     for (k = 0; k < p->m; ++k) {
-        unsigned char cand[MPCG_EXACT_ROWS];
-        int n = 0;
-        for (i = 0; i < nids && n < MPCG_EXACT_ROWS; ++i) {
-            if (ids[i] / MPCG_EXACT_ROWS == k && ids[i] >= 0) {
-                const unsigned char r = (unsigned char)(ids[i] % MPCG_EXACT_ROWS);
-                int j, dup = 0;
-                for (j = 0; j < n; ++j) {
-                    dup |= cand[j] == r;
-                }
-                if (!dup) {
-                    cand[n++] = r;
-                }
+        ncand[k] = 0;
+    }
+    for (i = 0; i < nids; ++i) { /* each foot's rows among ids, in their order, once */
+        const int id = ids[i], kf = id / MPCG_EXACT_ROWS;
+        if (id >= 0 && kf < p->m) {
+            const unsigned char r = (unsigned char)(id % MPCG_EXACT_ROWS);
+            int j, dup = 0;
+            for (j = 0; j < ncand[kf]; ++j) {
+                dup |= cand[kf][j] == r;
+            }
+            if (!dup) {
+                cand[kf][ncand[kf]++] = r;
             }
         }
-        n = pdas_add_violated(p, z, k, tol, cand, n);
-        pdas_foot_rows(pd, p, k, cand, n);
+    }
+    for (k = 0; k < p->m; ++k) {
+        const int n = pdas_add_violated(p, z, k, tol, cand[k], ncand[k]);
+        pdas_foot_rows(pd, p, k, cand[k], n);
     }
     for (it = 0; it < MPCG_EXACT_PDAS_MAX_ITER; ++it) {
         ++*iter;
