@@ -85,7 +85,7 @@ DENSE_MAX_HORIZON = 6
 #: Exact solver, stage-wise builds: the active-set size (guessed or active rows plus rows
 #: violated at the unconstrained minimiser) from which a solve switches to the primal-dual
 #: active-set phase (``MPCG_EXACT_PDAS_AT`` in the generated config; mpcg_exact.h).
-DEFAULT_PDAS_AT = 32
+DEFAULT_PDAS_AT = 36
 
 
 def auto_factorization(horizon: int) -> Factorization:

@@ -89,7 +89,7 @@ def test_w_rows_workspace_size(tmp_path):
     assert sizes[None] - sizes[0] == nact * nv * real
     assert sizes[7] - sizes[0] == 7 * nv * real
     # the formula in the header (stage-wise build): reals, ints, then the feet pointer
-    unpadded = (nv * (nv + 1) // 2 + 9 * nv + 1) * real + (3 * nv + nv // 3 + 3) * 4
+    unpadded = (nv * (nv + 1) // 2 + 9 * nv + 1) * real + (3 * nv + nv // 3 + 4) * 4
     assert sizes[0] == -(-unpadded // ptr) * ptr + ptr
 
 

@@ -31,7 +31,7 @@ extern "C" {
 #define MINI_CHEETAH_N10_EXACT_W_ROWS 120
 /** active-set size that starts the PDAS phase (0: never)
  * */
-#define MINI_CHEETAH_N10_EXACT_PDAS_AT 32
+#define MINI_CHEETAH_N10_EXACT_PDAS_AT 36
 #define MINI_CHEETAH_N10_N 10 /**< horizon length */
 #define MINI_CHEETAH_N10_NX 13 /**< state size */
 #define MINI_CHEETAH_N10_NU_STEP 12 /**< forces per step (4 legs x 3, leg-major) */

@@ -8,7 +8,9 @@
  * Range-space form: with H = U^T U (or, in stage-wise builds, H^-1 v from the
  * Riccati factorisation of mini_cheetah_n10_internal.h), the solver keeps, for the active rows A
  * (ordered), W = H^-1 N_A (one row of `wa` per active row) and the Cholesky
- * factor R of the q x q matrix S = N_A^T H^-1 N_A = R^T R. Because every
+ * factor R of the q x q matrix S = N_A^T H^-1 N_A = R^T R (a warm start may keep G N_A
+ * instead, H^-1 = G^T G: see MINI_CHEETAH_N10_EXACT_GROWS in mini_cheetah_n10_internal.h). Because
+ * every
  * constraint normal touches only the 3 forces of one foot, an entry of S costs
  * O(1) (S_ij = n_i^T w_j reads 2 entries of w_j), so S itself is never stored.
  *
@@ -148,9 +150,8 @@ static void exact_hinv(const mini_cheetah_n10_exact_work *w, const exact_prob *p
 #endif
 }
 
-/** out = H^-1 n_id. */
-static void exact_hinv_normal(const mini_cheetah_n10_exact_work *w, const exact_prob *p, int id,
-                              mini_cheetah_n10_real *out)
+/** out = n_id (nv entries). Returns its foot. */
+static int exact_normal(const exact_prob *p, int id, mini_cheetah_n10_real *out)
 {
     const int k = id / MINI_CHEETAH_N10_EXACT_ROWS;
     int i;
@@ -158,6 +159,14 @@ static void exact_hinv_normal(const mini_cheetah_n10_exact_work *w, const exact_
         out[i] = 0;
     }
     exact_row_axpy(id % MINI_CHEETAH_N10_EXACT_ROWS, p->c, (mini_cheetah_n10_real)1, out + 3 * k);
+    return k;
+}
+
+/** out = H^-1 n_id. */
+static void exact_hinv_normal(const mini_cheetah_n10_exact_work *w, const exact_prob *p, int id,
+                              mini_cheetah_n10_real *out)
+{
+    const int k = exact_normal(p, id, out);
     exact_hinv(w, p, k, k, out);
 }
 
@@ -225,38 +234,6 @@ static void exact_store_w(mini_cheetah_n10_exact_work *w, int q, int nv,
 #endif
 }
 
-static void exact_copy(mini_cheetah_n10_real *dst, const mini_cheetah_n10_real *src, int n)
-{
-    int i;
-    for (i = 0; i < n; ++i) {
-        dst[i] = src[i];
-    }
-}
-
-/** z = z0 + W^T lambda (uses rdir as scratch). */
-static void exact_z_from_lam(mini_cheetah_n10_exact_work *w, const exact_prob *p,
-                             mini_cheetah_n10_real *z)
-{
-    const int q = w->n_active, nv = p->nv;
-    int i;
-    for (i = 0; i < q; ++i) {
-        w->rdir[i] = -w->lam[i];
-    }
-    if (q > MINI_CHEETAH_N10_EXACT_W_ROWS) {
-        exact_hinv_rest(w, p, w->rdir, MINI_CHEETAH_N10_EXACT_W_ROWS, -1, z);
-        for (i = 0; i < nv; ++i) {
-            z[i] += w->z0[i];
-        }
-    } else {
-        exact_copy(z, w->z0, nv);
-    }
-    exact_sub_wstored(w, nv, w->rdir, z);
-}
-
-/* ---- R (packed by columns): R^T R = S ---------------------------------- */
-
-#define MINI_CHEETAH_N10_EXACT_COL(j) ((j) * ((j) + 1) / 2)
-
 /** a[0..n) . b[0..n) with four partial sums (short dependency chains; the R solves'
  * inner loop). */
 static mini_cheetah_n10_real exact_dot(const mini_cheetah_n10_real *a,
@@ -275,6 +252,123 @@ static mini_cheetah_n10_real exact_dot(const mini_cheetah_n10_real *a,
     }
     return (s0 + s1) + (s2 + s3);
 }
+
+#if MINI_CHEETAH_N10_EXACT_GROWS
+/* ---- G rows (the warm start's, see MINI_CHEETAH_N10_EXACT_GROWS): H^-1 = G^T G ------------------
+ * */
+
+/** out = G n_id: the back sweep of a stage-wise solve from foot k's stage (zero on later
+ *  stages), or U^-T n_id (zero before foot k's first index). */
+static void exact_g_normal(const mini_cheetah_n10_exact_work *w, const exact_prob *p, int id,
+                           mini_cheetah_n10_real *out)
+{
+    const int k = exact_normal(p, id, out);
+#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
+    (void)w;
+    mini_cheetah_n10_ric_solve_back(p->ric, out, p->ric->fstage[k]);
+#else
+    mini_cheetah_n10_trsv_upper_t(w->u, w->udinv, p->nv, 3 * k, out);
+#endif
+}
+
+/** v <- G^T v: the forward sweep (stage-wise) or U^-1 v, so that H^-1 n = G^T (G n). */
+static void exact_g_t(const mini_cheetah_n10_exact_work *w, const exact_prob *p,
+                      mini_cheetah_n10_real *v)
+{
+#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
+    (void)w;
+    mini_cheetah_n10_ric_solve_fwd(p->ric, v);
+#else
+    mini_cheetah_n10_trsv_upper(w->u, w->udinv, p->nv, v);
+#endif
+}
+
+/** n_a^T H^-1 n_b = (G n_a)^T (G n_b), over the entries where both can be non-zero. */
+static mini_cheetah_n10_real exact_gdot(const exact_prob *p, int ida,
+                                        const mini_cheetah_n10_real *ga, int idb,
+                            const mini_cheetah_n10_real *gb)
+{
+    const int ka = ida / MINI_CHEETAH_N10_EXACT_ROWS, kb = idb / MINI_CHEETAH_N10_EXACT_ROWS;
+#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
+    const int k = (ka < kb) ? ka : kb;
+    return exact_dot(ga, gb, p->ric->off[p->ric->fstage[k] + 1]);
+#else
+    const int lo = 3 * ((ka > kb) ? ka : kb);
+    return exact_dot(ga + lo, gb + lo, p->nv - lo);
+#endif
+}
+
+/** out -= W^T x = G^T (sum_i x_i G n_active[i]) while `wa` holds G rows (uses step). */
+static void exact_add_wt_g(mini_cheetah_n10_exact_work *w, const exact_prob *p,
+                           const mini_cheetah_n10_real *x,
+                           mini_cheetah_n10_real *out)
+{
+    int i;
+    if (w->n_active == 0) {
+        return;
+    }
+    for (i = 0; i < p->nv; ++i) {
+        w->step[i] = 0;
+    }
+    mini_cheetah_n10_gemtv_sub(w->wa, w->n_active, p->nv, x, w->step);
+    exact_g_t(w, p, w->step); /* -W^T x */
+    for (i = 0; i < p->nv; ++i) {
+        out[i] += w->step[i];
+    }
+}
+
+/** Turns the G rows of `wa` into W = H^-1 N_A rows (one forward sweep each), before the
+ *  dual loop's first step. */
+static void exact_w_from_g(mini_cheetah_n10_exact_work *w, const exact_prob *p)
+{
+    int i;
+    if (w->grows) {
+        for (i = 0; i < w->n_active; ++i) {
+            exact_g_t(w, p, w->wa + i * p->nv);
+        }
+        w->grows = 0;
+    }
+}
+#endif
+
+static void exact_copy(mini_cheetah_n10_real *dst, const mini_cheetah_n10_real *src, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        dst[i] = src[i];
+    }
+}
+
+/** z = z0 + W^T lambda (uses rdir as scratch). */
+static void exact_z_from_lam(mini_cheetah_n10_exact_work *w, const exact_prob *p,
+                             mini_cheetah_n10_real *z)
+{
+    const int q = w->n_active, nv = p->nv;
+    int i;
+    for (i = 0; i < q; ++i) {
+        w->rdir[i] = -w->lam[i];
+    }
+#if MINI_CHEETAH_N10_EXACT_GROWS
+    if (w->grows) {
+        exact_copy(z, w->z0, nv);
+        exact_add_wt_g(w, p, w->rdir, z);
+        return;
+    }
+#endif
+    if (q > MINI_CHEETAH_N10_EXACT_W_ROWS) {
+        exact_hinv_rest(w, p, w->rdir, MINI_CHEETAH_N10_EXACT_W_ROWS, -1, z);
+        for (i = 0; i < nv; ++i) {
+            z[i] += w->z0[i];
+        }
+    } else {
+        exact_copy(z, w->z0, nv);
+    }
+    exact_sub_wstored(w, nv, w->rdir, z);
+}
+
+/* ---- R (packed by columns): R^T R = S ---------------------------------- */
+
+#define MINI_CHEETAH_N10_EXACT_COL(j) ((j) * ((j) + 1) / 2)
 
 /** Solves R^T x = b in place (first q entries). */
 static void exact_r_solve_t(const mini_cheetah_n10_exact_work *w, int q, mini_cheetah_n10_real *b)
@@ -523,6 +617,7 @@ void mini_cheetah_n10_exact_init(mini_cheetah_n10_exact_work *w)
     }
     w->n_active = 0;
     w->n_guess = 0;
+    w->grows = 0;
     w->factor_nv = 0;
     w->feet = 0;
 }
@@ -653,11 +748,22 @@ static void exact_warm_add_guess(mini_cheetah_n10_exact_work *w, const exact_pro
         if (exact_dependent(w, id, w->rdir)) {
             continue;
         }
-        exact_hinv_normal(w, p, id, wrow);
-        for (i = 0; i < q; ++i) {
-            w->y[i] = exact_cdot(p, w->active[i], wrow);
+#if MINI_CHEETAH_N10_EXACT_GROWS
+        if (w->grows) {
+            exact_g_normal(w, p, id, wrow);
+            for (i = 0; i < q; ++i) {
+                w->y[i] = exact_gdot(p, w->active[i], w->wa + i * p->nv, id, wrow);
+            }
+            spp = exact_gdot(p, id, wrow, id, wrow);
+        } else
+#endif
+        {
+            exact_hinv_normal(w, p, id, wrow);
+            for (i = 0; i < q; ++i) {
+                w->y[i] = exact_cdot(p, w->active[i], wrow);
+            }
+            spp = exact_cdot(p, id, wrow);
         }
-        spp = exact_cdot(p, id, wrow);
         exact_r_solve_t(w, q, w->y);
         d2 = spp;
         for (i = 0; i < q; ++i) {
@@ -859,6 +965,14 @@ static int exact_warm_start(mini_cheetah_n10_exact_work *w, const exact_prob *p,
         if (iters == 0 && !own) {
             w->n_guess = exact_warm_neighbours(w, p, w->n_guess);
         }
+#if MINI_CHEETAH_N10_EXACT_GROWS
+        if (q0 == 0) {
+            /* round 0, no row active yet
+             * */
+            w->grows
+                = w->n_guess >= MINI_CHEETAH_N10_EXACT_GROWS_AT;
+        }
+#endif
 #if MINI_CHEETAH_N10_EXACT_HAVE_PDAS
         if (pdas_ok && iters > 0 && set->max_iter - iters >= MINI_CHEETAH_N10_EXACT_PDAS_MAX_ITER
             && w->n_active + w->n_guess >= MINI_CHEETAH_N10_EXACT_PDAS_AT) {
@@ -912,6 +1026,12 @@ static void exact_refine(mini_cheetah_n10_exact_work *w, const exact_prob *p,
         w->lam[i] = (l > (mini_cheetah_n10_real)0) ? l : (mini_cheetah_n10_real)0;
         w->rdir[i] = l0 - w->lam[i];
     }
+#if MINI_CHEETAH_N10_EXACT_GROWS
+    if (w->grows) {
+        exact_add_wt_g(w, p, w->rdir, z);
+        return;
+    }
+#endif
     if (q > MINI_CHEETAH_N10_EXACT_W_ROWS) {
         exact_hinv_rest(w, p, w->rdir, MINI_CHEETAH_N10_EXACT_W_ROWS, -1, w->step);
         for (i = 0; i < p->nv; ++i) {
@@ -1191,6 +1311,7 @@ static int exact_unconstrained(mini_cheetah_n10_exact_work *w, const exact_prob 
     for (k = 0; k < m; ++k) {
         w->amask[k] = 0;
     }
+    w->grows = 0; /* no row yet (a warm start chooses, see MINI_CHEETAH_N10_EXACT_GROWS) */
     return own;
 }
 
@@ -2009,6 +2130,9 @@ static int exact_core(mini_cheetah_n10_exact_work *w, const exact_prob *pr,
             }
             continue;
         }
+#endif
+#if MINI_CHEETAH_N10_EXACT_GROWS
+        exact_w_from_g(w, &prob);
 #endif
         status = exact_add_row(w, &prob, set.max_iter, p, z, &iter, &pend_id, &pend_lam);
         if (status != MINI_CHEETAH_N10_EXACT_SOLVED) {

@@ -250,6 +250,20 @@ int mini_cheetah_n10_ric_finite(const mini_cheetah_n10_ric *r);
  */
 void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *v, int last);
 
+/**
+ * @brief The back sweep of mini_cheetah_n10_ric_solve() alone: v <- y = G v in place, where
+ *        H^-1 = G^T G (G stage-wise triangular, from the factor), so that
+ *        a^T H^-1 b = (G a)^T (G b). G v is zero on the stages after @p last (as v must be).
+ *        Requires a successful mini_cheetah_n10_ric_factor().
+ */
+void mini_cheetah_n10_ric_solve_back(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *v, int last);
+
+/**
+ * @brief The forward sweep of mini_cheetah_n10_ric_solve() alone: y <- G^T y in place (see
+ *        mini_cheetah_n10_ric_solve_back(); mini_cheetah_n10_ric_solve() is the two in turn).
+ */
+void mini_cheetah_n10_ric_solve_fwd(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *v);
+
 /** @brief out = H z (3 m entries each; out must not alias z). Needs only
  *         mini_cheetah_n10_ric_setup(). */
 void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *z,

@@ -630,9 +630,9 @@ static void ric_atx(const mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *
         }
     }
 }
-void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *v, int last)
+void mini_cheetah_n10_ric_solve_back(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *v, int last)
 {
-    mini_cheetah_n10_real p[NX], x[NX];
+    mini_cheetah_n10_real p[NX];
     int t, i, j, e;
     if (last >= r->n) {
         last = r->n - 1;
@@ -640,7 +640,6 @@ void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *
     MINI_CHEETAH_N10_UNROLL
     for (i = 0; i < NX; ++i) {
         p[i] = 0;
-        x[i] = 0;
     }
     /* Backward: y_t = L_t^-1 (B_t^T p_{t+1} - v_t) into v_t; p_t = A^T p_{t+1} - K_t^T y_t. */
     for (t = last; t >= 0; --t) {
@@ -665,6 +664,16 @@ void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *
             RIC_AXPY12(p, -vt[j], kt + NX * j);
         }
     }
+}
+
+void mini_cheetah_n10_ric_solve_fwd(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *v)
+{
+    mini_cheetah_n10_real x[NX];
+    int t, i, j, e;
+    MINI_CHEETAH_N10_UNROLL
+    for (i = 0; i < NX; ++i) {
+        x[i] = 0;
+    }
     /* Forward: u_t = -L_t^-T (K_t x_t + y_t); x_{t+1} = A x_t + B_t u_t. */
     for (t = 0; t < r->n; ++t) {
         const int nu = r->nu[t];
@@ -675,7 +684,7 @@ void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *
         if (nu > 0) {
             /* The sweep runs on -(K x + y), so that u comes out directly (negation is exact:
              * the same bits as negating L^-T (K x + y)). */
-            for (j = 0; j < nu; ++j) { /* stages after `last` hold y = 0 already */
+            for (j = 0; j < nu; ++j) { /* stages after the back sweep's `last` hold y = 0 */
                 vt[j] = (t == 0) ? -vt[j] : -(vt[j] + ric_dot12(kt + NX * j, x)); /* x_0 = 0 */
             }
             for (j = nu - 1; j >= 0; --j) {
@@ -696,6 +705,12 @@ void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *
             RIC_AXPY12(x, vt[j], bt + bo[j]);
         }
     }
+}
+
+void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *v, int last)
+{
+    mini_cheetah_n10_ric_solve_back(r, v, last);
+    mini_cheetah_n10_ric_solve_fwd(r, v);
 }
 
 void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *z,

@@ -7,7 +7,8 @@
  * Range-space form: with H = U^T U (or, in stage-wise builds, H^-1 v from the
  * Riccati factorisation of mpcg_riccati.h), the solver keeps, for the active rows A
  * (ordered), W = H^-1 N_A (one row of `wa` per active row) and the Cholesky
- * factor R of the q x q matrix S = N_A^T H^-1 N_A = R^T R. Because every
+ * factor R of the q x q matrix S = N_A^T H^-1 N_A = R^T R (a warm start may keep G N_A
+ * instead, H^-1 = G^T G: see MPCG_EXACT_GROWS in mpcg_exact.h). Because every
  * constraint normal touches only the 3 forces of one foot, an entry of S costs
  * O(1) (S_ij = n_i^T w_j reads 2 entries of w_j), so S itself is never stored.
  *
@@ -145,9 +146,8 @@ static void exact_hinv(const mpcg_exact_work *w, const exact_prob *p, int kf, in
 #endif
 }
 
-/** out = H^-1 n_id. */
-static void exact_hinv_normal(const mpcg_exact_work *w, const exact_prob *p, int id,
-                              mpcg_real *out)
+/** out = n_id (nv entries). Returns its foot. */
+static int exact_normal(const exact_prob *p, int id, mpcg_real *out)
 {
     const int k = id / MPCG_EXACT_ROWS;
     int i;
@@ -155,6 +155,14 @@ static void exact_hinv_normal(const mpcg_exact_work *w, const exact_prob *p, int
         out[i] = 0;
     }
     exact_row_axpy(id % MPCG_EXACT_ROWS, p->c, (mpcg_real)1, out + 3 * k);
+    return k;
+}
+
+/** out = H^-1 n_id. */
+static void exact_hinv_normal(const mpcg_exact_work *w, const exact_prob *p, int id,
+                              mpcg_real *out)
+{
+    const int k = exact_normal(p, id, out);
     exact_hinv(w, p, k, k, out);
 }
 
@@ -215,37 +223,6 @@ static void exact_store_w(mpcg_exact_work *w, int q, int nv, const mpcg_real *v)
 #endif
 }
 
-static void exact_copy(mpcg_real *dst, const mpcg_real *src, int n)
-{
-    int i;
-    for (i = 0; i < n; ++i) {
-        dst[i] = src[i];
-    }
-}
-
-/** z = z0 + W^T lambda (uses rdir as scratch). */
-static void exact_z_from_lam(mpcg_exact_work *w, const exact_prob *p, mpcg_real *z)
-{
-    const int q = w->n_active, nv = p->nv;
-    int i;
-    for (i = 0; i < q; ++i) {
-        w->rdir[i] = -w->lam[i];
-    }
-    if (q > MPCG_EXACT_W_ROWS) {
-        exact_hinv_rest(w, p, w->rdir, MPCG_EXACT_W_ROWS, -1, z);
-        for (i = 0; i < nv; ++i) {
-            z[i] += w->z0[i];
-        }
-    } else {
-        exact_copy(z, w->z0, nv);
-    }
-    exact_sub_wstored(w, nv, w->rdir, z);
-}
-
-/* ---- R (packed by columns): R^T R = S ---------------------------------- */
-
-#define MPCG_EXACT_COL(j) ((j) * ((j) + 1) / 2)
-
 /** a[0..n) . b[0..n) with four partial sums (short dependency chains; the R solves'
  * inner loop). */
 static mpcg_real exact_dot(const mpcg_real *a, const mpcg_real *b, int n)
@@ -263,6 +240,118 @@ static mpcg_real exact_dot(const mpcg_real *a, const mpcg_real *b, int n)
     }
     return (s0 + s1) + (s2 + s3);
 }
+
+#if MPCG_EXACT_GROWS
+/* ---- G rows (the warm start's, see MPCG_EXACT_GROWS): H^-1 = G^T G ------------------ */
+
+/** out = G n_id: the back sweep of a stage-wise solve from foot k's stage (zero on later
+ *  stages), or U^-T n_id (zero before foot k's first index). */
+static void exact_g_normal(const mpcg_exact_work *w, const exact_prob *p, int id,
+                           mpcg_real *out)
+{
+    const int k = exact_normal(p, id, out);
+#ifdef MPCG_EXACT_RICCATI
+    (void)w;
+    mpcg_ric_solve_back(p->ric, out, p->ric->fstage[k]);
+#else
+    mpcg_trsv_upper_t(w->u, w->udinv, p->nv, 3 * k, out);
+#endif
+}
+
+/** v <- G^T v: the forward sweep (stage-wise) or U^-1 v, so that H^-1 n = G^T (G n). */
+static void exact_g_t(const mpcg_exact_work *w, const exact_prob *p, mpcg_real *v)
+{
+#ifdef MPCG_EXACT_RICCATI
+    (void)w;
+    mpcg_ric_solve_fwd(p->ric, v);
+#else
+    mpcg_trsv_upper(w->u, w->udinv, p->nv, v);
+#endif
+}
+
+/** n_a^T H^-1 n_b = (G n_a)^T (G n_b), over the entries where both can be non-zero. */
+static mpcg_real exact_gdot(const exact_prob *p, int ida, const mpcg_real *ga, int idb,
+                            const mpcg_real *gb)
+{
+    const int ka = ida / MPCG_EXACT_ROWS, kb = idb / MPCG_EXACT_ROWS;
+#ifdef MPCG_EXACT_RICCATI
+    const int k = (ka < kb) ? ka : kb;
+    return exact_dot(ga, gb, p->ric->off[p->ric->fstage[k] + 1]);
+#else
+    const int lo = 3 * ((ka > kb) ? ka : kb);
+    return exact_dot(ga + lo, gb + lo, p->nv - lo);
+#endif
+}
+
+/** out -= W^T x = G^T (sum_i x_i G n_active[i]) while `wa` holds G rows (uses step). */
+static void exact_add_wt_g(mpcg_exact_work *w, const exact_prob *p, const mpcg_real *x,
+                           mpcg_real *out)
+{
+    int i;
+    if (w->n_active == 0) {
+        return;
+    }
+    for (i = 0; i < p->nv; ++i) {
+        w->step[i] = 0;
+    }
+    mpcg_gemtv_sub(w->wa, w->n_active, p->nv, x, w->step);
+    exact_g_t(w, p, w->step); /* -W^T x */
+    for (i = 0; i < p->nv; ++i) {
+        out[i] += w->step[i];
+    }
+}
+
+/** Turns the G rows of `wa` into W = H^-1 N_A rows (one forward sweep each), before the
+ *  dual loop's first step. */
+static void exact_w_from_g(mpcg_exact_work *w, const exact_prob *p)
+{
+    int i;
+    if (w->grows) {
+        for (i = 0; i < w->n_active; ++i) {
+            exact_g_t(w, p, w->wa + i * p->nv);
+        }
+        w->grows = 0;
+    }
+}
+#endif
+
+static void exact_copy(mpcg_real *dst, const mpcg_real *src, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        dst[i] = src[i];
+    }
+}
+
+/** z = z0 + W^T lambda (uses rdir as scratch). */
+static void exact_z_from_lam(mpcg_exact_work *w, const exact_prob *p, mpcg_real *z)
+{
+    const int q = w->n_active, nv = p->nv;
+    int i;
+    for (i = 0; i < q; ++i) {
+        w->rdir[i] = -w->lam[i];
+    }
+#if MPCG_EXACT_GROWS
+    if (w->grows) {
+        exact_copy(z, w->z0, nv);
+        exact_add_wt_g(w, p, w->rdir, z);
+        return;
+    }
+#endif
+    if (q > MPCG_EXACT_W_ROWS) {
+        exact_hinv_rest(w, p, w->rdir, MPCG_EXACT_W_ROWS, -1, z);
+        for (i = 0; i < nv; ++i) {
+            z[i] += w->z0[i];
+        }
+    } else {
+        exact_copy(z, w->z0, nv);
+    }
+    exact_sub_wstored(w, nv, w->rdir, z);
+}
+
+/* ---- R (packed by columns): R^T R = S ---------------------------------- */
+
+#define MPCG_EXACT_COL(j) ((j) * ((j) + 1) / 2)
 
 /** Solves R^T x = b in place (first q entries). */
 static void exact_r_solve_t(const mpcg_exact_work *w, int q, mpcg_real *b)
@@ -505,6 +594,7 @@ void mpcg_exact_init(mpcg_exact_work *w)
     }
     w->n_active = 0;
     w->n_guess = 0;
+    w->grows = 0;
     w->factor_nv = 0;
     w->feet = 0;
 }
@@ -629,11 +719,22 @@ static void exact_warm_add_guess(mpcg_exact_work *w, const exact_prob *p)
         if (exact_dependent(w, id, w->rdir)) {
             continue;
         }
-        exact_hinv_normal(w, p, id, wrow);
-        for (i = 0; i < q; ++i) {
-            w->y[i] = exact_cdot(p, w->active[i], wrow);
+#if MPCG_EXACT_GROWS
+        if (w->grows) {
+            exact_g_normal(w, p, id, wrow);
+            for (i = 0; i < q; ++i) {
+                w->y[i] = exact_gdot(p, w->active[i], w->wa + i * p->nv, id, wrow);
+            }
+            spp = exact_gdot(p, id, wrow, id, wrow);
+        } else
+#endif
+        {
+            exact_hinv_normal(w, p, id, wrow);
+            for (i = 0; i < q; ++i) {
+                w->y[i] = exact_cdot(p, w->active[i], wrow);
+            }
+            spp = exact_cdot(p, id, wrow);
         }
-        spp = exact_cdot(p, id, wrow);
         exact_r_solve_t(w, q, w->y);
         d2 = spp;
         for (i = 0; i < q; ++i) {
@@ -827,6 +928,11 @@ static int exact_warm_start(mpcg_exact_work *w, const exact_prob *p,
         if (iters == 0 && !own) {
             w->n_guess = exact_warm_neighbours(w, p, w->n_guess);
         }
+#if MPCG_EXACT_GROWS
+        if (q0 == 0) {
+            w->grows = w->n_guess >= MPCG_EXACT_GROWS_AT; /* round 0, no row active yet */
+        }
+#endif
 #if MPCG_EXACT_HAVE_PDAS
         if (pdas_ok && iters > 0 && set->max_iter - iters >= MPCG_EXACT_PDAS_MAX_ITER
             && w->n_active + w->n_guess >= MPCG_EXACT_PDAS_AT) {
@@ -879,6 +985,12 @@ static void exact_refine(mpcg_exact_work *w, const exact_prob *p, mpcg_real *z)
         w->lam[i] = (l > (mpcg_real)0) ? l : (mpcg_real)0;
         w->rdir[i] = l0 - w->lam[i];
     }
+#if MPCG_EXACT_GROWS
+    if (w->grows) {
+        exact_add_wt_g(w, p, w->rdir, z);
+        return;
+    }
+#endif
     if (q > MPCG_EXACT_W_ROWS) {
         exact_hinv_rest(w, p, w->rdir, MPCG_EXACT_W_ROWS, -1, w->step);
         for (i = 0; i < p->nv; ++i) {
@@ -1139,6 +1251,7 @@ static int exact_unconstrained(mpcg_exact_work *w, const exact_prob *prob, const
     for (k = 0; k < m; ++k) {
         w->amask[k] = 0;
     }
+    w->grows = 0; /* no row yet (a warm start chooses, see MPCG_EXACT_GROWS) */
     return own;
 }
 
@@ -1921,6 +2034,9 @@ static int exact_core(mpcg_exact_work *w, const exact_prob *pr, const mpcg_real 
             }
             continue;
         }
+#endif
+#if MPCG_EXACT_GROWS
+        exact_w_from_g(w, &prob);
 #endif
         status = exact_add_row(w, &prob, set.max_iter, p, z, &iter, &pend_id, &pend_lam);
         if (status != MPCG_EXACT_SOLVED) {

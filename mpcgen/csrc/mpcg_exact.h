@@ -73,6 +73,22 @@
     || MPCG_EXACT_W_ROWS > MPCG_EXACT_NACT_MAX
 #error "MPCG_EXACT_W_ROWS must be in 0..MPCG_EXACT_NACT_MAX"
 #endif
+/**
+ * 1 when `wa` keeps a row for every active row (MPCG_EXACT_W_ROWS = MPCG_EXACT_NACT_MAX).
+ * Then a warm start whose first batch has at least MPCG_EXACT_GROWS_AT rows keeps
+ * G n_i in `wa` instead of H^-1 n_i, where H^-1 = G^T G: G n is the back sweep of a
+ * stage-wise solve (mpcg_ric_solve_back(), from the row's stage down to 0) or U^-T n in
+ * dense builds, about a third of a whole solve. S = N_A^T H^-1 N_A is then built from
+ * dot products of G rows, and z = z0 + G^T (sum_i lambda_i G n_i) costs one forward sweep
+ * per round. The rows become H^-1 n (one forward sweep each) only if the dual loop takes
+ * a step after the warm start; a start that ends at the minimiser or hands its set to
+ * the PDAS phase never pays for them.
+ */
+#define MPCG_EXACT_GROWS (MPCG_EXACT_W_ROWS == MPCG_EXACT_NACT_MAX)
+/** Smallest first batch of a warm start kept as G rows (see MPCG_EXACT_GROWS): below it the
+ *  two forward sweeps of the final z and its refinement cost more than the forward sweeps
+ *  saved (measured on the recorded hard sets, bench/README.md). */
+#define MPCG_EXACT_GROWS_AT 4
 
 /**
  * Stage-wise builds: when the dual loop meets a large active set (its active rows plus the
@@ -88,7 +104,7 @@
  * problems fix it; in the source tree, -D sets it.
  */
 #ifndef MPCG_EXACT_PDAS_AT
-#define MPCG_EXACT_PDAS_AT 32
+#define MPCG_EXACT_PDAS_AT 36
 #endif
 /** Most iterations of one PDAS phase (see MPCG_EXACT_PDAS_AT). */
 #define MPCG_EXACT_PDAS_MAX_ITER 30
@@ -227,7 +243,7 @@ typedef struct mpcg_exact_info {
  * and W = MPCG_EXACT_W_ROWS:
  *   (W NV + NV (NV + 1) / 2 + 9 NV + 1) sizeof(mpcg_real)
  *   + (NV^2 + NV) sizeof(mpcg_real)    (dense builds only: U and 1 / diag U)
- *   + (3 NV + NV / 3 + 3) sizeof(int) + sizeof(int *)   (plus alignment padding)
+ *   + (3 NV + NV / 3 + 4) sizeof(int) + sizeof(int *)   (plus alignment padding)
  *   + sizeof(mpcg_exact_pdas)          (stage-wise builds with the PDAS phase on: 60,624 bytes
  *                                       in double at N = 10, 64-bit; linear in N)
  * e.g. NV = 120 (N = 10), stage-wise, double, 64-bit, PDAS off: 183,552 bytes with W = NV,
@@ -243,7 +259,7 @@ typedef struct mpcg_exact_work {
 #endif
 #if MPCG_EXACT_W_ROWS > 0
     /** min(q, MPCG_EXACT_W_ROWS) x nv, row-major, leading dim nv:
-     *  row i = H^-1 n_{active[i]}. */
+     *  row i = H^-1 n_{active[i]} (or G n_{active[i]} while `grows`). */
     mpcg_real wa[MPCG_EXACT_W_ROWS * MPCG_NV_MAX];
 #endif
     mpcg_real r[MPCG_EXACT_NACT_MAX * (MPCG_EXACT_NACT_MAX + 1) / 2];
@@ -269,6 +285,9 @@ typedef struct mpcg_exact_work {
                                                   active. */
     int n_active;                            /**< q. */
     int n_guess;                             /**< Number of ids in guess. */
+    int grows;                               /**< 1 while `wa` holds G n_{active[i]}
+                                                  (H^-1 = G^T G, see MPCG_EXACT_GROWS)
+                                                  rather than H^-1 n; else 0. */
     int factor_nv;                           /**< nv of the stored factor, 0 if none. */
     const int *feet;                         /**< m foot ids (4 step + leg) or NULL: see
                                                   mpcg_exact_set_feet(). */

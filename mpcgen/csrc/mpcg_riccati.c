@@ -606,9 +606,9 @@ static void ric_atx(const mpcg_ric *r, const mpcg_real *x, mpcg_real *y)
         }
     }
 }
-void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
+void mpcg_ric_solve_back(mpcg_ric *r, mpcg_real *v, int last)
 {
-    mpcg_real p[NX], x[NX];
+    mpcg_real p[NX];
     int t, i, j, e;
     if (last >= r->n) {
         last = r->n - 1;
@@ -616,7 +616,6 @@ void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
     MPCG_UNROLL
     for (i = 0; i < NX; ++i) {
         p[i] = 0;
-        x[i] = 0;
     }
     /* Backward: y_t = L_t^-1 (B_t^T p_{t+1} - v_t) into v_t; p_t = A^T p_{t+1} - K_t^T y_t. */
     for (t = last; t >= 0; --t) {
@@ -640,6 +639,16 @@ void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
             RIC_AXPY12(p, -vt[j], kt + NX * j);
         }
     }
+}
+
+void mpcg_ric_solve_fwd(mpcg_ric *r, mpcg_real *v)
+{
+    mpcg_real x[NX];
+    int t, i, j, e;
+    MPCG_UNROLL
+    for (i = 0; i < NX; ++i) {
+        x[i] = 0;
+    }
     /* Forward: u_t = -L_t^-T (K_t x_t + y_t); x_{t+1} = A x_t + B_t u_t. */
     for (t = 0; t < r->n; ++t) {
         const int nu = r->nu[t];
@@ -649,7 +658,7 @@ void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
         if (nu > 0) {
             /* The sweep runs on -(K x + y), so that u comes out directly (negation is exact:
              * the same bits as negating L^-T (K x + y)). */
-            for (j = 0; j < nu; ++j) { /* stages after `last` hold y = 0 already */
+            for (j = 0; j < nu; ++j) { /* stages after the back sweep's `last` hold y = 0 */
                 vt[j] = (t == 0) ? -vt[j] : -(vt[j] + ric_dot12(kt + NX * j, x)); /* x_0 = 0 */
             }
             for (j = nu - 1; j >= 0; --j) {
@@ -670,6 +679,12 @@ void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
             RIC_AXPY12(x, vt[j], bt + bo[j]);
         }
     }
+}
+
+void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
+{
+    mpcg_ric_solve_back(r, v, last);
+    mpcg_ric_solve_fwd(r, v);
 }
 
 void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out)

@@ -146,6 +146,20 @@ int mpcg_ric_finite(const mpcg_ric *r);
  */
 void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last);
 
+/**
+ * @brief The back sweep of mpcg_ric_solve() alone: v <- y = G v in place, where
+ *        H^-1 = G^T G (G stage-wise triangular, from the factor), so that
+ *        a^T H^-1 b = (G a)^T (G b). G v is zero on the stages after @p last (as v must be).
+ *        Requires a successful mpcg_ric_factor().
+ */
+void mpcg_ric_solve_back(mpcg_ric *r, mpcg_real *v, int last);
+
+/**
+ * @brief The forward sweep of mpcg_ric_solve() alone: y <- G^T y in place (see
+ *        mpcg_ric_solve_back(); mpcg_ric_solve() is the two in turn).
+ */
+void mpcg_ric_solve_fwd(mpcg_ric *r, mpcg_real *v);
+
 /** @brief out = H z (3 m entries each; out must not alias z). Needs only
  *         mpcg_ric_setup(). */
 void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out);
