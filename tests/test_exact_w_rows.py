@@ -86,10 +86,11 @@ def test_w_rows_workspace_size(tmp_path):
         assert w_rows == (nact if w is None else w)
         sizes[w] = size
     real = 8
-    assert sizes[None] - sizes[0] == nact * nv * real
+    # every row kept: W's rows and the warm start's `grows` flag (one int, padded or not)
+    assert sizes[None] - sizes[0] - nact * nv * real in (0, ptr)
     assert sizes[7] - sizes[0] == 7 * nv * real
     # the formula in the header (stage-wise build): reals, ints, then the feet pointer
-    unpadded = (nv * (nv + 1) // 2 + 9 * nv + 1) * real + (3 * nv + nv // 3 + 4) * 4
+    unpadded = (nv * (nv + 1) // 2 + 9 * nv + 1) * real + (3 * nv + nv // 3 + 3) * 4
     assert sizes[0] == -(-unpadded // ptr) * ptr + ptr
 
 

@@ -617,7 +617,9 @@ void mini_cheetah_n10_exact_init(mini_cheetah_n10_exact_work *w)
     }
     w->n_active = 0;
     w->n_guess = 0;
+#if MINI_CHEETAH_N10_EXACT_GROWS
     w->grows = 0;
+#endif
     w->factor_nv = 0;
     w->feet = 0;
 }
@@ -1311,7 +1313,9 @@ static int exact_unconstrained(mini_cheetah_n10_exact_work *w, const exact_prob 
     for (k = 0; k < m; ++k) {
         w->amask[k] = 0;
     }
+#if MINI_CHEETAH_N10_EXACT_GROWS
     w->grows = 0; /* no row yet (a warm start chooses, see MINI_CHEETAH_N10_EXACT_GROWS) */
+#endif
     return own;
 }
 

@@ -361,7 +361,8 @@ typedef struct mini_cheetah_n10_exact_info {
  * and W = MINI_CHEETAH_N10_EXACT_W_ROWS:
  *   (W NV + NV (NV + 1) / 2 + 9 NV + 1) sizeof(mini_cheetah_n10_real)
  *   + (NV^2 + NV) sizeof(mini_cheetah_n10_real)    (dense builds only: U and 1 / diag U)
- *   + (3 NV + NV / 3 + 4) sizeof(int) + sizeof(int *)   (plus alignment padding)
+ *   + (3 NV + NV / 3 + 3) sizeof(int) + sizeof(int *)   (plus alignment padding)
+ *   + sizeof(int)                      (W = MINI_CHEETAH_N10_EXACT_NACT_MAX: the `grows` flag)
  *   + sizeof(mini_cheetah_n10_exact_pdas)          (stage-wise builds with the PDAS phase on:
  *   60,624 bytes
  *                                       in double at N = 10, 64-bit; linear in N)
@@ -405,9 +406,11 @@ typedef struct mini_cheetah_n10_exact_work {
                                                   active. */
     int n_active;                            /**< q. */
     int n_guess;                             /**< Number of ids in guess. */
+#if MINI_CHEETAH_N10_EXACT_GROWS
     int grows;                               /**< 1 while `wa` holds G n_{active[i]}
                                                   (H^-1 = G^T G, see MINI_CHEETAH_N10_EXACT_GROWS)
                                                   rather than H^-1 n; else 0. */
+#endif
     int factor_nv;                           /**< nv of the stored factor, 0 if none. */
     const int *feet;                         /**< m foot ids (4 step + leg) or NULL: see
                                                   mini_cheetah_n10_exact_set_feet(). */

@@ -594,7 +594,9 @@ void mpcg_exact_init(mpcg_exact_work *w)
     }
     w->n_active = 0;
     w->n_guess = 0;
+#if MPCG_EXACT_GROWS
     w->grows = 0;
+#endif
     w->factor_nv = 0;
     w->feet = 0;
 }
@@ -1251,7 +1253,9 @@ static int exact_unconstrained(mpcg_exact_work *w, const exact_prob *prob, const
     for (k = 0; k < m; ++k) {
         w->amask[k] = 0;
     }
+#if MPCG_EXACT_GROWS
     w->grows = 0; /* no row yet (a warm start chooses, see MPCG_EXACT_GROWS) */
+#endif
     return own;
 }
 

@@ -243,7 +243,8 @@ typedef struct mpcg_exact_info {
  * and W = MPCG_EXACT_W_ROWS:
  *   (W NV + NV (NV + 1) / 2 + 9 NV + 1) sizeof(mpcg_real)
  *   + (NV^2 + NV) sizeof(mpcg_real)    (dense builds only: U and 1 / diag U)
- *   + (3 NV + NV / 3 + 4) sizeof(int) + sizeof(int *)   (plus alignment padding)
+ *   + (3 NV + NV / 3 + 3) sizeof(int) + sizeof(int *)   (plus alignment padding)
+ *   + sizeof(int)                      (W = MPCG_EXACT_NACT_MAX: the `grows` flag)
  *   + sizeof(mpcg_exact_pdas)          (stage-wise builds with the PDAS phase on: 60,624 bytes
  *                                       in double at N = 10, 64-bit; linear in N)
  * e.g. NV = 120 (N = 10), stage-wise, double, 64-bit, PDAS off: 183,552 bytes with W = NV,
@@ -285,9 +286,11 @@ typedef struct mpcg_exact_work {
                                                   active. */
     int n_active;                            /**< q. */
     int n_guess;                             /**< Number of ids in guess. */
+#if MPCG_EXACT_GROWS
     int grows;                               /**< 1 while `wa` holds G n_{active[i]}
                                                   (H^-1 = G^T G, see MPCG_EXACT_GROWS)
                                                   rather than H^-1 n; else 0. */
+#endif
     int factor_nv;                           /**< nv of the stored factor, 0 if none. */
     const int *feet;                         /**< m foot ids (4 step + leg) or NULL: see
                                                   mpcg_exact_set_feet(). */
