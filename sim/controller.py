@@ -13,6 +13,21 @@ commands with the frames written out. Notation: ``R = R_wb`` (base to world; MIT
   contact wrench ``J_w^T f`` (MIT: ``f_ff = -rBody * f``, ``tau = J^T f_ff``). The
   force acts at the shank's contact point, 2 cm below the foot sphere's centre, so
   the stance feed-forward uses that material point's Jacobian ``J_contact_w``.
+* Stance gravity (``stance_gravity``, not in MIT's controller): the MPC's mass is the
+  whole robot's, so its forces already carry the legs' weight, and the static leg rows
+  of the floating-base dynamics ask ``tau = g_leg(q) - J^T f`` (``g_leg`` the gravity
+  torques of the links beyond each joint). Without ``g_leg`` the ground pushes each
+  stance foot ``J^-T g_leg`` harder than the MPC planned: on go1 (legs 57 % of the
+  mass) +2.1 N up, 2.1 N outwards and 1.4 N backwards per foot while standing (8.5 N,
+  6.6 % of the weight, on four feet), so the MPC stood 2.4 mm and trotted 6 mm above
+  its CoM reference to ask for less than the weight (121.5 N of 128.5 N standing).
+  Off by default, as in MIT's controller. On, measured with `mpcgen.sim.validate`
+  (2026-12-22): go1 slope 15 deg at 1 m/s stops falling (0 falls in 8 shifts of the ramp and
+  in 8 swing lift-off heights, against 3 and 2 without), the height error drops on almost
+  every row, and the pace rolls less (13.7 -> 4.1 deg Mini Cheetah). But the Mini Cheetah
+  5 cm step at 1 m/s falls: a front foot stubs the step's face. That row falls at 7 of 16
+  step positions either way, so it is fragile rather than made worse, but it would fail
+  the table and tests/test_sim_scenarios.py as they stand.
 * Stance: ``F_b = -R^T f + Kd_stance (v_des_b - v_b)`` with ``v_des_b`` the foot
   velocity relative to the base that keeps the foot still in the world
   (``-R^T v_base - omega_b x r_b``; MIT drops the omega term), ``tau = J_b^T F_b +
@@ -75,6 +90,7 @@ class ControllerConfig:
     kd_joint: float = 0.2  # N m s/rad, joint damping on stance legs
     damp_to_stance_motion: bool = True  # damp towards the foot-still joint velocity (MIT: 0)
     swing_feedforward: bool = True  # add the leg's operational-space feed-forward in swing
+    stance_gravity: bool = False  # add the leg joints' gravity torques in stance (MIT: no; see the docstring)
     predict_yaw: bool = True  # foothold turned by the yaw to come before touchdown
     friction_compensation: float | None = None  # N m, joint dry friction fed forward (None: the model's)
     swing_height: float = 0.06  # m, Bezier apex above lift-off
@@ -235,6 +251,13 @@ class Controller:
         # the MPC force acts at the contact point of the shank (2 cm below the sphere
         # centre): map it with that point's Jacobian, -J_contact^T f
         tau[stance] += _mtv(J_w - ks.J_contact_w, f_mpc_w)[stance]
+        if c.stance_gravity and ks.g_legs is not None:
+            # the MPC's mass is the whole robot's, legs included, so its forces already
+            # carry the legs' weight: the joints must hold the links beyond them on top
+            # of passing f on (static leg rows of the floating-base dynamics:
+            # tau = g_leg(q) - J^T f). Without g_leg every stance foot pushes
+            # J^-T g_leg more than f (go1 standing: +2.1 N up, 2.1 N out, 1.4 N back)
+            tau[stance] += ks.g_legs[stance]
         if c.kd_joint > 0.0 and stance.any():
             qd_des = _mv(_inv3(J_b), v_still_b) if c.damp_to_stance_motion else 0.0
             tau[stance] += (c.kd_joint * (qd_des - ks.qd_legs))[stance]

@@ -66,6 +66,7 @@ class KinematicState:
     J_contact_w: np.ndarray  # (4, 3, 3) the same for the shank's material point at p_foot_w
     p_com_w: np.ndarray  # (3,) body CoM (base + R com_b, the MPC's rigid body)
     v_com_w: np.ndarray  # (3,)
+    g_legs: np.ndarray | None = None  # (4, 3) N m, gravity torques of the leg joints (dU / dq_leg)
 
     @property
     def quat_wxyz(self) -> np.ndarray:
@@ -165,6 +166,9 @@ class LegKinematics:
         J_contact[:, 1] += self.foot_radius * J_legs[:, 3]
         v_foot = J_all[:, 0:3] @ v  # (4, 3)
         p_foot[:, 2] -= self.foot_radius  # contact point below the sphere centre (world z)
+        # gravity torques of the leg joints, dU / dq_leg of the whole robot (the links
+        # beyond each joint: the same with the base floating or fixed)
+        g_legs = pin.computeGeneralizedGravity(model, data, q)[self._pin_v]  # (4, 3)
         omega_b = qvel[3:6].copy()
         omega_w = R_wb @ omega_b
         r_com_w = R_wb @ self.com_b
@@ -173,5 +177,5 @@ class LegKinematics:
             omega_w=omega_w, rpy=rotation_to_rpy(R_wb),
             q_legs=qpos[self._mj_q].copy(), qd_legs=qvel[self._mj_v].copy(),
             p_foot_w=p_foot, v_foot_w=v_foot, J_foot_w=J_foot, J_contact_w=J_contact,
-            p_com_w=qpos[0:3] + r_com_w, v_com_w=qvel[0:3] + cross3(omega_w, r_com_w),
+            p_com_w=qpos[0:3] + r_com_w, v_com_w=qvel[0:3] + cross3(omega_w, r_com_w), g_legs=g_legs,
         )

@@ -104,6 +104,9 @@ def test_leg_dynamics_match_mujoco(sim_model):
         idx = sim.dof_adr[leg]
         np.testing.assert_allclose(M_legs[leg], M[np.ix_(idx, idx)], atol=1e-12)
     np.testing.assert_allclose(h_legs.ravel(), data.qfrc_bias[sim.dof_adr.ravel()], atol=1e-10)
+    # at rest the bias is gravity alone: the stance legs' gravity torques of the state
+    np.testing.assert_allclose(kin.update(data.qpos, data.qvel).g_legs.ravel(),
+                               data.qfrc_bias[sim.dof_adr.ravel()], atol=1e-10)
 
 
 def test_rpy_convention():
@@ -123,25 +126,35 @@ def _stance_gait() -> GaitState:
 
 
 def test_stance_torque_balances_ground_force(sim_model):
-    """Static check of ``tau = -J^T f``: with the ground pushing each foot's contact point
-    with f (world, ground on robot, applied with mj_applyFT) and the controller's stance
-    torques for f, the leg joints feel no net generalized force; ``+J^T f`` would double it."""
+    """Static check of ``tau = g_leg(q) - J^T f``: with the ground pushing each foot's
+    contact point with f (world, ground on robot, applied with mj_applyFT), gravity, and
+    the controller's stance torques for f, the leg joints feel no net generalized force
+    (the robot at rest: MuJoCo's bias force is gravity); ``+J^T f`` would double the
+    ground's part, and without ``g_leg`` the ground would push each foot J^-T g_leg more
+    than f (the MPC's mass already holds the legs)."""
     sim = sim_model
     data = _standing_data(sim)
     kin = LegKinematics(sim)
     ks = kin.update(data.qpos, data.qvel)
-    cfg = default_config(sim.name, sim.robot.base_height).scaled(kd_joint=0.0, friction_compensation=0.0)
+    base_cfg = default_config(sim.name, sim.robot.base_height).scaled(kd_joint=0.0, friction_compensation=0.0)
+    cfg = base_cfg.scaled(stance_gravity=True)
     ctrl = Controller(sim, cfg, mass_total=sim.robot.mass)
     f = np.array([[5.0, -3.0, 20.0], [-4.0, 2.0, 25.0], [3.0, 1.0, 30.0], [-2.0, -2.0, 18.0]])
     cmd = ctrl.locomotion_torques(ks, _stance_gait(), f, np.zeros(3), 0.0)
-    np.testing.assert_allclose(cmd.tau, -np.einsum("lji,lj->li", ks.J_contact_w, f), atol=1e-9)
+    np.testing.assert_allclose(cmd.tau, ks.g_legs - np.einsum("lji,lj->li", ks.J_contact_w, f), atol=1e-9)
     qfrc = np.zeros(sim.model.nv)
     for leg, site in enumerate(sim.foot_site_ids):
         point = ks.p_foot_w[leg]  # contact point, 2 cm below the sphere centre (on the shank)
         mujoco.mj_applyFT(sim.model, data, f[leg], np.zeros(3), point, sim.model.site_bodyid[site], qfrc)
     legs = sim.dof_adr.ravel()
-    np.testing.assert_allclose(qfrc[legs] + cmd.tau.ravel(), 0.0, atol=1e-9)
+    gravity = data.qfrc_bias[legs]  # at rest (qvel = 0): the gravity torques alone
+    assert np.abs(gravity).max() > 0.1
+    np.testing.assert_allclose(qfrc[legs] + cmd.tau.ravel() - gravity, 0.0, atol=1e-9)
     assert np.abs(qfrc[legs] - cmd.tau.ravel()).max() > 1.0
+    # the default is MIT's stance torque (no gravity term): the legs' weight stays on the joints
+    cmd_mit = Controller(sim, base_cfg, mass_total=sim.robot.mass).locomotion_torques(
+        ks, _stance_gait(), f, np.zeros(3), 0.0)
+    np.testing.assert_allclose(cmd_mit.tau, -np.einsum("lji,lj->li", ks.J_contact_w, f), atol=1e-9)
 
 
 def test_standing_weight_feedforward_holds_the_robot():
