@@ -121,8 +121,11 @@ TERRAIN_SWING_HEIGHT: dict[str, float] = {"go1": 0.10}
 # in the first half of a swing a foot still within it of its lift-off height gets no x, y
 # pull, only the lift. go1 slope 15 1 fell where the plateau drops onto the down ramp: a
 # hind foot due to swing was pulled forward while on the ground (hip torque at its limit,
-# the foot held by friction, 0.1 s), then roll 30 deg. 2 cm: all six go1 terrain rows
-# pass; 1, 1.5, 3 cm: slope 15 1 falls, 2.5 cm: vx 0.83 (a narrow margin, validation.md Notes).
+# the foot held by friction, 0.1 s), then roll 30 deg. When it was chosen, 2 cm passed all
+# six go1 terrain rows and 1, 1.5, 3 cm failed slope 15 1. Since then the outcome has proved
+# chaotic in this knob: on 2026-12-22 (mujoco 4.2.0), over 0-4 cm, slope 15 1 fell at 2 and
+# 4 cm only. With ControllerConfig.stance_gravity on it fell at none (the roll overshoot
+# behind it: controller.py's docstring).
 TERRAIN_SWING_LIFT: dict[str, float] = {"go1": 0.02}
 
 

@@ -270,16 +270,20 @@ def test_warm_vs_cold_cell_gives_the_warm_pass_against_the_cold_one():
 
 
 def test_closed_loop_rerun_reproduces_the_recording():
-    """The bench's closed-loop check re-runs the trot in MuJoCo; the simulation is deterministic,
-    so its first problems are bit for bit those of the stored recording, and every solve has
-    an in-loop C time."""
+    """The bench's closed-loop check re-runs the trot in MuJoCo. The simulation is deterministic:
+    two runs here give the same problems bit for bit. Against the stored recording it agrees to
+    rounding: another MuJoCo release or CPU (libm picks FMA code paths by CPU) moves the last
+    bits, 1.5e-13 on a fresh install with mujoco 4.2.0 against the recording's, never more than
+    1e-9 in any parameter. Every solve has an in-loop C time."""
     from mpcgen.bench import hard_sets
 
     rec = hard_sets.run_closed_loop(hard_sets.CLOSED_LOOP, 10, n_problems=12)
+    again = hard_sets.run_closed_loop(hard_sets.CLOSED_LOOP, 10, n_problems=12)
     stored = hard_sets.load_hard(hard_sets.CLOSED_LOOP, 10)
     assert stored is not None, "bench/data/hard_trot1_n10.npz is committed"
     assert rec["params"].shape == (12, stored[0].shape[1])
-    assert np.array_equal(rec["params"], stored[0][:12])
+    assert np.array_equal(rec["params"], again["params"])
+    np.testing.assert_allclose(rec["params"], stored[0][:12], rtol=0, atol=1e-9)
     assert rec["sim_solve_us"].shape == (12,) and (rec["sim_solve_us"] > 0).all()
     assert not rec["meta"]["fell"] and rec["meta"]["n_problems"] == 12
 
