@@ -133,21 +133,40 @@ static mini_cheetah_n10_real exact_rhs(const exact_prob *p, int id)
         : (mini_cheetah_n10_real)0;
 }
 
-/** v <- H^-1 v in place, v non-zero only on the forces of feet kf..kl: a stage-wise solve
- *  whose backward sweep starts at foot kl's stage, or a dense forward solve from foot kf's
- *  first index and a back solve. */
-static void exact_hinv(const mini_cheetah_n10_exact_work *w, const exact_prob *p, int kf, int kl,
-                       mini_cheetah_n10_real *v)
+/** v <- G v in place (H^-1 = G^T G), v non-zero only on the forces of feet kf..kl: the
+ *  backward sweep of a stage-wise solve from foot kl's stage (zero on later stages), or
+ *  U^-T v from foot kf's first index (zero before it). */
+static void exact_g(const mini_cheetah_n10_exact_work *w, const exact_prob *p, int kf, int kl,
+                    mini_cheetah_n10_real *v)
 {
 #ifdef MINI_CHEETAH_N10_EXACT_RICCATI
     (void)w;
     (void)kf;
-    mini_cheetah_n10_ric_solve(p->ric, v, p->ric->fstage[kl]);
+    mini_cheetah_n10_ric_solve_back(p->ric, v, p->ric->fstage[kl]);
 #else
     (void)kl;
     mini_cheetah_n10_trsv_upper_t(w->u, w->udinv, p->nv, 3 * kf, v);
+#endif
+}
+
+/** v <- G^T v in place: the forward sweep (stage-wise) or U^-1 v. */
+static void exact_g_t(const mini_cheetah_n10_exact_work *w, const exact_prob *p,
+                      mini_cheetah_n10_real *v)
+{
+#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
+    (void)w;
+    mini_cheetah_n10_ric_solve_fwd(p->ric, v);
+#else
     mini_cheetah_n10_trsv_upper(w->u, w->udinv, p->nv, v);
 #endif
+}
+
+/** v <- H^-1 v = G^T (G v) in place, v non-zero only on the forces of feet kf..kl. */
+static void exact_hinv(const mini_cheetah_n10_exact_work *w, const exact_prob *p, int kf, int kl,
+                       mini_cheetah_n10_real *v)
+{
+    exact_g(w, p, kf, kl, v);
+    exact_g_t(w, p, v);
 }
 
 /** out = n_id (nv entries). Returns its foot. */
@@ -257,30 +276,12 @@ static mini_cheetah_n10_real exact_dot(const mini_cheetah_n10_real *a,
 /* ---- G rows (the warm start's, see MINI_CHEETAH_N10_EXACT_GROWS): H^-1 = G^T G ------------------
  * */
 
-/** out = G n_id: the back sweep of a stage-wise solve from foot k's stage (zero on later
- *  stages), or U^-T n_id (zero before foot k's first index). */
+/** out = G n_id (see exact_g()). */
 static void exact_g_normal(const mini_cheetah_n10_exact_work *w, const exact_prob *p, int id,
                            mini_cheetah_n10_real *out)
 {
     const int k = exact_normal(p, id, out);
-#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
-    (void)w;
-    mini_cheetah_n10_ric_solve_back(p->ric, out, p->ric->fstage[k]);
-#else
-    mini_cheetah_n10_trsv_upper_t(w->u, w->udinv, p->nv, 3 * k, out);
-#endif
-}
-
-/** v <- G^T v: the forward sweep (stage-wise) or U^-1 v, so that H^-1 n = G^T (G n). */
-static void exact_g_t(const mini_cheetah_n10_exact_work *w, const exact_prob *p,
-                      mini_cheetah_n10_real *v)
-{
-#ifdef MINI_CHEETAH_N10_EXACT_RICCATI
-    (void)w;
-    mini_cheetah_n10_ric_solve_fwd(p->ric, v);
-#else
-    mini_cheetah_n10_trsv_upper(w->u, w->udinv, p->nv, v);
-#endif
+    exact_g(w, p, k, k, out);
 }
 
 /** n_a^T H^-1 n_b = (G n_a)^T (G n_b), over the entries where both can be non-zero. */
@@ -298,8 +299,9 @@ static mini_cheetah_n10_real exact_gdot(const exact_prob *p, int ida,
 #endif
 }
 
-/** out -= W^T x = G^T (sum_i x_i G n_active[i]) while `wa` holds G rows (uses step). */
-static void exact_add_wt_g(mini_cheetah_n10_exact_work *w, const exact_prob *p,
+/** out -= W^T x, W^T x = G^T (sum_i x_i G n_active[i]), while `wa` holds G rows (uses
+ *  step; the G-row form of exact_sub_wstored()). */
+static void exact_sub_wt_g(mini_cheetah_n10_exact_work *w, const exact_prob *p,
                            const mini_cheetah_n10_real *x,
                            mini_cheetah_n10_real *out)
 {
@@ -351,7 +353,7 @@ static void exact_z_from_lam(mini_cheetah_n10_exact_work *w, const exact_prob *p
 #if MINI_CHEETAH_N10_EXACT_GROWS
     if (w->grows) {
         exact_copy(z, w->z0, nv);
-        exact_add_wt_g(w, p, w->rdir, z);
+        exact_sub_wt_g(w, p, w->rdir, z);
         return;
     }
 #endif
@@ -1030,7 +1032,7 @@ static void exact_refine(mini_cheetah_n10_exact_work *w, const exact_prob *p,
     }
 #if MINI_CHEETAH_N10_EXACT_GROWS
     if (w->grows) {
-        exact_add_wt_g(w, p, w->rdir, z);
+        exact_sub_wt_g(w, p, w->rdir, z);
         return;
     }
 #endif

@@ -129,21 +129,39 @@ static mpcg_real exact_rhs(const exact_prob *p, int id)
     return (id % MPCG_EXACT_ROWS == 5) ? -p->fmax[id / MPCG_EXACT_ROWS] : (mpcg_real)0;
 }
 
-/** v <- H^-1 v in place, v non-zero only on the forces of feet kf..kl: a stage-wise solve
- *  whose backward sweep starts at foot kl's stage, or a dense forward solve from foot kf's
- *  first index and a back solve. */
-static void exact_hinv(const mpcg_exact_work *w, const exact_prob *p, int kf, int kl,
-                       mpcg_real *v)
+/** v <- G v in place (H^-1 = G^T G), v non-zero only on the forces of feet kf..kl: the
+ *  backward sweep of a stage-wise solve from foot kl's stage (zero on later stages), or
+ *  U^-T v from foot kf's first index (zero before it). */
+static void exact_g(const mpcg_exact_work *w, const exact_prob *p, int kf, int kl,
+                    mpcg_real *v)
 {
 #ifdef MPCG_EXACT_RICCATI
     (void)w;
     (void)kf;
-    mpcg_ric_solve(p->ric, v, p->ric->fstage[kl]);
+    mpcg_ric_solve_back(p->ric, v, p->ric->fstage[kl]);
 #else
     (void)kl;
     mpcg_trsv_upper_t(w->u, w->udinv, p->nv, 3 * kf, v);
+#endif
+}
+
+/** v <- G^T v in place: the forward sweep (stage-wise) or U^-1 v. */
+static void exact_g_t(const mpcg_exact_work *w, const exact_prob *p, mpcg_real *v)
+{
+#ifdef MPCG_EXACT_RICCATI
+    (void)w;
+    mpcg_ric_solve_fwd(p->ric, v);
+#else
     mpcg_trsv_upper(w->u, w->udinv, p->nv, v);
 #endif
+}
+
+/** v <- H^-1 v = G^T (G v) in place, v non-zero only on the forces of feet kf..kl. */
+static void exact_hinv(const mpcg_exact_work *w, const exact_prob *p, int kf, int kl,
+                       mpcg_real *v)
+{
+    exact_g(w, p, kf, kl, v);
+    exact_g_t(w, p, v);
 }
 
 /** out = n_id (nv entries). Returns its foot. */
@@ -244,29 +262,12 @@ static mpcg_real exact_dot(const mpcg_real *a, const mpcg_real *b, int n)
 #if MPCG_EXACT_GROWS
 /* ---- G rows (the warm start's, see MPCG_EXACT_GROWS): H^-1 = G^T G ------------------ */
 
-/** out = G n_id: the back sweep of a stage-wise solve from foot k's stage (zero on later
- *  stages), or U^-T n_id (zero before foot k's first index). */
+/** out = G n_id (see exact_g()). */
 static void exact_g_normal(const mpcg_exact_work *w, const exact_prob *p, int id,
                            mpcg_real *out)
 {
     const int k = exact_normal(p, id, out);
-#ifdef MPCG_EXACT_RICCATI
-    (void)w;
-    mpcg_ric_solve_back(p->ric, out, p->ric->fstage[k]);
-#else
-    mpcg_trsv_upper_t(w->u, w->udinv, p->nv, 3 * k, out);
-#endif
-}
-
-/** v <- G^T v: the forward sweep (stage-wise) or U^-1 v, so that H^-1 n = G^T (G n). */
-static void exact_g_t(const mpcg_exact_work *w, const exact_prob *p, mpcg_real *v)
-{
-#ifdef MPCG_EXACT_RICCATI
-    (void)w;
-    mpcg_ric_solve_fwd(p->ric, v);
-#else
-    mpcg_trsv_upper(w->u, w->udinv, p->nv, v);
-#endif
+    exact_g(w, p, k, k, out);
 }
 
 /** n_a^T H^-1 n_b = (G n_a)^T (G n_b), over the entries where both can be non-zero. */
@@ -283,8 +284,9 @@ static mpcg_real exact_gdot(const exact_prob *p, int ida, const mpcg_real *ga, i
 #endif
 }
 
-/** out -= W^T x = G^T (sum_i x_i G n_active[i]) while `wa` holds G rows (uses step). */
-static void exact_add_wt_g(mpcg_exact_work *w, const exact_prob *p, const mpcg_real *x,
+/** out -= W^T x, W^T x = G^T (sum_i x_i G n_active[i]), while `wa` holds G rows (uses
+ *  step; the G-row form of exact_sub_wstored()). */
+static void exact_sub_wt_g(mpcg_exact_work *w, const exact_prob *p, const mpcg_real *x,
                            mpcg_real *out)
 {
     int i;
@@ -334,7 +336,7 @@ static void exact_z_from_lam(mpcg_exact_work *w, const exact_prob *p, mpcg_real 
 #if MPCG_EXACT_GROWS
     if (w->grows) {
         exact_copy(z, w->z0, nv);
-        exact_add_wt_g(w, p, w->rdir, z);
+        exact_sub_wt_g(w, p, w->rdir, z);
         return;
     }
 #endif
@@ -989,7 +991,7 @@ static void exact_refine(mpcg_exact_work *w, const exact_prob *p, mpcg_real *z)
     }
 #if MPCG_EXACT_GROWS
     if (w->grows) {
-        exact_add_wt_g(w, p, w->rdir, z);
+        exact_sub_wt_g(w, p, w->rdir, z);
         return;
     }
 #endif
