@@ -1716,7 +1716,9 @@ static int pdas_factor(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p)
 
 /** Solves the QP with the active rows of every foot as equalities: z = fp + T y with
  *  T^T H T y = -T^T (H fp + g), then grad = H z + g and each foot's multipliers from
- *  R lambda = Q^T grad_k. Returns 0, or -1 if the restricted Hessian failed to factor. */
+ *  R lambda = Q^T grad_k. H z takes only the adjoint half of a product: the states of z are
+ *  those of fp (from H fp) plus those of T y (from the restricted solve's forward sweep).
+ *  Returns 0, or -1 if the restricted Hessian failed to factor. */
 static int pdas_solve_eqp(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
                           const mini_cheetah_n10_real *g)
 {
@@ -1732,10 +1734,13 @@ static int pdas_solve_eqp(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
         }
     }
     if (any_fp) {
-        mini_cheetah_n10_ric_multiply(p->ric, pd->z, pd->grad); /* H fp */
+        mini_cheetah_n10_ric_multiply(p->ric, pd->z, pd->grad); /* H fp, and the states of fp */
     } else {
         for (i = 0; i < nv; ++i) {
             pd->grad[i] = 0;
+        }
+        for (i = 0; i < MINI_CHEETAH_N10_RIC_NX * (p->ric->n + 1); ++i) {
+            p->ric->x[i] = 0;
         }
     }
     for (k = 0; k < p->m; ++k) { /* y's right-hand side, feet in order (= stage order) */
@@ -1747,7 +1752,8 @@ static int pdas_solve_eqp(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
             pd->y[ny++] = s;
         }
     }
-    mini_cheetah_n10_ric_solve(&pd->ric, pd->y, pd->ric.n - 1);
+    mini_cheetah_n10_ric_solve_back(&pd->ric, pd->y, pd->ric.n - 1);
+    mini_cheetah_n10_ric_solve_fwd_states(&pd->ric, pd->y, p->ric->x); /* + the states of T y */
     for (k = 0, ny = 0; k < p->m; ++k) {
         for (j = 0; j < 3 - pd->nr[k]; ++j, ++ny) {
             for (a = 0; a < 3; ++a) {
@@ -1755,7 +1761,10 @@ static int pdas_solve_eqp(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
             }
         }
     }
-    mini_cheetah_n10_ric_multiply(p->ric, pd->z, pd->grad);
+    /* H z from the states of fp + T y
+     * */
+    mini_cheetah_n10_ric_multiply_adj(p->ric, pd->z,
+                                      pd->grad);
     for (k = 0; k < p->m; ++k) {
         const int nr = pd->nr[k];
         const mini_cheetah_n10_real *q = pd->q[k], *rr = pd->rr[k];

@@ -264,10 +264,35 @@ void mini_cheetah_n10_ric_solve_back(mini_cheetah_n10_ric *r, mini_cheetah_n10_r
  */
 void mini_cheetah_n10_ric_solve_fwd(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *v);
 
+/**
+ * @brief mini_cheetah_n10_ric_solve_fwd() that also adds the states of its sweep to @p xs: the
+ * state
+ *        x_t of x_{t+1} = A x_t + B_t u_t (x_0 = 0, u = the result) is added to xs + 12 t,
+ *        t = 1..n (xs holds 12 (n + 1) reals, like r->x; xs[0..11] is not touched). With
+ *        the Hessian of mini_cheetah_n10_ric_setup_rows() (inputs z = T y), these are the states of
+ *        the
+ *        full problem's inputs T y: after mini_cheetah_n10_ric_multiply_fwd(full, a) they make
+ *        full->x the states of a + T y, ready for mini_cheetah_n10_ric_multiply_adj().
+ */
+void mini_cheetah_n10_ric_solve_fwd_states(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *v,
+                                           mini_cheetah_n10_real *xs);
+
 /** @brief out = H z (3 m entries each; out must not alias z). Needs only
- *         mini_cheetah_n10_ric_setup(). */
+ *         mini_cheetah_n10_ric_setup(). It is mini_cheetah_n10_ric_multiply_fwd() then
+ *         mini_cheetah_n10_ric_multiply_adj(). */
 void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *z,
                                    mini_cheetah_n10_real *out);
+
+/** @brief The first half of mini_cheetah_n10_ric_multiply(): the states of z into r->x
+ *         (x_t at r->x + 12 t, t = 0..n, x_0 = 0). Needs only mini_cheetah_n10_ric_setup(). */
+void mini_cheetah_n10_ric_multiply_fwd(mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *z);
+
+/** @brief The second half of mini_cheetah_n10_ric_multiply(): out = H z from the states of z in
+ * r->x
+ *         (as mini_cheetah_n10_ric_multiply_fwd() leaves them; the adjoint sweep reads x_1..x_n).
+ *         out must not alias z. */
+void mini_cheetah_n10_ric_multiply_adj(mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *z,
+                                       mini_cheetah_n10_real *out);
 
 /* ---- exact ---- */
 /*

@@ -666,7 +666,10 @@ void mini_cheetah_n10_ric_solve_back(mini_cheetah_n10_ric *r, mini_cheetah_n10_r
     }
 }
 
-void mini_cheetah_n10_ric_solve_fwd(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *v)
+/* The forward sweep; with xs, also x_{t+1} (t = 0..n - 1, the last one included) added to
+ * xs + 12 (t + 1). */
+static void ric_fwd_sweep(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *v,
+                          mini_cheetah_n10_real *xs)
 {
     mini_cheetah_n10_real x[NX];
     int t, i, j, e;
@@ -697,14 +700,31 @@ void mini_cheetah_n10_ric_solve_fwd(mini_cheetah_n10_ric *r, mini_cheetah_n10_re
                 vt[j] = s * ld[j];
             }
         }
-        if (t == r->n - 1) {
+        if (t == r->n - 1 && xs == 0) {
             break;
         }
         ric_ax(r, x, x);
         for (j = 0; j < nu; ++j) {
             RIC_AXPY12(x, vt[j], bt + bo[j]);
         }
+        if (xs != 0) {
+            MINI_CHEETAH_N10_UNROLL
+            for (i = 0; i < NX; ++i) {
+                xs[NX * (t + 1) + i] += x[i];
+            }
+        }
     }
+}
+
+void mini_cheetah_n10_ric_solve_fwd(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *v)
+{
+    ric_fwd_sweep(r, v, 0);
+}
+
+void mini_cheetah_n10_ric_solve_fwd_states(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *v,
+                                           mini_cheetah_n10_real *xs)
+{
+    ric_fwd_sweep(r, v, xs);
 }
 
 void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *v, int last)
@@ -713,18 +733,15 @@ void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *
     mini_cheetah_n10_ric_solve_fwd(r, v);
 }
 
-void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *z,
-                                   mini_cheetah_n10_real *out)
+void mini_cheetah_n10_ric_multiply_fwd(mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *z)
 {
-    const int n = r->n;
-    mini_cheetah_n10_real lam[NX];
     int t, i, j;
     /* Forward: x_{t+1} = A x_t + B_t z_t, x_0 = 0. */
     MINI_CHEETAH_N10_UNROLL
     for (i = 0; i < NX; ++i) {
         r->x[i] = 0;
     }
-    for (t = 0; t < n; ++t) {
+    for (t = 0; t < r->n; ++t) {
         const mini_cheetah_n10_real *zt = z + r->off[t], *bt = ric_bt(r, t);
         const unsigned char *bo = r->boff[t];
         mini_cheetah_n10_real *xn = r->x + NX * (t + 1);
@@ -733,6 +750,14 @@ void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n
             RIC_AXPY12(xn, zt[j], bt + bo[j]);
         }
     }
+}
+
+void mini_cheetah_n10_ric_multiply_adj(mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *z,
+                                       mini_cheetah_n10_real *out)
+{
+    const int n = r->n;
+    mini_cheetah_n10_real lam[NX];
+    int t, i, j;
     /* Backward (adjoint): lam_{t+1} = 2 Q x_{t+1} + A^T lam_{t+2};
      * out_t = 2 alpha z_t + B_t^T lam_{t+1}. */
     MINI_CHEETAH_N10_UNROLL
@@ -755,6 +780,13 @@ void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n
             lam[i] += r->q2[i] * r->x[NX * t + i];
         }
     }
+}
+
+void mini_cheetah_n10_ric_multiply(mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *z,
+                                   mini_cheetah_n10_real *out)
+{
+    mini_cheetah_n10_ric_multiply_fwd(r, z);
+    mini_cheetah_n10_ric_multiply_adj(r, z, out);
 }
 
 int mini_cheetah_n10_ric_finite(const mini_cheetah_n10_ric *r)

@@ -1637,7 +1637,9 @@ static int pdas_factor(mpcg_exact_pdas *pd, const exact_prob *p)
 
 /** Solves the QP with the active rows of every foot as equalities: z = fp + T y with
  *  T^T H T y = -T^T (H fp + g), then grad = H z + g and each foot's multipliers from
- *  R lambda = Q^T grad_k. Returns 0, or -1 if the restricted Hessian failed to factor. */
+ *  R lambda = Q^T grad_k. H z takes only the adjoint half of a product: the states of z are
+ *  those of fp (from H fp) plus those of T y (from the restricted solve's forward sweep).
+ *  Returns 0, or -1 if the restricted Hessian failed to factor. */
 static int pdas_solve_eqp(mpcg_exact_pdas *pd, const exact_prob *p, const mpcg_real *g)
 {
     const int nv = p->nv;
@@ -1652,10 +1654,13 @@ static int pdas_solve_eqp(mpcg_exact_pdas *pd, const exact_prob *p, const mpcg_r
         }
     }
     if (any_fp) {
-        mpcg_ric_multiply(p->ric, pd->z, pd->grad); /* H fp */
+        mpcg_ric_multiply(p->ric, pd->z, pd->grad); /* H fp, and the states of fp */
     } else {
         for (i = 0; i < nv; ++i) {
             pd->grad[i] = 0;
+        }
+        for (i = 0; i < MPCG_RIC_NX * (p->ric->n + 1); ++i) {
+            p->ric->x[i] = 0;
         }
     }
     for (k = 0; k < p->m; ++k) { /* y's right-hand side, feet in order (= stage order) */
@@ -1667,7 +1672,8 @@ static int pdas_solve_eqp(mpcg_exact_pdas *pd, const exact_prob *p, const mpcg_r
             pd->y[ny++] = s;
         }
     }
-    mpcg_ric_solve(&pd->ric, pd->y, pd->ric.n - 1);
+    mpcg_ric_solve_back(&pd->ric, pd->y, pd->ric.n - 1);
+    mpcg_ric_solve_fwd_states(&pd->ric, pd->y, p->ric->x); /* + the states of T y */
     for (k = 0, ny = 0; k < p->m; ++k) {
         for (j = 0; j < 3 - pd->nr[k]; ++j, ++ny) {
             for (a = 0; a < 3; ++a) {
@@ -1675,7 +1681,7 @@ static int pdas_solve_eqp(mpcg_exact_pdas *pd, const exact_prob *p, const mpcg_r
             }
         }
     }
-    mpcg_ric_multiply(p->ric, pd->z, pd->grad);
+    mpcg_ric_multiply_adj(p->ric, pd->z, pd->grad); /* H z from the states of fp + T y */
     for (k = 0; k < p->m; ++k) {
         const int nr = pd->nr[k];
         const mpcg_real *q = pd->q[k], *rr = pd->rr[k];

@@ -641,7 +641,9 @@ void mpcg_ric_solve_back(mpcg_ric *r, mpcg_real *v, int last)
     }
 }
 
-void mpcg_ric_solve_fwd(mpcg_ric *r, mpcg_real *v)
+/* The forward sweep; with xs, also x_{t+1} (t = 0..n - 1, the last one included) added to
+ * xs + 12 (t + 1). */
+static void ric_fwd_sweep(mpcg_ric *r, mpcg_real *v, mpcg_real *xs)
 {
     mpcg_real x[NX];
     int t, i, j, e;
@@ -671,14 +673,30 @@ void mpcg_ric_solve_fwd(mpcg_ric *r, mpcg_real *v)
                 vt[j] = s * ld[j];
             }
         }
-        if (t == r->n - 1) {
+        if (t == r->n - 1 && xs == 0) {
             break;
         }
         ric_ax(r, x, x);
         for (j = 0; j < nu; ++j) {
             RIC_AXPY12(x, vt[j], bt + bo[j]);
         }
+        if (xs != 0) {
+            MPCG_UNROLL
+            for (i = 0; i < NX; ++i) {
+                xs[NX * (t + 1) + i] += x[i];
+            }
+        }
     }
+}
+
+void mpcg_ric_solve_fwd(mpcg_ric *r, mpcg_real *v)
+{
+    ric_fwd_sweep(r, v, 0);
+}
+
+void mpcg_ric_solve_fwd_states(mpcg_ric *r, mpcg_real *v, mpcg_real *xs)
+{
+    ric_fwd_sweep(r, v, xs);
 }
 
 void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
@@ -687,17 +705,15 @@ void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
     mpcg_ric_solve_fwd(r, v);
 }
 
-void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out)
+void mpcg_ric_multiply_fwd(mpcg_ric *r, const mpcg_real *z)
 {
-    const int n = r->n;
-    mpcg_real lam[NX];
     int t, i, j;
     /* Forward: x_{t+1} = A x_t + B_t z_t, x_0 = 0. */
     MPCG_UNROLL
     for (i = 0; i < NX; ++i) {
         r->x[i] = 0;
     }
-    for (t = 0; t < n; ++t) {
+    for (t = 0; t < r->n; ++t) {
         const mpcg_real *zt = z + r->off[t], *bt = ric_bt(r, t);
         const unsigned char *bo = r->boff[t];
         mpcg_real *xn = r->x + NX * (t + 1);
@@ -706,6 +722,13 @@ void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out)
             RIC_AXPY12(xn, zt[j], bt + bo[j]);
         }
     }
+}
+
+void mpcg_ric_multiply_adj(mpcg_ric *r, const mpcg_real *z, mpcg_real *out)
+{
+    const int n = r->n;
+    mpcg_real lam[NX];
+    int t, i, j;
     /* Backward (adjoint): lam_{t+1} = 2 Q x_{t+1} + A^T lam_{t+2};
      * out_t = 2 alpha z_t + B_t^T lam_{t+1}. */
     MPCG_UNROLL
@@ -728,6 +751,12 @@ void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out)
             lam[i] += r->q2[i] * r->x[NX * t + i];
         }
     }
+}
+
+void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out)
+{
+    mpcg_ric_multiply_fwd(r, z);
+    mpcg_ric_multiply_adj(r, z, out);
 }
 
 int mpcg_ric_finite(const mpcg_ric *r)

@@ -160,8 +160,27 @@ void mpcg_ric_solve_back(mpcg_ric *r, mpcg_real *v, int last);
  */
 void mpcg_ric_solve_fwd(mpcg_ric *r, mpcg_real *v);
 
+/**
+ * @brief mpcg_ric_solve_fwd() that also adds the states of its sweep to @p xs: the state
+ *        x_t of x_{t+1} = A x_t + B_t u_t (x_0 = 0, u = the result) is added to xs + 12 t,
+ *        t = 1..n (xs holds 12 (n + 1) reals, like r->x; xs[0..11] is not touched). With
+ *        the Hessian of mpcg_ric_setup_rows() (inputs z = T y), these are the states of the
+ *        full problem's inputs T y: after mpcg_ric_multiply_fwd(full, a) they make
+ *        full->x the states of a + T y, ready for mpcg_ric_multiply_adj().
+ */
+void mpcg_ric_solve_fwd_states(mpcg_ric *r, mpcg_real *v, mpcg_real *xs);
+
 /** @brief out = H z (3 m entries each; out must not alias z). Needs only
- *         mpcg_ric_setup(). */
+ *         mpcg_ric_setup(). It is mpcg_ric_multiply_fwd() then mpcg_ric_multiply_adj(). */
 void mpcg_ric_multiply(mpcg_ric *r, const mpcg_real *z, mpcg_real *out);
+
+/** @brief The first half of mpcg_ric_multiply(): the states of z into r->x
+ *         (x_t at r->x + 12 t, t = 0..n, x_0 = 0). Needs only mpcg_ric_setup(). */
+void mpcg_ric_multiply_fwd(mpcg_ric *r, const mpcg_real *z);
+
+/** @brief The second half of mpcg_ric_multiply(): out = H z from the states of z in r->x
+ *         (as mpcg_ric_multiply_fwd() leaves them; the adjoint sweep reads x_1..x_n).
+ *         out must not alias z. */
+void mpcg_ric_multiply_adj(mpcg_ric *r, const mpcg_real *z, mpcg_real *out);
 
 #endif /* MPCG_RICCATI_H */

@@ -257,10 +257,61 @@ static double check_restricted(int m, int ny)
     return worst / (max_abs(h, nz * nz) * (ymax > 0.0 ? ymax : 1.0));
 }
 
+/* The states of the restricted solve's forward sweep (mpcg_ric_solve_fwd_states) against
+ * those of its inputs z = T y in the full problem (mpcg_ric_multiply_fwd), and H (a + z)
+ * from the states of a plus those of the sweep (mpcg_ric_multiply_adj) against
+ * mpcg_ric_multiply; relative to the largest state / entry. */
+static double check_states(const int *foot, int m)
+{
+    static mpcg_real xs[(MPCG_N + 1) * MPCG_RIC_NX];
+    mpcg_real y[NZ], z[NZ], a[NZ], az[NZ], h1[NZ], h2[NZ];
+    double worst = 0.0, xmax;
+    int f, j, i, ny = 0, col;
+    const int nz = 3 * m;
+    (void)foot;
+    for (f = 0; f < m; ++f) ny += dof[f];
+    for (i = 0; i < ny; ++i) y[i] = (mpcg_real)urand();
+    for (i = 0; i < (MPCG_N + 1) * MPCG_RIC_NX; ++i) xs[i] = 0;
+    mpcg_ric_solve_back(&rred, y, MPCG_N - 1);
+    mpcg_ric_solve_fwd_states(&rred, y, xs);
+    for (f = 0, col = 0; f < m; ++f) { /* z = T y */
+        for (i = 0; i < 3; ++i) {
+            double s = 0.0;
+            for (j = 0; j < dof[f]; ++j) s += tb[f][3 * i + j] * (double)y[col + j];
+            z[3 * f + i] = (mpcg_real)s;
+        }
+        col += dof[f];
+    }
+    mpcg_ric_multiply_fwd(&ric, z);
+    xmax = 0.0;
+    for (i = MPCG_RIC_NX; i < (MPCG_N + 1) * MPCG_RIC_NX; ++i) {
+        xmax = fabs((double)ric.x[i]) > xmax ? fabs((double)ric.x[i]) : xmax;
+    }
+    for (i = MPCG_RIC_NX; i < (MPCG_N + 1) * MPCG_RIC_NX; ++i) {
+        const double d = fabs((double)xs[i] - (double)ric.x[i]) / (xmax > 0.0 ? xmax : 1.0);
+        worst = d > worst ? d : worst;
+    }
+    for (i = 0; i < nz; ++i) {
+        a[i] = (mpcg_real)urand();
+        az[i] = a[i] + z[i];
+    }
+    mpcg_ric_multiply(&ric, az, h1);
+    mpcg_ric_multiply_fwd(&ric, a);
+    for (i = MPCG_RIC_NX; i < (MPCG_N + 1) * MPCG_RIC_NX; ++i) ric.x[i] += xs[i];
+    mpcg_ric_multiply_adj(&ric, az, h2);
+    xmax = 0.0;
+    for (i = 0; i < nz; ++i) xmax = fabs((double)h1[i]) > xmax ? fabs((double)h1[i]) : xmax;
+    for (i = 0; i < nz; ++i) {
+        const double d = fabs((double)h1[i] - (double)h2[i]) / (xmax > 0.0 ? xmax : 1.0);
+        worst = d > worst ? d : worst;
+    }
+    return worst;
+}
+
 /* The restricted Hessian of random bases; then the feet of stages 0..s get new bases and a
  * refactorisation from s must equal a full one exactly (solutions compared bit for bit).
- * Returns the residual of check_restricted, or -1 on a failure. */
-static double check_rows(const int *foot, int m)
+ * Returns the residual of check_restricted, or -1 on a failure; *states: check_states. */
+static double check_rows(const int *foot, int m, double *states)
 {
     static unsigned char boff[MPCG_N * MPCG_RIC_NU_MAX], boff2[MPCG_N * MPCG_RIC_NU_MAX];
     mpcg_real y1[NZ], y2[NZ];
@@ -272,6 +323,7 @@ static double check_rows(const int *foot, int m)
     }
     if (load_rows(&rred, foot, m, boff) != 0 || mpcg_ric_refactor(&rred, MPCG_N - 1, pst) != 0) return -1.0;
     res = check_restricted(m, ny);
+    *states = check_states(foot, m);
     s = foot[0] / 4; /* change every foot of the first stance stage */
     for (f = 0, ny = 0; f < m; ++f) {
         if (foot[f] / 4 == s) make_basis(f, (int)((urand() + 1.0) * 2.0));
@@ -295,7 +347,7 @@ int main(void)
         const int dense_f = c % 2;
         const double alpha = (c % 4 < 2) ? 1e-3 : 4e-5;
         int foot[4 * MPCG_N], m;
-        double em, es, el, er;
+        double em, es, el, er, ex = -1.0;
         make_model(dense_f, 0.026 + 0.01 * urand());
         m = make_feet(foot);
         if (mpcg_ric_setup(&ric, a_d, b_d, q, alpha, foot, m) != 0 || ric.fblock != !dense_f) {
@@ -311,11 +363,12 @@ int main(void)
             continue;
         }
         es = check_solve(foot, m, &el);
-        er = check_rows(foot, m);
+        er = check_rows(foot, m, &ex);
         printf("case %2d: %s F, m = %2d, multiply %.1e, solve residual %.1e, last shortcut %.1e, "
-               "restricted residual %.1e%s\n", c, dense_f ? "dense" : "block", m, em, es, el, er,
-               er < 0.0 ? " (setup, refactor or partial refactor failed)" : "");
-        if (!(em <= TOL && es <= TOL * 100 && el <= TOL * 100 && er >= 0.0 && er <= TOL * 100)) ++fails;
+               "restricted residual %.1e, restricted states %.1e%s\n", c, dense_f ? "dense" : "block",
+               m, em, es, el, er, ex, er < 0.0 ? " (setup, refactor or partial refactor failed)" : "");
+        if (!(em <= TOL && es <= TOL * 100 && el <= TOL * 100 && er >= 0.0 && er <= TOL * 100
+              && ex >= 0.0 && ex <= TOL * 100)) ++fails;
     }
     printf("%s (%d failed)\n", fails ? "FAILED" : "ok", fails);
     return fails != 0;
