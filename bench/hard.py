@@ -383,6 +383,8 @@ def closed_loop_check(progress: Callable[[str], None]) -> dict:
     binary = harness.compile_harness(spec, problem_folder(spec), "O2")
     out = {"meta": rec["meta"], "in_loop": time_stats(rec["sim_solve_us"]), "n_problems": int(params.shape[0]),
            "same_as_recording": stored is not None and np.array_equal(stored[0], params)}
+    if stored is not None and stored[0].shape == params.shape:
+        out["max_diff_from_recording"] = float(np.abs(stored[0] - params).max())
     every = 4
     out["evict_every"] = every
     for label, mode, reps, ev in (("hot_warm", "warm", 15, 0), ("hot_cold", "cold", 15, 0),
@@ -504,9 +506,12 @@ def closed_loop_text(cl: dict) -> str:
     """The closed-loop timing check in words: where the loop's median lies against the hot and
     the cache-evicted harness figures on the same problems, and what that leaves to explain."""
     loop, hot, ev = cl["in_loop"]["median_us"], cl["hot_warm"]["median_us"], cl["evict_warm"]["median_us"]
+    diff, rec = cl.get("max_diff_from_recording"), "`bench/data/hard_trot1_n10.npz`"
+    differs = (f"are not bit for bit those of {rec}" if diff is None else
+               f"differ from those of {rec} by at most {diff:.1e} (the largest parameter difference)")
     rerun = ("" if "same_as_recording" not in cl else
              f"; the loop was run again in this bench run, just before the harness, and its problems "
-             f"{'are' if cl['same_as_recording'] else 'are not'} bit for bit those of `bench/data/hard_trot1_n10.npz`")
+             f"{f'are bit for bit those of {rec}' if cl['same_as_recording'] else differs}")
     facts = (f"in the MuJoCo loop {loop:.1f} us median (p99 {cl['in_loop']['p99_us']:.1f}); the same "
              f"{cl['n_problems']} problems in the harness: hot {hot:.1f} us warm / {cl['hot_cold']['median_us']:.1f} us "
              f"cold, after evicting the caches {ev:.1f} us warm / {cl['evict_cold']['median_us']:.1f} us cold "

@@ -251,7 +251,10 @@ class Controller:
         # the MPC force acts at the contact point of the shank (2 cm below the sphere
         # centre): map it with that point's Jacobian, -J_contact^T f
         tau[stance] += _mtv(J_w - ks.J_contact_w, f_mpc_w)[stance]
-        if c.stance_gravity and ks.g_legs is not None:
+        if c.stance_gravity:
+            if ks.g_legs is None:
+                raise ValueError("stance_gravity needs the legs' gravity torques: "
+                                 "LegKinematics.update(..., gravity=True)")
             # the MPC's mass is the whole robot's, legs included, so its forces already
             # carry the legs' weight: the joints must hold the links beyond them on top
             # of passing f on (static leg rows of the floating-base dynamics:

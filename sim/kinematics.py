@@ -147,8 +147,9 @@ class LegKinematics:
             for fid in self._foot_ids])  # (4, 3)
         return M[self._m_rows, self._m_cols], h[self._pin_v], jdot_qd
 
-    def update(self, qpos: np.ndarray, qvel: np.ndarray) -> KinematicState:
-        """Kinematics at the MuJoCo state (qpos (nq,), qvel (nv,))."""
+    def update(self, qpos: np.ndarray, qvel: np.ndarray, gravity: bool = True) -> KinematicState:
+        """Kinematics at the MuJoCo state (qpos (nq,), qvel (nv,)); ``gravity=False`` leaves
+        ``g_legs`` None (the closed loop computes it only for ``ControllerConfig.stance_gravity``)."""
         R_wb = quat_to_rotation(qpos[3:7])
         q, v = self.pin_configuration(qpos, qvel, R_wb)
         model, data = self.model, self.data
@@ -168,7 +169,7 @@ class LegKinematics:
         p_foot[:, 2] -= self.foot_radius  # contact point below the sphere centre (world z)
         # gravity torques of the leg joints, dU / dq_leg of the whole robot (the links
         # beyond each joint: the same with the base floating or fixed)
-        g_legs = pin.computeGeneralizedGravity(model, data, q)[self._pin_v]  # (4, 3)
+        g_legs = pin.computeGeneralizedGravity(model, data, q)[self._pin_v] if gravity else None  # (4, 3)
         omega_b = qvel[3:6].copy()
         omega_w = R_wb @ omega_b
         r_com_w = R_wb @ self.com_b

@@ -446,7 +446,7 @@ class _Loop:
     # one tick ------------------------------------------------------------------------
     def leg_command(self, i: int, t: float) -> tuple[int, LegCommand, np.ndarray, KinematicState]:
         """(phase, leg command, planned contacts, measured state) of tick ``i``."""
-        ks = self.kin.update(*self.measure(self.data.qpos, self.data.qvel))
+        ks = self.kin.update(*self.measure(self.data.qpos, self.data.qvel), gravity=self.config.stance_gravity)
         if i < self.n_standup:
             sc, dt = self.scenario, TIMESTEP
             hold, rise = 0.25 * sc.standup_time, 0.6 * sc.standup_time  # settle in the crouch, then rise

@@ -304,3 +304,6 @@ def test_closed_loop_text_fits_where_the_loop_median_lies():
     assert "above even the evicted figure" in above and "at most 6.0 of the 9.0 us" in above
     assert "partly cold" not in above and "are bit for bit" in above
     assert "as fast as the hot harness" in hard.closed_loop_text(cl(19.0, 20.0, 60.0))
+    moved = hard.closed_loop_text({**cl(34.0, 25.0, 31.0), "same_as_recording": False,
+                                   "max_diff_from_recording": 1.5e-13})
+    assert "by at most 1.5e-13" in moved and "are bit for bit" not in moved

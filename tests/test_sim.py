@@ -142,6 +142,12 @@ def test_stance_torque_balances_ground_force(sim_model):
     f = np.array([[5.0, -3.0, 20.0], [-4.0, 2.0, 25.0], [3.0, 1.0, 30.0], [-2.0, -2.0, 18.0]])
     cmd = ctrl.locomotion_torques(ks, _stance_gait(), f, np.zeros(3), 0.0)
     np.testing.assert_allclose(cmd.tau, ks.g_legs - np.einsum("lji,lj->li", ks.J_contact_w, f), atol=1e-9)
+    # the closed loop skips g_leg unless stance_gravity asks for it; asking without it is an error
+    bare = kin.update(data.qpos, data.qvel, gravity=False)
+    assert bare.g_legs is None
+    np.testing.assert_array_equal(bare.J_contact_w, ks.J_contact_w)
+    with pytest.raises(ValueError, match="gravity=True"):
+        ctrl.locomotion_torques(bare, _stance_gait(), f, np.zeros(3), 0.0)
     qfrc = np.zeros(sim.model.nv)
     for leg, site in enumerate(sim.foot_site_ids):
         point = ks.p_foot_w[leg]  # contact point, 2 cm below the sphere centre (on the shank)
