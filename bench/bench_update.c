@@ -23,7 +23,9 @@
  *
  * Prints one line per case:
  *   median_us p99_us min_us build_us iterations status n_active cpu_median_us cpu_min_us
- * median/p99/min over REPEATS timed updates (solve = check + model + condense + QP);
+ * median/p99/min over REPEATS timed updates (solve = check + model + condense + QP), taken in
+ * REPEATS passes over the cases in order (one update of each case a pass, so that a burst
+ * of machine noise touches one sample of many cases rather than every sample of a few);
  * cpu_*: the same updates on the thread's CPU clock (CLOCK_THREAD_CPUTIME_ID: time the
  * scheduler gave the thread, so preemption by other processes is not counted; read
  * outside the wall-clock interval);
@@ -92,13 +94,113 @@ static int setup_evict(int argc, char **argv)
     return 0;
 }
 
+/* What each case keeps of the passes: its timings (REPEATS each), build time, report and
+ * forces of its last update. */
+typedef struct {
+    int n, reps, mode;
+    double *times, *cpu_times, *build_us, *u;
+    int *iters, *status, *n_active;
+} runs;
+
+/* The arrays of r for n cases of reps updates; 1 if memory is short. */
+static int runs_alloc(runs *r, int n, int reps, int mode, int keep_u)
+{
+    const size_t nr = (size_t)n * (size_t)reps;
+    r->n = n;
+    r->reps = reps;
+    r->mode = mode;
+    r->times = malloc(sizeof(double) * nr + 1);
+    r->cpu_times = malloc(sizeof(double) * nr + 1);
+    r->build_us = calloc((size_t)n + 1, sizeof(double));
+    r->u = keep_u ? malloc(sizeof(double) * (size_t)n * UP(_NU) + 1) : NULL;
+    r->iters = malloc(sizeof(int) * (size_t)n * 3 + 1);
+    r->status = r->iters ? r->iters + n : NULL;
+    r->n_active = r->iters ? r->iters + 2 * n : NULL;
+    return !r->times || !r->cpu_times || !r->build_us || (keep_u && !r->u) || !r->iters;
+}
+
+static void runs_free(runs *r)
+{
+    free(r->times);
+    free(r->cpu_times);
+    free(r->build_us);
+    free(r->u);
+    free(r->iters);
+}
+
+/* One timed update of case c, rep k: in warm mode first the previous case (case 0: a fresh
+ * workspace), so that the update starts from its solution; then the eviction if asked. */
+static void timed_update(runs *r, const double *params, const PFX(settings) *s, int c, int k)
+{
+    const double *p = params + (size_t)c * UP(_NP);
+    double u[UP(_NU)], t0, c0;
+    PFX(info) info;
+    const size_t at = (size_t)c * (size_t)r->reps + (size_t)k;
+    if (r->mode == 1) {
+        if (c > 0) {
+            PFX(solve)(&ws, p - UP(_NP), s, u, &info);
+        } else {
+            PFX(init)(&ws);
+        }
+    }
+    if (evict_bytes && c % evict_every == 0) evict();
+    c0 = cpu_us();
+    t0 = now_us();
+    PFX(solve)(&ws, p, s, u, &info);
+    r->times[at] = now_us() - t0;
+    r->cpu_times[at] = cpu_us() - c0;
+    if (k == r->reps - 1) {
+        r->iters[c] = info.iterations;
+        r->status[c] = info.status;
+        r->n_active[c] = info.n_active;
+        if (r->u) memcpy(r->u + (size_t)c * UP(_NU), u, sizeof u);
+    }
+}
+
+/* The build time of every case (mean of reps builds; not in seq mode), then reps passes
+ * over the cases in order, one timed update of each case a pass: a burst of noise on the
+ * machine (another process, the host of a VM) then costs one sample of many cases, not
+ * all samples of one, and a case's median is its own time. */
+static void run_passes(runs *r, const double *params, const PFX(settings) *s)
+{
+    int c, k;
+    if (r->mode != 2) { /* <name>_build_qp is the build of <name>_solve */
+        for (c = 0; c < r->n; ++c) {
+            const double t0 = now_us();
+            for (k = 0; k < r->reps; ++k) PFX(build_qp)(&ws_build, params + (size_t)c * UP(_NP));
+            r->build_us[c] = (now_us() - t0) / r->reps;
+        }
+    }
+    for (k = 0; k < r->reps; ++k) {
+        for (c = 0; c < r->n; ++c) timed_update(r, params, s, c, k);
+    }
+}
+
+/* One line per case (see the top of the file); the forces to fu. 1 if writing fails. */
+static int report(runs *r, FILE *fu)
+{
+    int c;
+    for (c = 0; c < r->n; ++c) {
+        double *t = r->times + (size_t)c * (size_t)r->reps, *ct = r->cpu_times + (size_t)c * (size_t)r->reps;
+        const int reps = r->reps;
+        if (fu && fwrite(r->u + (size_t)c * UP(_NU), sizeof(double), UP(_NU), fu) != UP(_NU)) return 1;
+        qsort(t, (size_t)reps, sizeof(double), cmp);
+        qsort(ct, (size_t)reps, sizeof(double), cmp);
+        printf("%.4f %.4f %.4f %.4f %d %d %d %.4f %.4f\n", t[reps / 2], t[(reps * 99) / 100], t[0],
+               r->build_us[c], r->iters[c], r->status[c], r->n_active[c], ct[reps / 2], ct[0]);
+    }
+    return 0;
+}
+
+/* PARAMS.bin REPEATS MODE [U_OUT.bin [EVICT_BYTES [EVICT_EVERY]]]: 0, 2 on bad use, 3 if the
+ * workspace size disagrees (--sizes). */
 int main(int argc, char **argv)
 {
     FILE *fu = NULL;
-    int n, reps, c, r, mode;
-    double *params, *times, *cpu_times, u[UP(_NU)];
+    int n, reps, mode, bad;
+    double *params;
     PFX(settings) s;
-    PFX(info) info;
+    runs r;
     if (argc == 2 && strcmp(argv[1], "--sizes") == 0) {
         printf("%lu %lu %lu\n", (unsigned long)sizeof(PFX(workspace)), (unsigned long)sizeof(PFX(settings)),
                (unsigned long)sizeof(PFX(info)));
@@ -119,52 +221,21 @@ int main(int argc, char **argv)
     }
     if (mode == 2) reps = 1;
     params = read_params(argv[1], &n);
-    times = malloc(sizeof(double) * (size_t)reps);
-    cpu_times = malloc(sizeof(double) * (size_t)reps);
-    if (!params || !times || !cpu_times) return 2;
     if (argc > 4 && strcmp(argv[4], "-") != 0) {
         fu = fopen(argv[4], "wb");
         if (!fu) return 2;
     }
-    if (setup_evict(argc, argv)) return 2;
+    if (!params || runs_alloc(&r, n, reps, mode, fu != NULL) || setup_evict(argc, argv)) return 2;
     PFX(default_settings)(&s);
     s.warm_start = mode != 0;
     s.warm_shift = 1;
     PFX(init)(&ws);
     PFX(init)(&ws_build);
-    for (c = 0; c < n; ++c) {
-        const double *p = params + (size_t)c * UP(_NP);
-        double t0, c0, build_us = 0.0;
-        if (mode != 2) { /* <name>_build_qp is the build of <name>_solve */
-            t0 = now_us();
-            for (r = 0; r < reps; ++r) PFX(build_qp)(&ws_build, p);
-            build_us = (now_us() - t0) / reps;
-        }
-        for (r = 0; r < reps; ++r) {
-            if (mode == 1) {
-                if (c > 0) { /* re-seed from the previous case before each repetition */
-                    PFX(solve)(&ws, params + (size_t)(c - 1) * UP(_NP), &s, u, &info);
-                } else {
-                    PFX(init)(&ws);
-                }
-            }
-            if (evict_bytes && c % evict_every == 0) evict();
-            c0 = cpu_us();
-            t0 = now_us();
-            PFX(solve)(&ws, p, &s, u, &info);
-            times[r] = now_us() - t0;
-            cpu_times[r] = cpu_us() - c0;
-        }
-        if (fu && fwrite(u, sizeof(double), UP(_NU), fu) != UP(_NU)) return 2;
-        qsort(times, (size_t)reps, sizeof(double), cmp);
-        qsort(cpu_times, (size_t)reps, sizeof(double), cmp);
-        printf("%.4f %.4f %.4f %.4f %d %d %d %.4f %.4f\n", times[reps / 2], times[(reps * 99) / 100], times[0],
-               build_us, info.iterations, info.status, info.n_active, cpu_times[reps / 2], cpu_times[0]);
-    }
+    run_passes(&r, params, &s);
+    bad = report(&r, fu);
     if (fu) fclose(fu);
+    runs_free(&r);
     free(params);
-    free(times);
-    free(cpu_times);
     free((void *)evict_buf);
-    return 0;
+    return bad ? 2 : 0;
 }

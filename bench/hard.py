@@ -549,7 +549,7 @@ def render(hard: dict) -> list[str]:
              "contacts per step (`hard_sets.random_hard_params`). *active*: share of problems with an active "
              "constraint at the solution (ours, cold), active-set size median (of those) / max. Ours: whole update "
              "(`<name>_solve`), C harness, -O2, with the default factorisation (`auto`: dense up to N = "
-             f"{DENSE_MAX_HORIZON}, stage-wise beyond; *other factorisation*: the same solver on the other one); *hot*: median of repeated calls per problem; *evict*: one call "
+             f"{DENSE_MAX_HORIZON}, stage-wise beyond; *other factorisation*: the same solver on the other one); *hot*: median of repeated calls per problem (in passes over the set, one call of each problem a pass); *evict*: one call "
              f"after writing {hard['evict_bytes'] / 2**20:.0f} MiB (2x the {hard['llc_bytes'] / 2**20:.0f} MiB "
              f"last-level cache), on every k-th problem of the set in order ({hard['config']['evict_samples']} per "
              "set; warm-started from the previous problem on recorded sets). Times are per-problem figures; "

@@ -143,7 +143,7 @@ def _ours_entry(r: harness.HarnessResult, u_ref: np.ndarray) -> dict:
     solve = r.median_us - r.build_us
     e = {
         "n_problems": int(r.median_us.size), "reps": r.reps, "mode": r.mode,
-        "time_kind": "C harness, CLOCK_MONOTONIC; per problem the median of the repetitions; "
+        "time_kind": "C harness, CLOCK_MONOTONIC; per problem the median of the repetitions (in passes over the set); "
                      "update = <name>_solve (check + model + condense + QP), build = the same build alone, "
                      "solve = update - build",
         "update": time_stats(r.median_us), "build": time_stats(r.build_us), "solve": time_stats(solve),
@@ -409,7 +409,8 @@ def _readme_intro(meta: dict) -> list[str]:
         "horizons re-horizoned, see `bench/data/README.md`).",
         "",
         "**Times.** Ours: the C harness (`bench/bench_update.c`, -O2 unless said), per problem the median of "
-        "repeated timed calls; *update* = `<name>_solve` (parameter check + model + condensing + QP solve), "
+        "repeated timed calls (taken in passes over the set, one call of each problem a pass, so that a burst of "
+        "machine noise costs one sample of many problems, not every sample of a few); *update* = `<name>_solve` (parameter check + model + condensing + QP solve), "
         "*build* the same build alone, *solve* = update - build. Others: each solver's own internal time "
         "(qpOASES and HPIPM: CasADi's `t_wall_solver`; OSQP: `run_time` = setup or update (refactorisation, "
         "as every problem has a new P) + solve + polish; DAQP: `setup_time + solve_time` (every problem has a "
