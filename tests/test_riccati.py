@@ -157,6 +157,23 @@ def test_riccati_against_independent_dense_h(scalar, sanitize):
     print(res.stdout)
     assert res.returncode == 0, res.stdout + res.stderr
     assert "runtime error" not in res.stderr
-    lines = [ln for ln in res.stdout.splitlines() if ln.startswith("case")]
+    lines = [ln for ln in res.stdout.splitlines() if ln.startswith("case") and " digest " not in ln]
     assert len(lines) == 40 and sum("dense F" in ln for ln in lines) == 20
     assert res.stdout.rstrip().endswith("ok (0 failed)")
+
+
+def test_riccati_simd_dot_gives_the_plain_bits():
+    """ric_dot12's two-lane SSE2 form (double builds on x86) and its plain C form
+    (-DMPCG_NO_SIMD, and every other target) must round the same operations in the same
+    order: the residuals of tests/c/test_riccati.c, printed exactly (%a), agree bit for bit."""
+    import cbuild
+
+    defines = {"MPCG_N": "4", "MPCG_N_FEET_SETS": "1", "MPCG_NX": "13", "MPCG_NU_STEP": "12"}
+    digests = []
+    for extra in ({}, {"MPCG_NO_SIMD": None}):
+        res = cbuild.run_c_program([cbuild.REPO / "tests" / "c" / "test_riccati.c", cbuild.CSRC / "mpcg_riccati.c"],
+                                   name=f"test_riccati_digest{'_plain' if extra else ''}", defines={**defines, **extra},
+                                   cflags=cbuild.STRICT_FLAGS, ldflags=("-lm",))
+        assert res.returncode == 0, res.stdout + res.stderr
+        digests.append([ln for ln in res.stdout.splitlines() if " digest " in ln])
+    assert len(digests[0]) == 40 and digests[0] == digests[1]

@@ -5,6 +5,7 @@
 #include "mpcg_riccati.h"
 
 #include <math.h>
+#include <string.h>
 
 #ifdef MPCG_USE_FLOAT
 #define MPCG_RIC_SQRT(x) sqrtf(x)
@@ -44,15 +45,41 @@
         const mpcg_real *x3_ = (x);                                                      \
         (acc)[0] += a3_ * x3_[0]; (acc)[1] += a3_ * x3_[1]; (acc)[2] += a3_ * x3_[2];     \
     } while (0)
-/* x[0..11] . y[0..11] with four independent partial sums (short dependency chains). */
+/* x[0..11] . y[0..11] with four independent partial sums (short dependency chains):
+ * s_c = x_c y_c + x_{c+4} y_{c+4} + x_{c+8} y_{c+8}, then (s0 + s2) + (s1 + s3). With SSE2
+ * (double builds) the pairs (s0, s1) and (s2, s3) are two-lane vectors, so the 12 products
+ * take 6 packed multiplies (GCC does not pair these statements itself at -O2); both forms
+ * round the same operations in the same order, so they give the same bits (-DMPCG_NO_SIMD
+ * selects the plain form; tests/test_riccati.py compares the two). */
+#if defined(__GNUC__) && defined(__SSE2__) && !defined(MPCG_USE_FLOAT) \
+    && !defined(MPCG_NO_SIMD)
+typedef double ric_v2 __attribute__((vector_size(16)));
+static ric_v2 ric_load2(const mpcg_real *x)
+{
+    ric_v2 v;
+    memcpy(&v, x, sizeof v);
+    return v;
+}
+static mpcg_real ric_dot12(const mpcg_real *x, const mpcg_real *y)
+{
+    ric_v2 s01 = ric_load2(x) * ric_load2(y), s23 = ric_load2(x + 2) * ric_load2(y + 2);
+    s01 += ric_load2(x + 4) * ric_load2(y + 4);
+    s23 += ric_load2(x + 6) * ric_load2(y + 6);
+    s01 += ric_load2(x + 8) * ric_load2(y + 8);
+    s23 += ric_load2(x + 10) * ric_load2(y + 10);
+    s01 += s23;
+    return s01[0] + s01[1];
+}
+#else
 static mpcg_real ric_dot12(const mpcg_real *x, const mpcg_real *y)
 {
     const mpcg_real s0 = x[0] * y[0] + x[4] * y[4] + x[8] * y[8];
     const mpcg_real s1 = x[1] * y[1] + x[5] * y[5] + x[9] * y[9];
     const mpcg_real s2 = x[2] * y[2] + x[6] * y[6] + x[10] * y[10];
     const mpcg_real s3 = x[3] * y[3] + x[7] * y[7] + x[11] * y[11];
-    return (s0 + s1) + (s2 + s3);
+    return (s0 + s2) + (s1 + s3);
 }
+#endif
 #define RIC_AXPY12(acc, a, x)                                                             \
     do {                                                                                 \
         RIC_AXPY6(acc, a, x);                                                            \

@@ -367,6 +367,7 @@ int main(void)
         printf("case %2d: %s F, m = %2d, multiply %.1e, solve residual %.1e, last shortcut %.1e, "
                "restricted residual %.1e, restricted states %.1e%s\n", c, dense_f ? "dense" : "block",
                m, em, es, el, er, ex, er < 0.0 ? " (setup, refactor or partial refactor failed)" : "");
+        printf("case %2d digest %a %a %a %a %a\n", c, em, es, el, er, ex); /* the bits, for build-to-build checks */
         if (!(em <= TOL && es <= TOL * 100 && el <= TOL * 100 && er >= 0.0 && er <= TOL * 100
               && ex >= 0.0 && ex <= TOL * 100)) ++fails;
     }
