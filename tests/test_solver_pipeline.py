@@ -105,6 +105,26 @@ def test_invalid_inputs_give_invalid_input_and_zero_forces(solver_kind, problem_
     assert solver.solve(good).status == "solved"  # recovers after bad input
 
 
+def test_out_of_range_reference_names_its_first_entry(problem_builder):
+    """The reference's range check (one pass over the horizon, then the first bad entry in the
+    documented order: every step's angles, then positions, angular velocities, velocities)
+    names the same entry as an entry-by-entry scan would."""
+    spec = std_spec(10)
+    solver = Solver(problem_builder(spec)[1], spec)
+    good = cases.random_case(np.random.default_rng(3), horizon=10, kind="trotting").params(spec)
+    ref = spec.layout.offsets()["reference"][0]
+    # (step, entry, value): 0-2 angles (<= 1e3 rad), 3-5 position (<= 1e4 m), 6-8 angular velocity
+    # (<= 1e3 rad/s), 9-11 velocity (<= 1e2 m/s)
+    for bad, first in ((((7, 10, 1e3), (5, 1, -2e3)), (5, 1)), (((2, 9, 5e2), (8, 4, 2e4)), (8, 4)),
+                       (((9, 11, -1e3),), (9, 11)), (((4, 7, 1e4), (6, 7, 1e4)), (4, 7))):
+        p = good.copy()
+        for t, c, v in bad:
+            p[ref + 12 * t + c] = v
+        res = solver.solve(p)
+        assert res.status == "invalid_input" and res.bad_param == ref + 12 * first[0] + first[1], (bad, res.bad_param)
+    assert solver.solve(good).status == "solved"
+
+
 def test_generated_objects_need_no_allocator(problem_builder, tmp_path):
     """Strict flags incl. -Wconversion (the builder uses them) and no malloc/printf in nm:
     both solvers, the dense exact build and the float stage-wise build (whose CasADi

@@ -37,8 +37,62 @@ static int out_of_range(const double *p, int off, int n, double lo, double hi)
     return -1;
 }
 
-/* Ranges of mini_cheetah_n10_check_params() (see mini_cheetah_n10.h), in the order they are
- * checked. */
+/* 1 if p[0..n) are all finite: x - x is 0 for a finite x and NaN for inf or NaN (four
+ * sums, so that the common case is one short pass; the caller then finds the first bad
+ * entry only when there is one). */
+static int all_finite(const double *p, int n)
+{
+    double s[4] = {0.0, 0.0, 0.0, 0.0};
+    int i;
+    for (i = 0; i + 4 <= n; i += 4) {
+        s[0] += p[i] - p[i];
+        s[1] += p[i + 1] - p[i + 1];
+        s[2] += p[i + 2] - p[i + 2];
+        s[3] += p[i + 3] - p[i + 3];
+    }
+    for (; i < n; ++i) {
+        s[0] += p[i] - p[i];
+    }
+    return (s[0] + s[1]) + (s[2] + s[3]) == 0.0;
+}
+
+/* The reference's bounds on |value|, per group of three entries of each step (roll, pitch,
+ * yaw | position | angular velocity | velocity). */
+static const double ref_max[4] = {MINI_CHEETAH_N10_ANGLE_MAX, MINI_CHEETAH_N10_POSITION_MAX,
+    MINI_CHEETAH_N10_ANGULAR_VELOCITY_MAX,
+                                  MINI_CHEETAH_N10_VELOCITY_MAX};
+
+/* The first reference entry out of its range, group by group as the table of
+ * check_ranges() would order them (every angle of the horizon first), or -1. The common
+ * case is one pass without early exits: the largest |value| of each of the 12 entries over
+ * the horizon (every value is finite here), against its group's bound. */
+static int reference_out_of_range(const double *p)
+{
+    double big[12] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    int t, c, g, ok = 1;
+    for (t = 0; t < MINI_CHEETAH_N10_N; ++t) {
+        const double *r = p + MINI_CHEETAH_N10_P_REFERENCE + 12 * t;
+        for (c = 0; c < 12; ++c) {
+            const double a = fabs(r[c]);
+            big[c] = a > big[c] ? a : big[c];
+        }
+    }
+    for (c = 0; c < 12; ++c) {
+        ok &= big[c] <= ref_max[c / 3];
+    }
+    for (g = 0; !ok && g < 4; ++g) {
+        for (t = 0; t < MINI_CHEETAH_N10_N; ++t) {
+            const int bad = out_of_range(p, MINI_CHEETAH_N10_P_REFERENCE + 3 * g + 12 * t, 3, 0.0,
+                                         ref_max[g]);
+            if (bad >= 0) return bad;
+        }
+    }
+    return -1;
+}
+
+/* Ranges of mini_cheetah_n10_check_params() (see mini_cheetah_n10.h), in the order they are checked
+ * (the
+ * reference last, reference_out_of_range()). */
 static int check_ranges(const double *p)
 {
     static const struct { int off, n, stride, len; double lo, hi; } r[] = {
@@ -57,13 +111,6 @@ static int check_ranges(const double *p)
         {MINI_CHEETAH_N10_P_ANGULAR_VELOCITY, 1, 1, 3, 0.0, MINI_CHEETAH_N10_ANGULAR_VELOCITY_MAX},
         {MINI_CHEETAH_N10_P_FEET, 12 * MINI_CHEETAH_N10_N_FEET_SETS, 1, 1, 0.0,
             MINI_CHEETAH_N10_FOOT_MAX},
-        {MINI_CHEETAH_N10_P_REFERENCE, MINI_CHEETAH_N10_N, 12, 3, 0.0, MINI_CHEETAH_N10_ANGLE_MAX},
-        {MINI_CHEETAH_N10_P_REFERENCE + 3, MINI_CHEETAH_N10_N, 12, 3, 0.0,
-            MINI_CHEETAH_N10_POSITION_MAX},
-        {MINI_CHEETAH_N10_P_REFERENCE + 6, MINI_CHEETAH_N10_N, 12, 3, 0.0,
-            MINI_CHEETAH_N10_ANGULAR_VELOCITY_MAX},
-        {MINI_CHEETAH_N10_P_REFERENCE + 9, MINI_CHEETAH_N10_N, 12, 3, 0.0,
-            MINI_CHEETAH_N10_VELOCITY_MAX},
     };
     unsigned k;
     int j, bad;
@@ -73,15 +120,17 @@ static int check_ranges(const double *p)
             if (bad >= 0) return bad;
         }
     }
-    return -1;
+    return reference_out_of_range(p);
 }
 
 int mini_cheetah_n10_check_params(const double *p)
 {
     int i;
-    for (i = 0; i < MINI_CHEETAH_N10_NP; ++i) {
-        if (!isfinite(p[i])) {
-            return i;
+    if (!all_finite(p, MINI_CHEETAH_N10_NP)) {
+        for (i = 0; i < MINI_CHEETAH_N10_NP; ++i) {
+            if (!isfinite(p[i])) {
+                return i; /* the first one */
+            }
         }
     }
     /* signs first: |value| is checked below
