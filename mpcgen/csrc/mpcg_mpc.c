@@ -37,20 +37,20 @@ static int out_of_range(const double *p, int off, int n, double lo, double hi)
     return -1;
 }
 
-/* 1 if p[0..n) are all finite: x - x is 0 for a finite x and NaN for inf or NaN (four
- * sums, so that the common case is one short pass; the caller then finds the first bad
- * entry only when there is one). */
-static int all_finite(const double *p, int n)
+/* 1 if p[0..MPCG_NP) are all finite: x - x is 0 for a finite x and NaN for inf or NaN
+ * (four sums, so that the common case is one short pass; the caller then finds the first
+ * bad entry only when there is one). */
+static int all_finite(const double *p)
 {
     double s[4] = {0.0, 0.0, 0.0, 0.0};
     int i;
-    for (i = 0; i + 4 <= n; i += 4) {
+    for (i = 0; i + 4 <= MPCG_NP; i += 4) {
         s[0] += p[i] - p[i];
         s[1] += p[i + 1] - p[i + 1];
         s[2] += p[i + 2] - p[i + 2];
         s[3] += p[i + 3] - p[i + 3];
     }
-    for (; i < n; ++i) {
+    for (i = MPCG_NP - MPCG_NP % 4; i < MPCG_NP; ++i) {
         s[0] += p[i] - p[i];
     }
     return (s[0] + s[1]) + (s[2] + s[3]) == 0.0;
@@ -120,7 +120,7 @@ static int check_ranges(const double *p)
 int mpcg_check_params(const double *p)
 {
     int i;
-    if (!all_finite(p, MPCG_NP)) {
+    if (!all_finite(p)) {
         for (i = 0; i < MPCG_NP; ++i) {
             if (!isfinite(p[i])) {
                 return i; /* the first one */
