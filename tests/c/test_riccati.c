@@ -261,14 +261,13 @@ static double check_restricted(int m, int ny)
  * those of its inputs z = T y in the full problem (mpcg_ric_multiply_fwd), and H (a + z)
  * from the states of a plus those of the sweep (mpcg_ric_multiply_adj) against
  * mpcg_ric_multiply; relative to the largest state / entry. */
-static double check_states(const int *foot, int m)
+static double check_states(int m)
 {
     static mpcg_real xs[(MPCG_N + 1) * MPCG_RIC_NX];
     mpcg_real y[NZ], z[NZ], a[NZ], az[NZ], h1[NZ], h2[NZ];
     double worst = 0.0, xmax;
     int f, j, i, ny = 0, col;
     const int nz = 3 * m;
-    (void)foot;
     for (f = 0; f < m; ++f) ny += dof[f];
     for (i = 0; i < ny; ++i) y[i] = (mpcg_real)urand();
     for (i = 0; i < (MPCG_N + 1) * MPCG_RIC_NX; ++i) xs[i] = 0;
@@ -323,7 +322,7 @@ static double check_rows(const int *foot, int m, double *states)
     }
     if (load_rows(&rred, foot, m, boff) != 0 || mpcg_ric_refactor(&rred, MPCG_N - 1, pst) != 0) return -1.0;
     res = check_restricted(m, ny);
-    *states = check_states(foot, m);
+    *states = check_states(m);
     s = foot[0] / 4; /* change every foot of the first stance stage */
     for (f = 0, ny = 0; f < m; ++f) {
         if (foot[f] / 4 == s) make_basis(f, (int)((urand() + 1.0) * 2.0));
