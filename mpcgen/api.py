@@ -42,7 +42,8 @@ def spec_for_robot(robot: str = DEFAULT_ROBOT, *, horizon: int, dt: float, name:
                    solver: SolverKind | str = SolverKind.EXACT, factorization: Factorization | str | None = None,
                    mass: float | None = None, inertia: Sequence[float] | None = None,
                    q_standing: Sequence[float] | None = None, export_full_qp: bool = False,
-                   exact_w_rows: int | None = None, exact_pdas_at: int | None = None) -> ProblemSpec:
+                   exact_w_rows: int | None = None, exact_pdas_at: int | None = None,
+                   exact_pdas_dense: int | None = None) -> ProblemSpec:
     """The problem spec of a robot: MIT's numbers for the Mini Cheetah, Pinocchio's
     mass and inertia for every other robot or URDF (both overridable)."""
     check_horizon(horizon)  # before the default name "<robot>_n<horizon>" is made of it
@@ -58,6 +59,7 @@ def spec_for_robot(robot: str = DEFAULT_ROBOT, *, horizon: int, dt: float, name:
         solver=SolverKind(solver), factorization=None if factorization is None else Factorization(factorization),
         mass=float(rm.mass), inertia=inertia_t, standing_height=float(rm.base_height),
         export_full_qp=export_full_qp, exact_w_rows=exact_w_rows, exact_pdas_at=exact_pdas_at,
+        exact_pdas_dense=exact_pdas_dense,
     )
 
 

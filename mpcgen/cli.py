@@ -17,7 +17,7 @@ import numpy as np
 from . import api, codegen
 from .api import DEFAULT_ROBOT, CaseFormat
 from .build import build_problem
-from .problem import DEFAULT_PDAS_AT, DENSE_MAX_HORIZON, Discretization, Factorization, FeetMode, ProblemSpec, SolverKind
+from .problem import DEFAULT_PDAS_AT, DEFAULT_PDAS_DENSE, DENSE_MAX_HORIZON, Discretization, Factorization, FeetMode, ProblemSpec, SolverKind
 
 
 def _add_problem_args(p: argparse.ArgumentParser) -> None:
@@ -51,6 +51,9 @@ def _add_problem_args(p: argparse.ArgumentParser) -> None:
                    help="exact solver, stage-wise: active-set size from which a solve switches to "
                         f"its primal-dual active-set phase (default {DEFAULT_PDAS_AT}; 0: never, and "
                         "its workspace is left out)")
+    p.add_argument("--exact-pdas-dense", type=int, default=None, metavar="UNKNOWNS",
+                   help="exact solver, PDAS phase: iterations whose restricted problem has at most this "
+                        f"many unknowns factor it densely (default {DEFAULT_PDAS_DENSE}; 0: never)")
 
 
 def _spec_from_args(a: argparse.Namespace) -> ProblemSpec:
@@ -60,13 +63,15 @@ def _spec_from_args(a: argparse.Namespace) -> ProblemSpec:
         raise SystemExit("mpcgen: --exact-w-rows is for the exact solver")
     if a.solver == "admm" and a.exact_pdas_at is not None:
         raise SystemExit("mpcgen: --exact-pdas-at is for the exact solver")
+    if a.solver == "admm" and a.exact_pdas_dense is not None:
+        raise SystemExit("mpcgen: --exact-pdas-dense is for the exact solver")
     return api.spec_for_robot(a.robot, horizon=a.horizon, dt=a.dt, name=a.name, urdf=a.urdf, srdf=a.srdf,
                               discretization=Discretization(a.discretization), feet=FeetMode(a.feet),
                               scalar=a.scalar, solver=SolverKind(a.solver),
                               factorization=None if a.factorization is None else Factorization(a.factorization),
                               mass=a.mass, inertia=a.inertia, q_standing=a.q_standing,
                               export_full_qp=a.export_full_qp, exact_w_rows=a.exact_w_rows,
-                              exact_pdas_at=a.exact_pdas_at)
+                              exact_pdas_at=a.exact_pdas_at, exact_pdas_dense=a.exact_pdas_dense)
 
 
 def cmd_generate(a: argparse.Namespace) -> int:

@@ -467,6 +467,8 @@ def _option_macros(spec: ProblemSpec, up: str) -> list[str]:
     if spec.solver is SolverKind.EXACT:  # (0 for the dense factorisation, which has no PDAS phase)
         lines.append(_define(up, "EXACT_PDAS_AT", spec.pdas_at or 0,
                              "active-set size that starts the PDAS phase (0: never)"))
+        lines.append(_define(up, "EXACT_PDAS_DENSE_NY", spec.pdas_dense or 0,
+                             "most unknowns a PDAS iteration factors densely (0: never)"))
     dims: list[tuple[str, object, str]] = [
         ("N", spec.horizon, "horizon length"),
         ("NX", NX, "state size"),

@@ -86,6 +86,12 @@ DENSE_MAX_HORIZON = 6
 #: violated at the unconstrained minimiser) from which a solve switches to the primal-dual
 #: active-set phase (``MPCG_EXACT_PDAS_AT`` in the generated config; mpcg_exact.h).
 DEFAULT_PDAS_AT = 36
+#: Exact solver, PDAS phase: the most unknowns (free force directions) an iteration's
+#: restricted problem may have to be solved with a dense factor instead of a Riccati one
+#: (``MPCG_EXACT_PDAS_DENSE_NY``; mpcg_exact.h). Measured (callgrind, the bench's sets,
+#: whole update): 16 against 20, 24 and 32, which cost more on the go1 trot's worst ticks,
+#: where the dense factor of 17-32 unknowns costs more than the Riccati one.
+DEFAULT_PDAS_DENSE = 16
 
 
 def auto_factorization(horizon: int) -> Factorization:
@@ -209,10 +215,14 @@ class ProblemSpec:
     #: 0: none (the least RAM, as the Cortex-M builds use).
     exact_w_rows: int | None = None
     #: exact solver, stage-wise builds: active-set size that switches a solve to the
-    #: primal-dual active-set phase (one Riccati factorisation per iteration, no H^-1 row per
-    #: active row). None: DEFAULT_PDAS_AT; 0: never (its workspace, 60.6 KB in double at
-    #: N = 10, is left out: the Cortex-M builds).
+    #: primal-dual active-set phase (one Riccati or small dense factorisation per iteration, no
+    #: H^-1 row per active row). None: DEFAULT_PDAS_AT; 0: never (its workspace, 66.5 KB in
+    #: double at N = 10, is left out: the Cortex-M builds).
     exact_pdas_at: int | None = None
+    #: exact solver, PDAS phase: iterations whose restricted problem has at most this many
+    #: unknowns factor it densely (O(ny^3), no 12-state Riccati sweep). None:
+    #: DEFAULT_PDAS_DENSE; 0: never (and no workspace for it).
+    exact_pdas_dense: int | None = None
 
     def __post_init__(self) -> None:
         check_horizon(self.horizon)
@@ -245,6 +255,10 @@ class ProblemSpec:
             a = self.exact_pdas_at
             if isinstance(a, bool) or not isinstance(a, int) or a < 0:
                 raise ValueError(f"exact_pdas_at must be a non-negative integer, got {a!r}")
+        if self.exact_pdas_dense is not None:
+            d = self.exact_pdas_dense
+            if isinstance(d, bool) or not isinstance(d, int) or not 0 <= d <= self.nu:
+                raise ValueError(f"exact_pdas_dense must be an integer in 0..{self.nu} (12 N), got {d!r}")
         object.__setattr__(self, "inertia", tuple(tuple(float(v) for v in row) for row in self.inertia))
         object.__setattr__(self, "weights", tuple(float(w) for w in self.weights))
 
@@ -265,6 +279,14 @@ class ProblemSpec:
         if self.solver is not SolverKind.EXACT or self.factorization is not Factorization.RICCATI:
             return None
         return DEFAULT_PDAS_AT if self.exact_pdas_at is None else self.exact_pdas_at
+
+    @property
+    def pdas_dense(self) -> int | None:
+        """The PDAS phase's dense limit (``exact_pdas_dense``, None meaning
+        DEFAULT_PDAS_DENSE; 0: never); None where there is no PDAS phase."""
+        if not self.pdas_at:
+            return None
+        return DEFAULT_PDAS_DENSE if self.exact_pdas_dense is None else self.exact_pdas_dense
 
     @property
     def nu(self) -> int:
@@ -330,6 +352,7 @@ class ProblemSpec:
             "export_full_qp": bool(self.export_full_qp),
             "exact_w_rows": self.w_rows,
             "exact_pdas_at": self.pdas_at,
+            "exact_pdas_dense": self.pdas_dense,
         }
 
     def options_hash(self) -> str:

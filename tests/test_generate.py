@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import filecmp
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -125,13 +126,26 @@ def test_generate_rejects_bad_options_clearly(tmp_path):
     cases = {("--dt", "inf"): "dt", ("--dt", "nan"): "dt", ("--horizon", "-1"): "horizon",
              ("--horizon", "0"): "horizon", ("--name", "mpc"): "reserved", ("--name", "mpc_runtime"): "reserved",
              ("--name", "casadi"): "reserved", ("--name", "casadi_x"): "reserved", ("--name", "a" * 300): "64",
-             ("--name", "Bad-Name"): "identifier", ("--mass", "inf"): "mass"}
+             ("--name", "Bad-Name"): "identifier", ("--mass", "inf"): "mass",
+             ("--exact-pdas-dense", "-1"): "exact_pdas_dense", ("--exact-pdas-dense", "121"): "exact_pdas_dense"}
     for args, word in cases.items():
         res = _generate(*args, "--out", str(out))
         assert res.returncode == 2, (args, res.stderr)
         assert word in res.stderr and "Traceback" not in res.stderr, (args, res.stderr)
         assert "mini_cheetah_n-1" not in res.stderr
         assert not out.exists(), args  # nothing written for a rejected problem
+
+
+def test_generate_states_the_pdas_options(tmp_path):
+    """--exact-pdas-at and --exact-pdas-dense reach the generated config and the manifest."""
+    out = tmp_path / "p"
+    res = _generate("--horizon", "10", "--exact-pdas-at", "30", "--exact-pdas-dense", "8", "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    header = (out / "mini_cheetah_n10.h").read_text()
+    assert re.search(r"#define MINI_CHEETAH_N10_EXACT_PDAS_AT 30\b", header)
+    assert re.search(r"#define MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY 8\b", header)
+    opts = json.loads((out / "manifest.json").read_text())["options"]
+    assert (opts["exact_pdas_at"], opts["exact_pdas_dense"]) == (30, 8)
 
 
 def test_manifest_is_strict_json(tmp_path):

@@ -15,12 +15,15 @@ import pytest
 from mpcgen import build, codegen, spec_for_robot
 from mpcgen.binding import Solver
 from mpcgen.bench import hard_sets
-from mpcgen.problem import DEFAULT_PDAS_AT
+from mpcgen.problem import DEFAULT_PDAS_AT, DEFAULT_PDAS_DENSE
 from specs import std_spec
 import cbuild
 
-#: 0: the dual loop alone; None: the default threshold; 1: the phase whenever a row binds.
-THRESHOLDS = (0, None, 1)
+#: (exact_pdas_at, exact_pdas_dense) by name: the dual loop alone; the defaults; the phase
+#: whenever a row binds; the phase with every iteration on the Riccati factor; and with every
+#: iteration on the dense one ("all": 12 N unknowns).
+VARIANTS = {"dual": (0, None), "default": (None, None), "eager": (1, None), "riccati": (None, 0),
+            "dense": (None, "all")}
 
 
 def _lib(spec, root) -> Solver:
@@ -38,56 +41,71 @@ def _sequences(spec, n_random: int):
 
 @pytest.mark.parametrize("horizon,scalar,n_random", [(10, "double", 80), (16, "double", 60), (10, "float", 60)])
 def test_pdas_same_forces_as_the_dual_loop(horizon, scalar, n_random, tmp_path_factory):
+    """Every variant gives the dual loop's forces; the Riccati and the dense restricted
+    factors (the default mixes them by size) both run and differ only in rounding."""
     root = tmp_path_factory.mktemp("pdas")
-    libs = {at: _lib(std_spec(horizon, scalar=scalar, exact_pdas_at=at), root) for at in THRESHOLDS}
+    libs = {v: _lib(std_spec(horizon, scalar=scalar, exact_pdas_at=at,
+                             exact_pdas_dense=12 * horizon if dense == "all" else dense), root)
+            for v, (at, dense) in VARIANTS.items()}
     tol = 1e-9 if scalar == "double" else 0.05  # N; relative to max(1, |u|) in double
-    worst = {at: 0.0 for at in THRESHOLDS[1:]}
-    iters = {(at, warm): 0 for at in THRESHOLDS for warm in (True, False)}
+    others = [v for v in VARIANTS if v != "dual"]
+    worst = {v: 0.0 for v in others}
+    iters = {(v, warm): 0 for v in VARIANTS for warm in (True, False)}
     differ = capped = 0
-    for warm, problems in _sequences(libs[0].spec, n_random):
+    bits = 0.0  # largest difference between the Riccati-only and the dense-only phase
+    for warm, problems in _sequences(libs["dual"].spec, n_random):
         for lib in libs.values():
             lib.reset()
         for p in problems:
-            ref = libs[0].solve(p, warm_start=warm)
+            ref = libs["dual"].solve(p, warm_start=warm)
             assert ref.status == "solved"
-            iters[0, warm] += ref.iterations
-            for at in THRESHOLDS[1:]:
-                r = libs[at].solve(p, warm_start=warm)
-                assert r.status == "solved", (at, warm, r)
-                iters[at, warm] += r.iterations
+            iters["dual", warm] += ref.iterations
+            res = {}
+            for v in others:
+                r = res[v] = libs[v].solve(p, warm_start=warm)
+                assert r.status == "solved", (v, warm, r)
+                iters[v, warm] += r.iterations
                 scale = 1.0 if scalar == "float" else max(1.0, float(np.abs(ref.u).max()))
-                worst[at] = max(worst[at], float(np.abs(r.u - ref.u).max()) / scale)
-                if at == 1:
-                    differ += r.iterations != ref.iterations
-                    capped += r.iterations > 30  # a phase at its cap went on in the dual loop
+                worst[v] = max(worst[v], float(np.abs(r.u - ref.u).max()) / scale)
+            differ += res["eager"].iterations != ref.iterations
+            capped += res["eager"].iterations > 30  # a phase at its cap went on in the dual loop
+            bits = max(bits, float(np.abs(res["riccati"].u - res["dense"].u).max()))
     print(f"N = {horizon} {scalar}: max |u - u_dual_loop| {worst}, iterations {iters}, "
-          f"eager phase changed the path of {differ} problems, {capped} went past the cap")
-    for at in THRESHOLDS[1:]:
-        assert worst[at] <= tol
+          f"eager phase changed the path of {differ} problems, {capped} went past the cap; "
+          f"Riccati-only vs dense-only phase: max |du| {bits:.1e}")
+    for v in others:
+        assert worst[v] <= tol, v
     assert differ > n_random // 2  # the phase did run, on most problems
+    assert bits > 0.0  # the two factors did run (different rounding), and agree (above)
     # random hard cases from scratch: far fewer iterations than the dual loop
-    assert iters[None, False] < 0.6 * iters[0, False]
+    assert iters["default", False] < 0.6 * iters["dual", False]
     if horizon == 16:
         assert capped > 0  # the hand-over to the dual loop was exercised
 
 
 def test_pdas_threshold_default_and_workspace(tmp_path):
-    """The header's default threshold is DEFAULT_PDAS_AT, each generated config states its
-    own, and the phase's workspace exists only when it is on."""
+    """The header's defaults are DEFAULT_PDAS_AT and DEFAULT_PDAS_DENSE, each generated config
+    states its own (the dense limit 0 where the phase is off), and the phase's workspace, and
+    the dense factor's within it (D^2 + 30 D reals at least, mpcg_exact.h), exist only when on."""
     text = (cbuild.CSRC / "mpcg_exact.h").read_text()
     assert int(re.search(r"#define MPCG_EXACT_PDAS_AT (\d+)", text).group(1)) == DEFAULT_PDAS_AT
+    assert int(re.search(r"#define MPCG_EXACT_PDAS_DENSE_NY (\d+)", text).group(1)) == DEFAULT_PDAS_DENSE
     sizes = {}
-    for at in (0, None, 5):
-        spec = std_spec(10, exact_pdas_at=at)
+    for at, dense in ((0, None), (None, None), (5, None), (None, 0), (None, 24)):
+        spec = std_spec(10, exact_pdas_at=at, exact_pdas_dense=dense)
         folder = codegen.generate(spec, tmp_path / spec.name)
         headers = "".join(h.read_text() for h in sorted(folder.glob("*.h")))
         want = DEFAULT_PDAS_AT if at is None else at
+        want_dense = 0 if at == 0 else (DEFAULT_PDAS_DENSE if dense is None else dense)
         assert re.search(rf"#define {spec.name.upper()}_EXACT_PDAS_AT {want}\b", headers)
+        assert re.search(rf"#define {spec.name.upper()}_EXACT_PDAS_DENSE_NY {want_dense}\b", headers)
         srcs = [s for s in build.problem_sources(folder) if not s.name.endswith("_qp_data.c")]
-        sizes[at] = Solver(build.compile_shared(srcs, tmp_path / f"lib{spec.name}.so", include_dirs=[folder]),
-                           spec)._ws._length_
-    print("workspace bytes by threshold:", sizes)
-    assert sizes[None] == sizes[5] > sizes[0] + 30_000  # the restricted Hessian, rows and P_t
+        sizes[at, dense] = Solver(build.compile_shared(srcs, tmp_path / f"lib{spec.name}.so",
+                                                       include_dirs=[folder]), spec)._ws._length_
+    print("workspace bytes by (threshold, dense limit):", sizes)
+    assert sizes[None, None] == sizes[5, None] > sizes[0, None] + 30_000  # restricted Hessian, rows, P_t
+    for d in (DEFAULT_PDAS_DENSE, 24):
+        assert sizes[None, None if d == DEFAULT_PDAS_DENSE else d] >= sizes[None, 0] + 8 * (d * d + 30 * d)
 
 
 def test_pdas_takes_large_warm_sets_from_the_rounds(tmp_path):

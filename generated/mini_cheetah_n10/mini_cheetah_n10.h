@@ -32,6 +32,9 @@ extern "C" {
 /** active-set size that starts the PDAS phase (0: never)
  * */
 #define MINI_CHEETAH_N10_EXACT_PDAS_AT 36
+/** most unknowns a PDAS iteration factors densely (0: never)
+ * */
+#define MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY 16
 #define MINI_CHEETAH_N10_N 10 /**< horizon length */
 #define MINI_CHEETAH_N10_NX 13 /**< state size */
 #define MINI_CHEETAH_N10_NU_STEP 12 /**< forces per step (4 legs x 3, leg-major) */

@@ -1633,6 +1633,9 @@ static void pdas_foot_rows(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
     pd->nr[k] = (unsigned char)nr;
     pd->dirty[k] = 1;
     pd->last = (p->ric->fstage[k] > pd->last) ? p->ric->fstage[k] : pd->last;
+#if MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY > 0
+    pd->dkmin = (k < pd->dkmin) ? k : pd->dkmin;
+#endif
     for (i = 0; i < nr; ++i) { /* R^T beta = b_A */
         mini_cheetah_n10_real s = exact_rhs(p, MINI_CHEETAH_N10_EXACT_ROWS * k + pd->rid[k][i]);
         for (l = 0; l < i; ++l) {
@@ -1714,19 +1717,201 @@ static int pdas_factor(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p)
     return 0;
 }
 
-/** Solves the QP with the active rows of every foot as equalities: z = fp + T y with
- *  T^T H T y = -T^T (H fp + g), then grad = H z + g and each foot's multipliers from
- *  R lambda = Q^T grad_k. H z takes only the adjoint half of a product: the states of z are
- *  those of fp (from H fp) plus those of T y (from the restricted solve's forward sweep).
- *  Returns 0, or -1 if the restricted Hessian failed to factor. */
-static int pdas_solve_eqp(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
-                          const mini_cheetah_n10_real *g)
+#if MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY > 0
+/* Entry (i, c) of the dense factor L (lower, row-major, row stride
+ * MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY). */
+#define PDAS_L(pd, i, c) ((pd)->dl[MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY * (i) + (c)])
+
+/** The unknowns of the restricted problem: 3 per foot minus its active rows. */
+static int pdas_unknowns(const mini_cheetah_n10_exact_pdas *pd, int m)
 {
-    const int nv = p->nv;
-    int k, j, a, i, ny = 0, any_fp = 0;
-    if (pdas_factor(pd, p) != 0) {
-        return -1;
+    int k, ny = 0;
+    for (k = 0; k < m; ++k) {
+        ny += 3 - pd->nr[k];
     }
+    return ny;
+}
+
+/** x[0..17] . y[0..17]. */
+static mini_cheetah_n10_real pdas_dot18(const mini_cheetah_n10_real *x,
+                                        const mini_cheetah_n10_real *y)
+{
+    mini_cheetah_n10_real s0 = 0, s1 = 0, s2 = 0;
+    int i;
+    MINI_CHEETAH_N10_UNROLL
+    for (i = 0; i < 18; i += 3) {
+        s0 += x[i] * y[i];
+        s1 += x[i + 1] * y[i + 1];
+        s2 += x[i + 2] * y[i + 2];
+    }
+    return (s0 + s1) + s2;
+}
+
+/** a = n U_u + t1 V_u and b = t1 U_u + t2 V_u of unknown u into pd->dab[u] (n = N - s_u,
+ *  t1 = n (n - 1) / 2, t2 = (n - 1) n (2 n - 1) / 6; see pdas_dense_row()). */
+static void pdas_dense_ab(mini_cheetah_n10_exact_pdas *pd, int nstages, int u)
+{
+    const int n = nstages - pd->dstage[u];
+    const mini_cheetah_n10_real t1 = (mini_cheetah_n10_real)(n * (n - 1) / 2);
+    const mini_cheetah_n10_real t2 = (mini_cheetah_n10_real)((n - 1) * n * (2 * n - 1) / 6);
+    const mini_cheetah_n10_real *x = pd->dcol[u];
+    mini_cheetah_n10_real *ab = pd->dab[u];
+    int i;
+    for (i = 0; i < MINI_CHEETAH_N10_RIC_NF; ++i) {
+        ab[i] = (mini_cheetah_n10_real)n * x[i] + t1 * x[MINI_CHEETAH_N10_RIC_NF + i];
+        ab[MINI_CHEETAH_N10_RIC_NF + i] = t1 * x[i] + t2 * x[MINI_CHEETAH_N10_RIC_NF + i];
+    }
+}
+
+/** Unknown u of the dense factor := direction j of foot k: its stage and weighted state
+ *  columns U | V | W (see mini_cheetah_n10_exact_pdas.dcol), from T_k and the full
+ *  problem's B^T rows (the column is B_k T_k e_j). */
+static void pdas_dense_col(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p, int k, int j,
+                           int u)
+{
+    const mini_cheetah_n10_ric *h = p->ric;
+    const int st = h->fstage[k], j0 = 3 * k - h->off[st];
+    mini_cheetah_n10_real col[MINI_CHEETAH_N10_RIC_NX], *d = pd->dcol[u];
+    int a, i, c;
+    MINI_CHEETAH_N10_UNROLL
+    for (i = 0; i < MINI_CHEETAH_N10_RIC_NX; ++i) {
+        col[i] = 0;
+    }
+    for (a = 0; a < 3; ++a) {
+        const mini_cheetah_n10_real ta = pd->t[k][3 * a + j];
+        const mini_cheetah_n10_real *b = h->brow + h->bstride * st + h->boff[st][j0 + a];
+        MINI_CHEETAH_N10_UNROLL
+        for (i = 0; i < MINI_CHEETAH_N10_RIC_NX; ++i) {
+            col[i] += ta * b[i];
+        }
+    }
+    for (i = 0; i < MINI_CHEETAH_N10_RIC_NF; ++i) {
+        mini_cheetah_n10_real v = 0;
+        MINI_CHEETAH_N10_UNROLL
+        for (c = 0; c < MINI_CHEETAH_N10_RIC_NF; ++c) {
+            v += h->f[MINI_CHEETAH_N10_RIC_NF * i + c] * col[MINI_CHEETAH_N10_RIC_NF + c];
+        }
+        d[i] = pd->sq[i] * col[i];
+        d[MINI_CHEETAH_N10_RIC_NF + i] = pd->sq[i] * v;
+        d[2 * MINI_CHEETAH_N10_RIC_NF + i] = pd->sq[MINI_CHEETAH_N10_RIC_NF + i]
+            * col[MINI_CHEETAH_N10_RIC_NF + i];
+    }
+    pd->dstage[u] = (unsigned char)st;
+    pdas_dense_ab(pd, h->n, u);
+}
+
+/** Row j of T^T H T against unknowns e = 0..j-1 of stages s_e <= s_j, into out: the sum over
+ *  the n = N - s_j steps i after stage s_j of (U_j + i V_j) . (U_e + (d + i) V_e) + W_j . W_e,
+ *  d = s_j - s_e (A^k B = [B1 + k F B2; B2]), that is U_e . a + V_e . (d a + b) + W_e . n W_j
+ *  with a = n U_j + t1 V_j, b = t1 U_j + t2 V_j, t1 = sum i, t2 = sum i^2: one 18-entry dot
+ *  product per entry (the row vector's middle third changes once per stage); out[j] is the
+ *  diagonal, plus 2 alpha. */
+static void pdas_dense_row(const mini_cheetah_n10_exact_pdas *pd, const mini_cheetah_n10_ric *h,
+                           int j, mini_cheetah_n10_real *out)
+{
+    const mini_cheetah_n10_real rn = (mini_cheetah_n10_real)(h->n - pd->dstage[j]),
+        *ab = pd->dab[j];
+    mini_cheetah_n10_real row[18];
+    int i, e, se = -1;
+    for (i = 0; i < MINI_CHEETAH_N10_RIC_NF; ++i) {
+        row[i] = ab[i];
+        row[2 * MINI_CHEETAH_N10_RIC_NF + i] = rn * pd->dcol[j][2 * MINI_CHEETAH_N10_RIC_NF + i];
+    }
+    for (e = 0; e <= j; ++e) {
+        if (pd->dstage[e] != se) {
+            const mini_cheetah_n10_real d = (mini_cheetah_n10_real)(pd->dstage[j] - pd->dstage[e]);
+            se = pd->dstage[e];
+            for (i = 0; i < MINI_CHEETAH_N10_RIC_NF; ++i) {
+                row[MINI_CHEETAH_N10_RIC_NF + i] = d * ab[i] + ab[MINI_CHEETAH_N10_RIC_NF + i];
+            }
+        }
+        out[e] = pdas_dot18(row, pd->dcol[e]);
+    }
+    out[j] += h->alpha2;
+}
+
+/** Row j of L from row j of the matrix in lj[0..j], rows 0..j-1 of L done. Returns 0, or -1
+ *  if the pivot is not positive and finite. */
+static int pdas_dense_eliminate(mini_cheetah_n10_exact_pdas *pd, int j, mini_cheetah_n10_real *lj)
+{
+    int e, c;
+    for (e = 0; e < j; ++e) {
+        const mini_cheetah_n10_real *le = &PDAS_L(pd, e, 0);
+        mini_cheetah_n10_real v = lj[e];
+        for (c = 0; c < e; ++c) {
+            v -= lj[c] * le[c];
+        }
+        lj[e] = v / le[e];
+    }
+    {
+        mini_cheetah_n10_real v = lj[j];
+        for (c = 0; c < j; ++c) {
+            v -= lj[c] * lj[c];
+        }
+        if (!(v > (mini_cheetah_n10_real)0 && exact_is_finite(v))) {
+            return -1;
+        }
+        lj[j] = MINI_CHEETAH_N10_EXACT_SQRT(v);
+    }
+    return 0;
+}
+
+/** T^T H T (ny unknowns, feet in order) assembled and factored by rows into pd->dl. The
+ *  rows of the unknowns of the feet before pd->dkmin (unchanged since the last dense
+ *  factorisation, so their rows of the factor are too) are kept; only the later ones are
+ *  built. Returns 0, or -1 if a pivot is not positive and finite (the caller then takes the
+ *  Riccati route). */
+static int pdas_dense_factor(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p, int ny)
+{
+    int k, j, u = 0;
+    for (k = 0; k < pd->dkmin && k < p->m; ++k) {
+        u += 3 - pd->nr[k];
+    }
+    for (j = u; k < p->m; ++k) {
+        int d;
+        for (d = 0; d < 3 - pd->nr[k]; ++d) {
+            pdas_dense_col(pd, p, k, d, u++);
+        }
+    }
+    pd->dkmin = 0; /* until the rows below are complete */
+    for (; j < ny; ++j) {
+        mini_cheetah_n10_real *lj = &PDAS_L(pd, j, 0);
+        pdas_dense_row(pd, p->ric, j, lj);
+        if (pdas_dense_eliminate(pd, j, lj) != 0) {
+            return -1;
+        }
+    }
+    pd->dkmin = p->m;
+    return 0;
+}
+
+/** y <- (L L^T)^-1 y with the factor of pdas_dense_factor(). */
+static void pdas_dense_solve(const mini_cheetah_n10_exact_pdas *pd, int ny,
+                             mini_cheetah_n10_real *y)
+{
+    int j, c;
+    for (j = 0; j < ny; ++j) {
+        const mini_cheetah_n10_real *lj = &PDAS_L(pd, j, 0);
+        mini_cheetah_n10_real v = y[j];
+        for (c = 0; c < j; ++c) {
+            v -= lj[c] * y[c];
+        }
+        y[j] = v / lj[j];
+    }
+    for (j = ny - 1; j >= 0; --j) {
+        const mini_cheetah_n10_real *lj = &PDAS_L(pd, j, 0);
+        y[j] /= lj[j];
+        for (c = 0; c < j; ++c) {
+            y[c] -= lj[c] * y[j];
+        }
+    }
+}
+#endif
+
+/** z = fp, grad = H fp with the states of fp in the full problem's x (zeros when fp = 0). */
+static void pdas_fp_product(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p)
+{
+    int k, a, i, any_fp = 0;
     for (k = 0; k < p->m; ++k) {
         for (a = 0; a < 3; ++a) {
             pd->z[3 * k + a] = pd->fp[k][a];
@@ -1735,15 +1920,22 @@ static int pdas_solve_eqp(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
     }
     if (any_fp) {
         mini_cheetah_n10_ric_multiply(p->ric, pd->z, pd->grad); /* H fp, and the states of fp */
-    } else {
-        for (i = 0; i < nv; ++i) {
-            pd->grad[i] = 0;
-        }
-        for (i = 0; i < MINI_CHEETAH_N10_RIC_NX * (p->ric->n + 1); ++i) {
-            p->ric->x[i] = 0;
-        }
+        return;
     }
-    for (k = 0; k < p->m; ++k) { /* y's right-hand side, feet in order (= stage order) */
+    for (i = 0; i < p->nv; ++i) {
+        pd->grad[i] = 0;
+    }
+    for (i = 0; i < MINI_CHEETAH_N10_RIC_NX * (p->ric->n + 1); ++i) {
+        p->ric->x[i] = 0;
+    }
+}
+
+/** y's right-hand side -T^T (H fp + g), feet in order (= stage order). */
+static void pdas_rhs(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
+                     const mini_cheetah_n10_real *g)
+{
+    int k, j, a, ny = 0;
+    for (k = 0; k < p->m; ++k) {
         for (j = 0; j < 3 - pd->nr[k]; ++j) {
             mini_cheetah_n10_real s = 0;
             for (a = 0; a < 3; ++a) {
@@ -1752,19 +1944,26 @@ static int pdas_solve_eqp(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
             pd->y[ny++] = s;
         }
     }
-    mini_cheetah_n10_ric_solve_back(&pd->ric, pd->y, pd->ric.n - 1);
-    mini_cheetah_n10_ric_solve_fwd_states(&pd->ric, pd->y, p->ric->x); /* + the states of T y */
-    for (k = 0, ny = 0; k < p->m; ++k) {
+}
+
+/** z += T y. */
+static void pdas_add_ty(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p)
+{
+    int k, j, a, ny = 0;
+    for (k = 0; k < p->m; ++k) {
         for (j = 0; j < 3 - pd->nr[k]; ++j, ++ny) {
             for (a = 0; a < 3; ++a) {
                 pd->z[3 * k + a] += pd->t[k][3 * a + j] * pd->y[ny];
             }
         }
     }
-    /* H z from the states of fp + T y
-     * */
-    mini_cheetah_n10_ric_multiply_adj(p->ric, pd->z,
-                                      pd->grad);
+}
+
+/** Each foot's multipliers from R lambda = Q^T grad_k, grad = H z + g. */
+static void pdas_multipliers(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
+                             const mini_cheetah_n10_real *g)
+{
+    int k, i, j;
     for (k = 0; k < p->m; ++k) {
         const int nr = pd->nr[k];
         const mini_cheetah_n10_real *q = pd->q[k], *rr = pd->rr[k];
@@ -1781,6 +1980,46 @@ static int pdas_solve_eqp(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
             lam[i] /= rr[3 * i + i];
         }
     }
+}
+
+/** Solves the QP with the active rows of every foot as equalities: z = fp + T y with
+ *  T^T H T y = -T^T (H fp + g), then grad = H z + g and each foot's multipliers from
+ *  R lambda = Q^T grad_k. With at most MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY unknowns T^T H T is
+ *  assembled and factored densely (pdas_dense_factor()) and H z is one product;
+ *  else it is a Riccati refactorisation and H z takes only the adjoint half of a product:
+ *  the states of z are those of fp (from H fp) plus those of T y (from the restricted
+ *  solve's forward sweep). Returns 0, or -1 if the restricted Hessian failed to factor. */
+static int pdas_solve_eqp(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
+                          const mini_cheetah_n10_real *g)
+{
+#if MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY > 0
+    const int ny = pdas_unknowns(pd, p->m);
+    const int dense = ny <= MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY && pdas_dense_factor(pd, p,
+                                                                                      ny) == 0;
+#else
+    const int dense = 0;
+#endif
+    if (!dense && pdas_factor(pd, p) != 0) {
+        return -1;
+    }
+    pdas_fp_product(pd, p);
+    pdas_rhs(pd, p, g);
+    if (dense) {
+#if MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY > 0
+        pdas_dense_solve(pd, ny, pd->y);
+#endif
+        pdas_add_ty(pd, p);
+        mini_cheetah_n10_ric_multiply(p->ric, pd->z, pd->grad);
+    } else {
+        mini_cheetah_n10_ric_solve_back(&pd->ric, pd->y, pd->ric.n - 1);
+        mini_cheetah_n10_ric_solve_fwd_states(&pd->ric, pd->y, p->ric->x); /* + the states of T y */
+        pdas_add_ty(pd, p);
+        /* H z from the states of fp + T y
+         * */
+        mini_cheetah_n10_ric_multiply_adj(p->ric, pd->z,
+                                          pd->grad);
+    }
+    pdas_multipliers(pd, p, g);
     return 0;
 }
 
@@ -1992,6 +2231,12 @@ static int exact_pdas(mini_cheetah_n10_exact_work *w, const exact_prob *p,
     int k, i, it, st;
     pd->last = p->ric->n - 1;
     pd->best_e = -1;
+#if MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY > 0
+    pd->dkmin = 0;
+    for (k = 0; k < MINI_CHEETAH_N10_RIC_NX; ++k) {
+        pd->sq[k] = MINI_CHEETAH_N10_EXACT_SQRT(p->ric->q2[k]);
+    }
+#endif
     for (k = 0; k < p->m; ++k) {
         ncand[k] = 0;
     }

@@ -189,7 +189,8 @@ typedef struct mini_cheetah_n10_ric {
  * round's batch would reach it), it switches to a primal-dual active-set
  * (PDAS) phase: each iteration solves the QP with the guessed rows as equalities by one
  * Riccati factorisation of the forces restricted to those rows (T^T H T, T an orthonormal
- * basis per foot, mini_cheetah_n10_ric_setup_rows()), reads the multipliers from the gradient, then
+ * basis per foot, mini_cheetah_n10_ric_setup_rows()), or a dense one when few directions stay free
+ * (MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY), reads the multipliers from the gradient, then
  * drops the rows with a negative multiplier and adds every violated row. It stops at the
  * KKT point (the same unique minimiser) or after MINI_CHEETAH_N10_EXACT_PDAS_MAX_ITER iterations,
  * when
@@ -206,6 +207,18 @@ typedef struct mini_cheetah_n10_ric {
 #else
 #define MINI_CHEETAH_N10_EXACT_HAVE_PDAS 0
 #endif
+/**
+ * A PDAS iteration whose restricted problem has at most this many unknowns (ny, the forces'
+ * free directions: 3 per foot minus its active rows) solves it densely instead of by a
+ * Riccati refactorisation: T^T H T is assembled from the stage structure (A^k B =
+ * [B1 + k F B2; B2], so each entry is one 18-entry dot product of per-unknown columns) and
+ * factored by Cholesky, about 9 ny^2 + ny^3 / 6 multiply-adds against a refactorisation's
+ * O(N) with a 12-state constant; the rows of the feet before the first one whose active
+ * rows changed are kept from the iteration before. Large active sets leave few unknowns.
+ * Costs (D^2 + 30 D + 12) reals, D bytes and an int of workspace (D = this value); 0
+ * disables it. Generated problems fix it (`ProblemSpec.exact_pdas_dense`); in the source
+ * tree, -D sets it.
+ */
 
 #if MINI_CHEETAH_N10_EXACT_HAVE_PDAS
 /** @brief PDAS workspace (stage-wise builds with MINI_CHEETAH_N10_EXACT_PDAS_AT > 0); part of
@@ -262,6 +275,23 @@ typedef struct mini_cheetah_n10_exact_pdas {
     mini_cheetah_n10_real z[MINI_CHEETAH_N10_NV_MAX];                /**< PDAS iterate */
     mini_cheetah_n10_real grad[MINI_CHEETAH_N10_NV_MAX];             /**< H z (then + g); scratch */
     mini_cheetah_n10_real lam[MINI_CHEETAH_N10_EXACT_M_MAX][3]; /**< per foot: multipliers of rid */
+#if MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY > 0
+    /** per unknown of the dense factor: its force direction's state columns weighted by
+     *  sqrt(2 Q): U = pose rows of B T, V = pose rows of F (velocity rows of B T), W =
+     *  velocity rows of B T (6 each, in that order) */
+    mini_cheetah_n10_real dcol[MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY][18];
+    /** per unknown of the dense factor: a = n U + t1 V, b = t1 U + t2 V (6 each; n = N - its
+     *  stage, t1 = n (n - 1) / 2, t2 = (n - 1) n (2 n - 1) / 6) */
+    mini_cheetah_n10_real dab[MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY][12];
+    /** Cholesky factor L of the dense T^T H T (unknowns of the feet in order), lower,
+     *  row-major with row stride MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY */
+    mini_cheetah_n10_real dl[MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY
+                             * MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY];
+    mini_cheetah_n10_real sq[MINI_CHEETAH_N10_RIC_NX];               /**< sqrt(2 Q) */
+    unsigned char dstage[MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY]; /**< per unknown of L: its stage */
+    int dkmin;                               /**< first foot whose rows changed since L was
+                                                  made (m: none) */
+#endif
 } mini_cheetah_n10_exact_pdas;
 #endif
 
@@ -364,8 +394,10 @@ typedef struct mini_cheetah_n10_exact_info {
  *   + (3 NV + NV / 3 + 3) sizeof(int) + sizeof(int *)   (plus alignment padding)
  *   + sizeof(int)                      (W = MINI_CHEETAH_N10_EXACT_NACT_MAX: the `grows` flag)
  *   + sizeof(mini_cheetah_n10_exact_pdas)          (stage-wise builds with the PDAS phase on:
- *   60,624 bytes
- *                                       in double at N = 10, 64-bit; linear in N)
+ *   66,496 bytes
+ *                                       in double at N = 10, 64-bit, 6,008 of them the dense
+ *                                       factor's (MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY); linear in
+ *                                       N)
  * e.g. NV = 120 (N = 10), stage-wise, double, 64-bit, PDAS off: 183,552 bytes with W = NV,
  * 68,352 with W = 0 (half in float); on a 32-bit MCU a pointer is an int's size.
  * sizeof(mini_cheetah_n10_exact_work) is authoritative.

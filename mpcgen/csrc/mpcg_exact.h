@@ -97,7 +97,8 @@
  * round's batch would reach it), it switches to a primal-dual active-set
  * (PDAS) phase: each iteration solves the QP with the guessed rows as equalities by one
  * Riccati factorisation of the forces restricted to those rows (T^T H T, T an orthonormal
- * basis per foot, mpcg_ric_setup_rows()), reads the multipliers from the gradient, then
+ * basis per foot, mpcg_ric_setup_rows()), or a dense one when few directions stay free
+ * (MPCG_EXACT_PDAS_DENSE_NY), reads the multipliers from the gradient, then
  * drops the rows with a negative multiplier and adds every violated row. It stops at the
  * KKT point (the same unique minimiser) or after MPCG_EXACT_PDAS_MAX_ITER iterations, when
  * the dual loop goes on from where it was. 0 disables it (and its workspace). Generated
@@ -115,6 +116,21 @@
 #define MPCG_EXACT_HAVE_PDAS 1
 #else
 #define MPCG_EXACT_HAVE_PDAS 0
+#endif
+/**
+ * A PDAS iteration whose restricted problem has at most this many unknowns (ny, the forces'
+ * free directions: 3 per foot minus its active rows) solves it densely instead of by a
+ * Riccati refactorisation: T^T H T is assembled from the stage structure (A^k B =
+ * [B1 + k F B2; B2], so each entry is one 18-entry dot product of per-unknown columns) and
+ * factored by Cholesky, about 9 ny^2 + ny^3 / 6 multiply-adds against a refactorisation's
+ * O(N) with a 12-state constant; the rows of the feet before the first one whose active
+ * rows changed are kept from the iteration before. Large active sets leave few unknowns.
+ * Costs (D^2 + 30 D + 12) reals, D bytes and an int of workspace (D = this value); 0
+ * disables it. Generated problems fix it (`ProblemSpec.exact_pdas_dense`); in the source
+ * tree, -D sets it.
+ */
+#ifndef MPCG_EXACT_PDAS_DENSE_NY
+#define MPCG_EXACT_PDAS_DENSE_NY 16
 #endif
 
 #if MPCG_EXACT_HAVE_PDAS
@@ -146,6 +162,22 @@ typedef struct mpcg_exact_pdas {
     mpcg_real z[MPCG_NV_MAX];                /**< PDAS iterate */
     mpcg_real grad[MPCG_NV_MAX];             /**< H z (then + g); scratch */
     mpcg_real lam[MPCG_EXACT_M_MAX][3];      /**< per foot: multipliers of rid */
+#if MPCG_EXACT_PDAS_DENSE_NY > 0
+    /** per unknown of the dense factor: its force direction's state columns weighted by
+     *  sqrt(2 Q): U = pose rows of B T, V = pose rows of F (velocity rows of B T), W =
+     *  velocity rows of B T (6 each, in that order) */
+    mpcg_real dcol[MPCG_EXACT_PDAS_DENSE_NY][18];
+    /** per unknown of the dense factor: a = n U + t1 V, b = t1 U + t2 V (6 each; n = N - its
+     *  stage, t1 = n (n - 1) / 2, t2 = (n - 1) n (2 n - 1) / 6) */
+    mpcg_real dab[MPCG_EXACT_PDAS_DENSE_NY][12];
+    /** Cholesky factor L of the dense T^T H T (unknowns of the feet in order), lower,
+     *  row-major with row stride MPCG_EXACT_PDAS_DENSE_NY */
+    mpcg_real dl[MPCG_EXACT_PDAS_DENSE_NY * MPCG_EXACT_PDAS_DENSE_NY];
+    mpcg_real sq[MPCG_RIC_NX];               /**< sqrt(2 Q) */
+    unsigned char dstage[MPCG_EXACT_PDAS_DENSE_NY]; /**< per unknown of L: its stage */
+    int dkmin;                               /**< first foot whose rows changed since L was
+                                                  made (m: none) */
+#endif
 } mpcg_exact_pdas;
 #endif
 
@@ -245,8 +277,9 @@ typedef struct mpcg_exact_info {
  *   + (NV^2 + NV) sizeof(mpcg_real)    (dense builds only: U and 1 / diag U)
  *   + (3 NV + NV / 3 + 3) sizeof(int) + sizeof(int *)   (plus alignment padding)
  *   + sizeof(int)                      (W = MPCG_EXACT_NACT_MAX: the `grows` flag)
- *   + sizeof(mpcg_exact_pdas)          (stage-wise builds with the PDAS phase on: 60,624 bytes
- *                                       in double at N = 10, 64-bit; linear in N)
+ *   + sizeof(mpcg_exact_pdas)          (stage-wise builds with the PDAS phase on: 66,496 bytes
+ *                                       in double at N = 10, 64-bit, 6,008 of them the dense
+ *                                       factor's (MPCG_EXACT_PDAS_DENSE_NY); linear in N)
  * e.g. NV = 120 (N = 10), stage-wise, double, 64-bit, PDAS off: 183,552 bytes with W = NV,
  * 68,352 with W = 0 (half in float); on a 32-bit MCU a pointer is an int's size.
  * sizeof(mpcg_exact_work) is authoritative.
