@@ -764,7 +764,9 @@ void mini_cheetah_n10_ric_solve(mini_cheetah_n10_ric *r, mini_cheetah_n10_real *
 void mini_cheetah_n10_ric_multiply_fwd(mini_cheetah_n10_ric *r, const mini_cheetah_n10_real *z)
 {
     int t, i, j;
-    /* Forward: x_{t+1} = A x_t + B_t z_t, x_0 = 0. */
+    /* Forward: x_{t+1} = A x_t + B_t z_t, x_0 = 0, each x_{t+1} summed in a local array (kept
+     * in registers: summed in r->x, which might alias the B rows for the compiler, every
+     * term was a load and a store; the same sums, so the same bits). */
     MINI_CHEETAH_N10_UNROLL
     for (i = 0; i < NX; ++i) {
         r->x[i] = 0;
@@ -772,10 +774,14 @@ void mini_cheetah_n10_ric_multiply_fwd(mini_cheetah_n10_ric *r, const mini_cheet
     for (t = 0; t < r->n; ++t) {
         const mini_cheetah_n10_real *zt = z + r->off[t], *bt = ric_bt(r, t);
         const unsigned char *bo = r->boff[t];
-        mini_cheetah_n10_real *xn = r->x + NX * (t + 1);
-        ric_ax(r, r->x + NX * t, xn);
+        mini_cheetah_n10_real *xn = r->x + NX * (t + 1), acc[NX];
+        ric_ax(r, r->x + NX * t, acc);
         for (j = 0; j < r->nu[t]; ++j) {
-            RIC_AXPY12(xn, zt[j], bt + bo[j]);
+            RIC_AXPY12(acc, zt[j], bt + bo[j]);
+        }
+        MINI_CHEETAH_N10_UNROLL
+        for (i = 0; i < NX; ++i) {
+            xn[i] = acc[i];
         }
     }
 }

@@ -735,7 +735,9 @@ void mpcg_ric_solve(mpcg_ric *r, mpcg_real *v, int last)
 void mpcg_ric_multiply_fwd(mpcg_ric *r, const mpcg_real *z)
 {
     int t, i, j;
-    /* Forward: x_{t+1} = A x_t + B_t z_t, x_0 = 0. */
+    /* Forward: x_{t+1} = A x_t + B_t z_t, x_0 = 0, each x_{t+1} summed in a local array (kept
+     * in registers: summed in r->x, which might alias the B rows for the compiler, every
+     * term was a load and a store; the same sums, so the same bits). */
     MPCG_UNROLL
     for (i = 0; i < NX; ++i) {
         r->x[i] = 0;
@@ -743,10 +745,14 @@ void mpcg_ric_multiply_fwd(mpcg_ric *r, const mpcg_real *z)
     for (t = 0; t < r->n; ++t) {
         const mpcg_real *zt = z + r->off[t], *bt = ric_bt(r, t);
         const unsigned char *bo = r->boff[t];
-        mpcg_real *xn = r->x + NX * (t + 1);
-        ric_ax(r, r->x + NX * t, xn);
+        mpcg_real *xn = r->x + NX * (t + 1), acc[NX];
+        ric_ax(r, r->x + NX * t, acc);
         for (j = 0; j < r->nu[t]; ++j) {
-            RIC_AXPY12(xn, zt[j], bt + bo[j]);
+            RIC_AXPY12(acc, zt[j], bt + bo[j]);
+        }
+        MPCG_UNROLL
+        for (i = 0; i < NX; ++i) {
+            xn[i] = acc[i];
         }
     }
 }
