@@ -1653,31 +1653,41 @@ static void pdas_foot_rows(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
     pdas_null_basis(pd, k);
 }
 
+/** out = B_k T_k e_j (12 states): direction j of foot k's free forces through B (a term
+ *  with T(a, j) = 0 is skipped: it adds nothing). */
+static void pdas_bt_dir(const mini_cheetah_n10_exact_pdas *pd, const mini_cheetah_n10_ric *h,
+                        int k, int j, mini_cheetah_n10_real *out)
+{
+    const int st = h->fstage[k], j0 = 3 * k - h->off[st];
+    int a, i;
+    MINI_CHEETAH_N10_UNROLL
+    for (i = 0; i < MINI_CHEETAH_N10_RIC_NX; ++i) {
+        out[i] = 0;
+    }
+    for (a = 0; a < 3; ++a) {
+        const mini_cheetah_n10_real ta = pd->t[k][3 * a + j];
+        const mini_cheetah_n10_real *b = h->brow + h->bstride * st + h->boff[st][j0 + a];
+        if (ta != (mini_cheetah_n10_real)0) {
+            MINI_CHEETAH_N10_UNROLL
+            for (i = 0; i < MINI_CHEETAH_N10_RIC_NX; ++i) {
+                out[i] += ta * b[i];
+            }
+        }
+    }
+}
+
 /** Foot k's B^T rows T_k^T B_k^T into its slots 3 p .. 3 p + 2 of its stage's rows (p: its
  *  place among the stage's feet), with their non-zero lists. */
 static void pdas_foot_b(mini_cheetah_n10_exact_pdas *pd, const mini_cheetah_n10_ric *h, int k)
 {
     const int st = h->fstage[k], j0 = 3 * k - h->off[st], d = 3 - pd->nr[k];
-    int j, a, i;
+    int j, i;
     for (j = 0; j < d; ++j) {
         const int row = MINI_CHEETAH_N10_RIC_NU_MAX * st + j0 + j;
         mini_cheetah_n10_real *out = pd->rows + MINI_CHEETAH_N10_RIC_NX * row;
         unsigned char *nz = pd->nz[row];
         int cnt = 0;
-        MINI_CHEETAH_N10_UNROLL
-        for (i = 0; i < MINI_CHEETAH_N10_RIC_NX; ++i) {
-            out[i] = 0;
-        }
-        for (a = 0; a < 3; ++a) {
-            const mini_cheetah_n10_real ta = pd->t[k][3 * a + j];
-            const mini_cheetah_n10_real *b = h->brow + h->bstride * st + h->boff[st][j0 + a];
-            if (ta != (mini_cheetah_n10_real)0) {
-                MINI_CHEETAH_N10_UNROLL
-                for (i = 0; i < MINI_CHEETAH_N10_RIC_NX; ++i) {
-                    out[i] += ta * b[i];
-                }
-            }
-        }
+        pdas_bt_dir(pd, h, k, j, out);
         MINI_CHEETAH_N10_UNROLL
         for (i = 0; i < MINI_CHEETAH_N10_RIC_NX; ++i) {
             if (out[i] != (mini_cheetah_n10_real)0) {
@@ -1770,21 +1780,9 @@ static void pdas_dense_col(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
                            int u)
 {
     const mini_cheetah_n10_ric *h = p->ric;
-    const int st = h->fstage[k], j0 = 3 * k - h->off[st];
     mini_cheetah_n10_real col[MINI_CHEETAH_N10_RIC_NX], *d = pd->dcol[u];
-    int a, i, c;
-    MINI_CHEETAH_N10_UNROLL
-    for (i = 0; i < MINI_CHEETAH_N10_RIC_NX; ++i) {
-        col[i] = 0;
-    }
-    for (a = 0; a < 3; ++a) {
-        const mini_cheetah_n10_real ta = pd->t[k][3 * a + j];
-        const mini_cheetah_n10_real *b = h->brow + h->bstride * st + h->boff[st][j0 + a];
-        MINI_CHEETAH_N10_UNROLL
-        for (i = 0; i < MINI_CHEETAH_N10_RIC_NX; ++i) {
-            col[i] += ta * b[i];
-        }
-    }
+    int i, c;
+    pdas_bt_dir(pd, h, k, j, col);
     for (i = 0; i < MINI_CHEETAH_N10_RIC_NF; ++i) {
         mini_cheetah_n10_real v = 0;
         MINI_CHEETAH_N10_UNROLL
@@ -1796,7 +1794,7 @@ static void pdas_dense_col(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
         d[2 * MINI_CHEETAH_N10_RIC_NF + i] = pd->sq[MINI_CHEETAH_N10_RIC_NF + i]
             * col[MINI_CHEETAH_N10_RIC_NF + i];
     }
-    pd->dstage[u] = (unsigned char)st;
+    pd->dstage[u] = (unsigned char)h->fstage[k];
     pdas_dense_ab(pd, h->n, u);
 }
 

@@ -1575,31 +1575,40 @@ static void pdas_foot_rows(mpcg_exact_pdas *pd, const exact_prob *p, int k,
     pdas_null_basis(pd, k);
 }
 
+/** out = B_k T_k e_j (12 states): direction j of foot k's free forces through B (a term
+ *  with T(a, j) = 0 is skipped: it adds nothing). */
+static void pdas_bt_dir(const mpcg_exact_pdas *pd, const mpcg_ric *h, int k, int j, mpcg_real *out)
+{
+    const int st = h->fstage[k], j0 = 3 * k - h->off[st];
+    int a, i;
+    MPCG_UNROLL
+    for (i = 0; i < MPCG_RIC_NX; ++i) {
+        out[i] = 0;
+    }
+    for (a = 0; a < 3; ++a) {
+        const mpcg_real ta = pd->t[k][3 * a + j];
+        const mpcg_real *b = h->brow + h->bstride * st + h->boff[st][j0 + a];
+        if (ta != (mpcg_real)0) {
+            MPCG_UNROLL
+            for (i = 0; i < MPCG_RIC_NX; ++i) {
+                out[i] += ta * b[i];
+            }
+        }
+    }
+}
+
 /** Foot k's B^T rows T_k^T B_k^T into its slots 3 p .. 3 p + 2 of its stage's rows (p: its
  *  place among the stage's feet), with their non-zero lists. */
 static void pdas_foot_b(mpcg_exact_pdas *pd, const mpcg_ric *h, int k)
 {
     const int st = h->fstage[k], j0 = 3 * k - h->off[st], d = 3 - pd->nr[k];
-    int j, a, i;
+    int j, i;
     for (j = 0; j < d; ++j) {
         const int row = MPCG_RIC_NU_MAX * st + j0 + j;
         mpcg_real *out = pd->rows + MPCG_RIC_NX * row;
         unsigned char *nz = pd->nz[row];
         int cnt = 0;
-        MPCG_UNROLL
-        for (i = 0; i < MPCG_RIC_NX; ++i) {
-            out[i] = 0;
-        }
-        for (a = 0; a < 3; ++a) {
-            const mpcg_real ta = pd->t[k][3 * a + j];
-            const mpcg_real *b = h->brow + h->bstride * st + h->boff[st][j0 + a];
-            if (ta != (mpcg_real)0) {
-                MPCG_UNROLL
-                for (i = 0; i < MPCG_RIC_NX; ++i) {
-                    out[i] += ta * b[i];
-                }
-            }
-        }
+        pdas_bt_dir(pd, h, k, j, out);
         MPCG_UNROLL
         for (i = 0; i < MPCG_RIC_NX; ++i) {
             if (out[i] != (mpcg_real)0) {
@@ -1688,21 +1697,9 @@ static void pdas_dense_ab(mpcg_exact_pdas *pd, int nstages, int u)
 static void pdas_dense_col(mpcg_exact_pdas *pd, const exact_prob *p, int k, int j, int u)
 {
     const mpcg_ric *h = p->ric;
-    const int st = h->fstage[k], j0 = 3 * k - h->off[st];
     mpcg_real col[MPCG_RIC_NX], *d = pd->dcol[u];
-    int a, i, c;
-    MPCG_UNROLL
-    for (i = 0; i < MPCG_RIC_NX; ++i) {
-        col[i] = 0;
-    }
-    for (a = 0; a < 3; ++a) {
-        const mpcg_real ta = pd->t[k][3 * a + j];
-        const mpcg_real *b = h->brow + h->bstride * st + h->boff[st][j0 + a];
-        MPCG_UNROLL
-        for (i = 0; i < MPCG_RIC_NX; ++i) {
-            col[i] += ta * b[i];
-        }
-    }
+    int i, c;
+    pdas_bt_dir(pd, h, k, j, col);
     for (i = 0; i < MPCG_RIC_NF; ++i) {
         mpcg_real v = 0;
         MPCG_UNROLL
@@ -1713,7 +1710,7 @@ static void pdas_dense_col(mpcg_exact_pdas *pd, const exact_prob *p, int k, int 
         d[MPCG_RIC_NF + i] = pd->sq[i] * v;
         d[2 * MPCG_RIC_NF + i] = pd->sq[MPCG_RIC_NF + i] * col[MPCG_RIC_NF + i];
     }
-    pd->dstage[u] = (unsigned char)st;
+    pd->dstage[u] = (unsigned char)h->fstage[k];
     pdas_dense_ab(pd, h->n, u);
 }
 
