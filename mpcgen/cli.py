@@ -17,7 +17,8 @@ import numpy as np
 from . import api, codegen
 from .api import DEFAULT_ROBOT, CaseFormat
 from .build import build_problem
-from .problem import DEFAULT_PDAS_AT, DEFAULT_PDAS_DENSE, DENSE_MAX_HORIZON, Discretization, Factorization, FeetMode, ProblemSpec, SolverKind
+from .problem import (DEFAULT_PDAS_AT, DEFAULT_PDAS_DENSE, DENSE_MAX_HORIZON, Discretization, Factorization, FeetMode,
+                      ProblemSpec, SolverKind)
 
 
 def _add_problem_args(p: argparse.ArgumentParser) -> None:

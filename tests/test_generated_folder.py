@@ -227,6 +227,23 @@ def _copy(folder: Path, dst: Path) -> Path:
     return dst
 
 
+#: optimisation levels every solver source must compile at warning-free (GCC's
+#: -Wmaybe-uninitialized and array-bounds warnings depend on how much it inlines: the bench's
+#: -O3 -march=native build once failed where -O2 passed)
+OPT_LEVELS = (("-O1",), ("-O2",), ("-O3", "-march=native"), ("-Os",))
+
+
+def test_sources_compile_warning_free_at_every_optimisation_level(folder, tmp_path):
+    """Each C source of the folder compiles with the strict flags (-Werror) at -O1, -O2,
+    -O3 -march=native and -Os, double and float (the variants)."""
+    spec, path = folder
+    for src in sorted(path.glob("*.c")):
+        for opt in OPT_LEVELS:
+            res = subprocess.run([compiler(), *STRICT_CFLAGS, *opt, f"-I{path}", "-c", str(src), "-o",
+                                  str(tmp_path / "x.o")], capture_output=True, text=True)
+            assert res.returncode == 0, (src.name, opt, res.stderr[-2000:])
+
+
 def test_folder_builds_with_its_makefile_and_a_public_only_program_runs(default_folder, tmp_path):
     spec, path = default_folder
     work = _copy(path, tmp_path / spec.name)

@@ -1798,6 +1798,16 @@ static void pdas_dense_col(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
     pdas_dense_ab(pd, h->n, u);
 }
 
+/** The middle third of a row vector of pdas_dense_row(): d a + b. */
+static void pdas_dense_mid(const mini_cheetah_n10_real *ab, mini_cheetah_n10_real d,
+                           mini_cheetah_n10_real *row)
+{
+    int i;
+    for (i = 0; i < MINI_CHEETAH_N10_RIC_NF; ++i) {
+        row[MINI_CHEETAH_N10_RIC_NF + i] = d * ab[i] + ab[MINI_CHEETAH_N10_RIC_NF + i];
+    }
+}
+
 /** Row j of T^T H T against unknowns e = 0..j-1 of stages s_e <= s_j, into out: the sum over
  *  the n = N - s_j steps i after stage s_j of (U_j + i V_j) . (U_e + (d + i) V_e) + W_j . W_e,
  *  d = s_j - s_e (A^k B = [B1 + k F B2; B2]), that is U_e . a + V_e . (d a + b) + W_e . n W_j
@@ -1810,18 +1820,16 @@ static void pdas_dense_row(const mini_cheetah_n10_exact_pdas *pd, const mini_che
     const mini_cheetah_n10_real rn = (mini_cheetah_n10_real)(h->n - pd->dstage[j]),
         *ab = pd->dab[j];
     mini_cheetah_n10_real row[18];
-    int i, e, se = -1;
+    int i, e, se = pd->dstage[0];
     for (i = 0; i < MINI_CHEETAH_N10_RIC_NF; ++i) {
         row[i] = ab[i];
         row[2 * MINI_CHEETAH_N10_RIC_NF + i] = rn * pd->dcol[j][2 * MINI_CHEETAH_N10_RIC_NF + i];
     }
+    pdas_dense_mid(ab, (mini_cheetah_n10_real)(pd->dstage[j] - se), row);
     for (e = 0; e <= j; ++e) {
         if (pd->dstage[e] != se) {
-            const mini_cheetah_n10_real d = (mini_cheetah_n10_real)(pd->dstage[j] - pd->dstage[e]);
             se = pd->dstage[e];
-            for (i = 0; i < MINI_CHEETAH_N10_RIC_NF; ++i) {
-                row[MINI_CHEETAH_N10_RIC_NF + i] = d * ab[i] + ab[MINI_CHEETAH_N10_RIC_NF + i];
-            }
+            pdas_dense_mid(ab, (mini_cheetah_n10_real)(pd->dstage[j] - se), row);
         }
         out[e] = pdas_dot18(row, pd->dcol[e]);
     }
