@@ -1761,14 +1761,16 @@ static mini_cheetah_n10_real pdas_dot18(const mini_cheetah_n10_real *x,
  *  t1 = n (n - 1) / 2, t2 = (n - 1) n (2 n - 1) / 6; see pdas_dense_row()). */
 static void pdas_dense_ab(mini_cheetah_n10_exact_pdas *pd, int nstages, int u)
 {
-    const int n = nstages - pd->dstage[u];
-    const mini_cheetah_n10_real t1 = (mini_cheetah_n10_real)(n * (n - 1) / 2);
-    const mini_cheetah_n10_real t2 = (mini_cheetah_n10_real)((n - 1) * n * (2 * n - 1) / 6);
+    /* (in reals: no int overflow)
+     * */
+    const mini_cheetah_n10_real n
+        = (mini_cheetah_n10_real)(nstages - pd->dstage[u]);
+    const mini_cheetah_n10_real t1 = n * (n - 1) / 2, t2 = (n - 1) * n * (2 * n - 1) / 6;
     const mini_cheetah_n10_real *x = pd->dcol[u];
     mini_cheetah_n10_real *ab = pd->dab[u];
     int i;
     for (i = 0; i < MINI_CHEETAH_N10_RIC_NF; ++i) {
-        ab[i] = (mini_cheetah_n10_real)n * x[i] + t1 * x[MINI_CHEETAH_N10_RIC_NF + i];
+        ab[i] = n * x[i] + t1 * x[MINI_CHEETAH_N10_RIC_NF + i];
         ab[MINI_CHEETAH_N10_RIC_NF + i] = t1 * x[i] + t2 * x[MINI_CHEETAH_N10_RIC_NF + i];
     }
 }
@@ -1794,7 +1796,7 @@ static void pdas_dense_col(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
         d[2 * MINI_CHEETAH_N10_RIC_NF + i] = pd->sq[MINI_CHEETAH_N10_RIC_NF + i]
             * col[MINI_CHEETAH_N10_RIC_NF + i];
     }
-    pd->dstage[u] = (unsigned char)h->fstage[k];
+    pd->dstage[u] = h->fstage[k];
     pdas_dense_ab(pd, h->n, u);
 }
 

@@ -1679,14 +1679,13 @@ static mpcg_real pdas_dot18(const mpcg_real *x, const mpcg_real *y)
  *  t1 = n (n - 1) / 2, t2 = (n - 1) n (2 n - 1) / 6; see pdas_dense_row()). */
 static void pdas_dense_ab(mpcg_exact_pdas *pd, int nstages, int u)
 {
-    const int n = nstages - pd->dstage[u];
-    const mpcg_real t1 = (mpcg_real)(n * (n - 1) / 2);
-    const mpcg_real t2 = (mpcg_real)((n - 1) * n * (2 * n - 1) / 6);
+    const mpcg_real n = (mpcg_real)(nstages - pd->dstage[u]); /* (in reals: no int overflow) */
+    const mpcg_real t1 = n * (n - 1) / 2, t2 = (n - 1) * n * (2 * n - 1) / 6;
     const mpcg_real *x = pd->dcol[u];
     mpcg_real *ab = pd->dab[u];
     int i;
     for (i = 0; i < MPCG_RIC_NF; ++i) {
-        ab[i] = (mpcg_real)n * x[i] + t1 * x[MPCG_RIC_NF + i];
+        ab[i] = n * x[i] + t1 * x[MPCG_RIC_NF + i];
         ab[MPCG_RIC_NF + i] = t1 * x[i] + t2 * x[MPCG_RIC_NF + i];
     }
 }
@@ -1710,7 +1709,7 @@ static void pdas_dense_col(mpcg_exact_pdas *pd, const exact_prob *p, int k, int 
         d[MPCG_RIC_NF + i] = pd->sq[i] * v;
         d[2 * MPCG_RIC_NF + i] = pd->sq[MPCG_RIC_NF + i] * col[MPCG_RIC_NF + i];
     }
-    pd->dstage[u] = (unsigned char)h->fstage[k];
+    pd->dstage[u] = h->fstage[k];
     pdas_dense_ab(pd, h->n, u);
 }
 
