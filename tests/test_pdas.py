@@ -2,7 +2,8 @@
 mpcg_exact.h): the same forces as the dual active-set loop alone (``exact_pdas_at = 0``) on
 problems where it runs (random hard cases, cold, every one binding; recorded closed-loop
 sets with large active sets, warm), in double and float, at N = 10 and 16 (where some
-phases hit their iteration cap and hand their best active set to the dual loop); fewer
+phases hit their iteration cap and hand their best active set to the dual loop), with the
+restricted problems factored stage-wise, densely (``exact_pdas_dense``) or by size; fewer
 iterations where the active set is large, also where a warm start's rounds grow it (the
 go1 trot at 2.5 m/s); and no workspace when it is off."""
 from __future__ import annotations
