@@ -216,7 +216,7 @@ class ProblemSpec:
     exact_w_rows: int | None = None
     #: exact solver, stage-wise builds: active-set size that switches a solve to the
     #: primal-dual active-set phase (one Riccati or small dense factorisation per iteration, no
-    #: H^-1 row per active row). None: DEFAULT_PDAS_AT; 0: never (its workspace, 66.5 KB in
+    #: H^-1 row per active row). None: DEFAULT_PDAS_AT; 0: never (its workspace, 65.0 KB in
     #: double at N = 10, is left out: the Cortex-M builds).
     exact_pdas_at: int | None = None
     #: exact solver, PDAS phase: iterations whose restricted problem has at most this many

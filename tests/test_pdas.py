@@ -87,7 +87,7 @@ def test_pdas_same_forces_as_the_dual_loop(horizon, scalar, n_random, tmp_path_f
 def test_pdas_threshold_default_and_workspace(tmp_path):
     """The header's defaults are DEFAULT_PDAS_AT and DEFAULT_PDAS_DENSE, each generated config
     states its own (the dense limit 0 where the phase is off), and the phase's workspace, and
-    the dense factor's within it (D^2 + 30 D reals at least, mpcg_exact.h), exist only when on."""
+    the dense factor's within it (D^2 + 18 D reals at least, mpcg_exact.h), exist only when on."""
     text = (cbuild.CSRC / "mpcg_exact.h").read_text()
     assert int(re.search(r"#define MPCG_EXACT_PDAS_AT (\d+)", text).group(1)) == DEFAULT_PDAS_AT
     assert int(re.search(r"#define MPCG_EXACT_PDAS_DENSE_NY (\d+)", text).group(1)) == DEFAULT_PDAS_DENSE
@@ -106,7 +106,7 @@ def test_pdas_threshold_default_and_workspace(tmp_path):
     print("workspace bytes by (threshold, dense limit):", sizes)
     assert sizes[None, None] == sizes[5, None] > sizes[0, None] + 30_000  # restricted Hessian, rows, P_t
     for d in (DEFAULT_PDAS_DENSE, 24):
-        assert sizes[None, None if d == DEFAULT_PDAS_DENSE else d] >= sizes[None, 0] + 8 * (d * d + 30 * d)
+        assert sizes[None, None if d == DEFAULT_PDAS_DENSE else d] >= sizes[None, 0] + 8 * (d * d + 18 * d)
 
 
 def test_pdas_takes_large_warm_sets_from_the_rounds(tmp_path):

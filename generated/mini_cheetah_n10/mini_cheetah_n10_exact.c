@@ -1757,9 +1757,10 @@ static mini_cheetah_n10_real pdas_dot18(const mini_cheetah_n10_real *x,
     return (s0 + s1) + s2;
 }
 
-/** a = n U_u + t1 V_u and b = t1 U_u + t2 V_u of unknown u into pd->dab[u] (n = N - s_u,
+/** ab = a | b of unknown u: a = n U_u + t1 V_u, b = t1 U_u + t2 V_u (n = N - s_u,
  *  t1 = n (n - 1) / 2, t2 = (n - 1) n (2 n - 1) / 6; see pdas_dense_row()). */
-static void pdas_dense_ab(mini_cheetah_n10_exact_pdas *pd, int nstages, int u)
+static void pdas_dense_ab(const mini_cheetah_n10_exact_pdas *pd, int nstages, int u,
+                          mini_cheetah_n10_real *ab)
 {
     /* (in reals: no int overflow)
      * */
@@ -1767,7 +1768,6 @@ static void pdas_dense_ab(mini_cheetah_n10_exact_pdas *pd, int nstages, int u)
         = (mini_cheetah_n10_real)(nstages - pd->dstage[u]);
     const mini_cheetah_n10_real t1 = n * (n - 1) / 2, t2 = (n - 1) * n * (2 * n - 1) / 6;
     const mini_cheetah_n10_real *x = pd->dcol[u];
-    mini_cheetah_n10_real *ab = pd->dab[u];
     int i;
     for (i = 0; i < MINI_CHEETAH_N10_RIC_NF; ++i) {
         ab[i] = n * x[i] + t1 * x[MINI_CHEETAH_N10_RIC_NF + i];
@@ -1797,7 +1797,6 @@ static void pdas_dense_col(mini_cheetah_n10_exact_pdas *pd, const exact_prob *p,
             * col[MINI_CHEETAH_N10_RIC_NF + i];
     }
     pd->dstage[u] = h->fstage[k];
-    pdas_dense_ab(pd, h->n, u);
 }
 
 /** The middle third of a row vector of pdas_dense_row(): d a + b. */
@@ -1819,10 +1818,10 @@ static void pdas_dense_mid(const mini_cheetah_n10_real *ab, mini_cheetah_n10_rea
 static void pdas_dense_row(const mini_cheetah_n10_exact_pdas *pd, const mini_cheetah_n10_ric *h,
                            int j, mini_cheetah_n10_real *out)
 {
-    const mini_cheetah_n10_real rn = (mini_cheetah_n10_real)(h->n - pd->dstage[j]),
-        *ab = pd->dab[j];
-    mini_cheetah_n10_real row[18];
+    const mini_cheetah_n10_real rn = (mini_cheetah_n10_real)(h->n - pd->dstage[j]);
+    mini_cheetah_n10_real row[18], ab[2 * MINI_CHEETAH_N10_RIC_NF];
     int i, e, se = pd->dstage[0];
+    pdas_dense_ab(pd, h->n, j, ab);
     for (i = 0; i < MINI_CHEETAH_N10_RIC_NF; ++i) {
         row[i] = ab[i];
         row[2 * MINI_CHEETAH_N10_RIC_NF + i] = rn * pd->dcol[j][2 * MINI_CHEETAH_N10_RIC_NF + i];

@@ -215,7 +215,7 @@ typedef struct mini_cheetah_n10_ric {
  * factored by Cholesky, about 9 ny^2 + ny^3 / 6 multiply-adds against a refactorisation's
  * O(N) with a 12-state constant; the rows of the feet before the first one whose active
  * rows changed are kept from the iteration before. Large active sets leave few unknowns.
- * Costs (D^2 + 30 D + 12) reals and D + 1 ints of workspace (D = this value); 0
+ * Costs (D^2 + 18 D + 12) reals and D + 1 ints of workspace (D = this value); 0
  * disables it. Generated problems fix it (`ProblemSpec.exact_pdas_dense`); in the source
  * tree, -D sets it.
  */
@@ -280,9 +280,6 @@ typedef struct mini_cheetah_n10_exact_pdas {
      *  sqrt(2 Q): U = pose rows of B T, V = pose rows of F (velocity rows of B T), W =
      *  velocity rows of B T (6 each, in that order) */
     mini_cheetah_n10_real dcol[MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY][18];
-    /** per unknown of the dense factor: a = n U + t1 V, b = t1 U + t2 V (6 each; n = N - its
-     *  stage, t1 = n (n - 1) / 2, t2 = (n - 1) n (2 n - 1) / 6) */
-    mini_cheetah_n10_real dab[MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY][12];
     /** Cholesky factor L of the dense T^T H T (unknowns of the feet in order), lower,
      *  row-major with row stride MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY */
     mini_cheetah_n10_real dl[MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY
@@ -394,8 +391,8 @@ typedef struct mini_cheetah_n10_exact_info {
  *   + (3 NV + NV / 3 + 3) sizeof(int) + sizeof(int *)   (plus alignment padding)
  *   + sizeof(int)                      (W = MINI_CHEETAH_N10_EXACT_NACT_MAX: the `grows` flag)
  *   + sizeof(mini_cheetah_n10_exact_pdas)          (stage-wise builds with the PDAS phase on:
- *   66,544 bytes
- *                                       in double at N = 10, 64-bit, 6,056 of them the dense
+ *   65,008 bytes
+ *                                       in double at N = 10, 64-bit, 4,520 of them the dense
  *                                       factor's (MINI_CHEETAH_N10_EXACT_PDAS_DENSE_NY); linear in
  *                                       N)
  * e.g. NV = 120 (N = 10), stage-wise, double, 64-bit, PDAS off: 183,552 bytes with W = NV,

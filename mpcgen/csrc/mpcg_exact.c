@@ -1675,14 +1675,13 @@ static mpcg_real pdas_dot18(const mpcg_real *x, const mpcg_real *y)
     return (s0 + s1) + s2;
 }
 
-/** a = n U_u + t1 V_u and b = t1 U_u + t2 V_u of unknown u into pd->dab[u] (n = N - s_u,
+/** ab = a | b of unknown u: a = n U_u + t1 V_u, b = t1 U_u + t2 V_u (n = N - s_u,
  *  t1 = n (n - 1) / 2, t2 = (n - 1) n (2 n - 1) / 6; see pdas_dense_row()). */
-static void pdas_dense_ab(mpcg_exact_pdas *pd, int nstages, int u)
+static void pdas_dense_ab(const mpcg_exact_pdas *pd, int nstages, int u, mpcg_real *ab)
 {
     const mpcg_real n = (mpcg_real)(nstages - pd->dstage[u]); /* (in reals: no int overflow) */
     const mpcg_real t1 = n * (n - 1) / 2, t2 = (n - 1) * n * (2 * n - 1) / 6;
     const mpcg_real *x = pd->dcol[u];
-    mpcg_real *ab = pd->dab[u];
     int i;
     for (i = 0; i < MPCG_RIC_NF; ++i) {
         ab[i] = n * x[i] + t1 * x[MPCG_RIC_NF + i];
@@ -1710,7 +1709,6 @@ static void pdas_dense_col(mpcg_exact_pdas *pd, const exact_prob *p, int k, int 
         d[2 * MPCG_RIC_NF + i] = pd->sq[MPCG_RIC_NF + i] * col[MPCG_RIC_NF + i];
     }
     pd->dstage[u] = h->fstage[k];
-    pdas_dense_ab(pd, h->n, u);
 }
 
 /** The middle third of a row vector of pdas_dense_row(): d a + b. */
@@ -1730,9 +1728,10 @@ static void pdas_dense_mid(const mpcg_real *ab, mpcg_real d, mpcg_real *row)
  *  diagonal, plus 2 alpha. */
 static void pdas_dense_row(const mpcg_exact_pdas *pd, const mpcg_ric *h, int j, mpcg_real *out)
 {
-    const mpcg_real rn = (mpcg_real)(h->n - pd->dstage[j]), *ab = pd->dab[j];
-    mpcg_real row[18];
+    const mpcg_real rn = (mpcg_real)(h->n - pd->dstage[j]);
+    mpcg_real row[18], ab[2 * MPCG_RIC_NF];
     int i, e, se = pd->dstage[0];
+    pdas_dense_ab(pd, h->n, j, ab);
     for (i = 0; i < MPCG_RIC_NF; ++i) {
         row[i] = ab[i];
         row[2 * MPCG_RIC_NF + i] = rn * pd->dcol[j][2 * MPCG_RIC_NF + i];

@@ -125,7 +125,7 @@
  * factored by Cholesky, about 9 ny^2 + ny^3 / 6 multiply-adds against a refactorisation's
  * O(N) with a 12-state constant; the rows of the feet before the first one whose active
  * rows changed are kept from the iteration before. Large active sets leave few unknowns.
- * Costs (D^2 + 30 D + 12) reals and D + 1 ints of workspace (D = this value); 0
+ * Costs (D^2 + 18 D + 12) reals and D + 1 ints of workspace (D = this value); 0
  * disables it. Generated problems fix it (`ProblemSpec.exact_pdas_dense`); in the source
  * tree, -D sets it.
  */
@@ -167,9 +167,6 @@ typedef struct mpcg_exact_pdas {
      *  sqrt(2 Q): U = pose rows of B T, V = pose rows of F (velocity rows of B T), W =
      *  velocity rows of B T (6 each, in that order) */
     mpcg_real dcol[MPCG_EXACT_PDAS_DENSE_NY][18];
-    /** per unknown of the dense factor: a = n U + t1 V, b = t1 U + t2 V (6 each; n = N - its
-     *  stage, t1 = n (n - 1) / 2, t2 = (n - 1) n (2 n - 1) / 6) */
-    mpcg_real dab[MPCG_EXACT_PDAS_DENSE_NY][12];
     /** Cholesky factor L of the dense T^T H T (unknowns of the feet in order), lower,
      *  row-major with row stride MPCG_EXACT_PDAS_DENSE_NY */
     mpcg_real dl[MPCG_EXACT_PDAS_DENSE_NY * MPCG_EXACT_PDAS_DENSE_NY];
@@ -277,8 +274,8 @@ typedef struct mpcg_exact_info {
  *   + (NV^2 + NV) sizeof(mpcg_real)    (dense builds only: U and 1 / diag U)
  *   + (3 NV + NV / 3 + 3) sizeof(int) + sizeof(int *)   (plus alignment padding)
  *   + sizeof(int)                      (W = MPCG_EXACT_NACT_MAX: the `grows` flag)
- *   + sizeof(mpcg_exact_pdas)          (stage-wise builds with the PDAS phase on: 66,544 bytes
- *                                       in double at N = 10, 64-bit, 6,056 of them the dense
+ *   + sizeof(mpcg_exact_pdas)          (stage-wise builds with the PDAS phase on: 65,008 bytes
+ *                                       in double at N = 10, 64-bit, 4,520 of them the dense
  *                                       factor's (MPCG_EXACT_PDAS_DENSE_NY); linear in N)
  * e.g. NV = 120 (N = 10), stage-wise, double, 64-bit, PDAS off: 183,552 bytes with W = NV,
  * 68,352 with W = 0 (half in float); on a 32-bit MCU a pointer is an int's size.
