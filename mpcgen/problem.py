@@ -168,10 +168,21 @@ def check_name(name: object) -> str:
     return name
 
 
+#: Longest horizon the generator accepts. The emitted code's memory is static and sized for
+#: the worst case, so it grows as N^2: the exact solver's workspace is about 1.5 (12 N)^2
+#: reals (its W rows and R), 280 MB in double at N = 400 (measured), 430 MB at 500 and
+#: 1.7 GB at 1000, near the 2 GB a static object can take without a large code model. MPC
+#: horizons are 5-50 steps.
+MAX_HORIZON = 500
+
+
 def check_horizon(horizon: object) -> int:
-    """``horizon`` if it is a positive integer (not a bool); ValueError otherwise."""
+    """``horizon`` if it is an integer 1..:data:`MAX_HORIZON` (not a bool); ValueError otherwise."""
     if isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 1:
         raise ValueError(f"horizon must be a positive integer, got {horizon!r}")
+    if horizon > MAX_HORIZON:
+        raise ValueError(f"horizon must be at most {MAX_HORIZON} (the generated workspace grows as N^2: "
+                         f"about {1.5 * (12 * horizon) ** 2 * 8 / 1e9:.1f} GB at {horizon}), got {horizon}")
     return horizon
 
 
