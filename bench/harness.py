@@ -27,7 +27,7 @@ OPT_FLAGS: dict[str, tuple[str, ...]] = {
     "O2": ("-O2",),
     "O3native": ("-O3", "-march=native"),
 }
-STRICT = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion")
+STRICT = build.STRICT_CFLAGS  # the one list (mpcgen/cflags.py)
 
 
 class HarnessError(RuntimeError):

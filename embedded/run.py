@@ -23,6 +23,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import emb  # noqa: E402
 from mpcgen import cases  # noqa: E402
+from mpcgen.cflags import STRICT_CFLAGS  # noqa: E402
 from mpcgen.problem import Scalar  # noqa: E402
 
 STRUCT_PARTS = ("workspace", "exact_work", "ric", "condensed")
@@ -215,7 +216,7 @@ def _method(root: Path) -> str:
     qemu = subprocess.run(["qemu-system-arm", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
     b = _build(emb.Target.M4F, emb.Opt.O2, 10, root)
     return (f"Toolchain: `{gcc}` (Debian gcc-arm-none-eabi, newlib-nano), `{qemu}`.\n\n"
-            "Flags: `-std=c99 -Wall -Wextra -Werror -pedantic -Wconversion -mthumb -ffunction-sections "
+            f"Flags: `{' '.join(STRICT_CFLAGS)} -mthumb -ffunction-sections "
             "-fdata-sections`, plus `-mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard` (m4f, "
             "float problem) or `-mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard` (m7, double problem); linked "
             "with `-nostartfiles --specs=nano.specs -Wl,--gc-sections -lm -lc -lgcc` and our own startup "

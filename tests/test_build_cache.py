@@ -133,8 +133,8 @@ def test_concurrent_builds_give_one_valid_build(tmp_path, monkeypatch):
 
 
 def test_makefiles_read_the_flags_from_mpcgen_build():
-    """tests/c/Makefile and embedded/Makefile take their strict flags from
-    `python -m mpcgen.build --print-cflags` (none of them spells a flag of its own)."""
+    """tests/c/Makefile, tests/fuzz/Makefile and embedded/Makefile take their strict flags
+    from `python -m mpcgen.build --print-cflags` (none of them spells a flag of its own)."""
     import subprocess
     import sys
 
@@ -142,6 +142,22 @@ def test_makefiles_read_the_flags_from_mpcgen_build():
                          check=True)
     assert res.stdout.split() == list(build.STRICT_CFLAGS)
     root = Path(__file__).parent.parent
-    for path in (root / "tests" / "c" / "Makefile", root / "embedded" / "Makefile"):
+    for path in (root / "tests" / "c" / "Makefile", root / "tests" / "fuzz" / "Makefile",
+                 root / "embedded" / "Makefile"):
         makefile = path.read_text()
         assert "-m mpcgen.build --print-cflags" in makefile and "-Wconversion" not in makefile, path
+
+
+def test_the_strict_flags_are_written_once():
+    """No source, script or build file spells the strict flag list but mpcgen/cflags.py
+    (docs aside, and generated folders, which are written from it): the bench harness,
+    the embedded report and the fuzz builds once kept copies of their own."""
+    root = Path(__file__).parent.parent
+    tail = build.STRICT_CFLAGS[-2:]  # the last two flags, as a Python list or a command line
+    needles = (" ".join(tail), ", ".join(f'"{f}"' for f in tail))
+    folders = ("mpcgen", "runtime", "sim", "bench", "embedded", "tests", "scripts", ".ci")
+    files = [root / "Makefile", *(p for d in folders for p in (root / d).rglob("*") if p.is_file())]
+    spelled = sorted(str(p.relative_to(root)) for p in files
+                     if p.suffix not in {".md", ".pyc", ".npz", ".png", ".json", ".parquet", ".so", ".o", ".a"}
+                     and p.name != "cflags.py" and any(n in p.read_text(errors="replace") for n in needles))
+    assert len(files) > 100 and not spelled, spelled

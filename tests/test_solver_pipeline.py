@@ -11,6 +11,7 @@ import pytest
 import kkt
 from mpcgen import cases, condense, reference
 from mpcgen.binding import Solver
+from mpcgen.build import STRICT_CFLAGS
 from specs import std_spec
 from mpcgen.problem import SolverKind
 
@@ -137,8 +138,8 @@ def test_generated_objects_need_no_allocator(problem_builder, tmp_path):
             if src.name.endswith("_qp_data.c") and not with_qp_data:
                 continue
             obj = tmp_path / (src.stem + ".o")
-            subprocess.run(["cc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wconversion", "-O2",
-                            "-c", str(src), "-I", str(folder), "-o", str(obj)], check=True)
+            subprocess.run(["cc", *STRICT_CFLAGS, "-O2", "-c", str(src), "-I", str(folder), "-o", str(obj)],
+                           check=True)
             undefined = subprocess.run(["nm", "-u", str(obj)], capture_output=True, text=True, check=True).stdout
             names = {line.split()[-1] for line in undefined.splitlines() if line.strip()}
             assert not names & {"malloc", "calloc", "realloc", "free", "printf", "fprintf", "puts", "exit",

@@ -2,7 +2,7 @@
  * Unit tests (and, with --bench, a timing harness) for mpcg_admm.c.
  *
  * Build and run, from the repository root:
- *   cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Wconversion \
+ *   cc $(.venv/bin/python -m mpcgen.build --print-cflags) -O2 \
  *      -DMPCG_NV_MAX=192 -Impcgen/csrc tests/c/test_admm.c mpcgen/csrc/mpcg_admm.c \
  *      mpcgen/csrc/mpcg_linalg.c -o /tmp/test_admm -lm && /tmp/test_admm
  *   (add -DMPCG_USE_FLOAT for the float build; /tmp/test_admm --bench for timings)

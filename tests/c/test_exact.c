@@ -1,7 +1,7 @@
 /*
  * Unit test and timing harness for the exact QP solver (mpcg_exact.c).
  *
- *   cc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Wconversion \
+ *   cc $(.venv/bin/python -m mpcgen.build --print-cflags) -O2 \
  *      -Impcgen/csrc tests/c/test_exact.c mpcgen/csrc/mpcg_exact.c \
  *      mpcgen/csrc/mpcg_linalg.c -lm -o test_exact
  *   ./test_exact          # unit tests, exit status 0 on success

@@ -27,7 +27,11 @@ EXACT_DIR := $(ROOT)/generated/$(EXACT_NAME)
 ADMM_NAME := fz_admm_n10
 ADMM_DIR := $(BUILD_DIR)/problems/$(ADMM_NAME)
 
-WARN := -std=c99 -Wall -Wextra -Werror -pedantic -Wconversion
+# the strict flags: `python -m mpcgen.build --print-cflags`, the one place they are written
+WARN := $(shell '$(PY)' -m mpcgen.build --print-cflags)
+ifeq ($(strip $(WARN)),)
+$(error `$(PY) -m mpcgen.build --print-cflags` gave no flags: set PY to an interpreter with mpcgen)
+endif
 SANITIZE := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 # flavour -> compiler and flags (fuzz: libFuzzer instrumentation; san, o2: replay builds)
 CC_fuzz := $(CLANG)
