@@ -15,14 +15,13 @@ from . import model
 from .build import build_problem
 from .cases import Case, CaseError, CaseFileError, CaseFormat, case_format, field_of_offset, iter_case_stream, \
     largest_field, parse_case
-from .problem import Discretization, Factorization, FeetMode, ProblemSpec, Scalar, SolverKind, check_horizon
+from .problem import (DEFAULT_ROBOT, Discretization, Factorization, FeetMode, ProblemSpec, Scalar, SolverKind,
+                      check_horizon)
 from .runtime import Runtime, RuntimeError_
 
 __all__ = ["DEFAULT_ROBOT", "spec_for_robot", "standing_case", "iter_cases_file", "load_cases_file",
            "iter_solve_cases", "solve_cases", "build_problem", "CaseFileError", "CaseFormat"]
 
-#: The robot of ``mpcgen generate`` / ``demo`` when none is named.
-DEFAULT_ROBOT = "mini_cheetah"
 
 
 def _robot_model(robot: str, *, urdf: str | Path | None, srdf: str | Path | None,

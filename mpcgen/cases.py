@@ -13,7 +13,7 @@ import ijson
 import numpy as np
 
 from .gait import GAITS
-from .problem import Discretization, FeetMode, ProblemSpec
+from .problem import MIT_DT, MIT_HORIZON, Discretization, FeetMode, ProblemSpec
 
 SCALAR_FIELDS = ("mass", "mu", "f_max", "gravity", "alpha")
 
@@ -215,7 +215,7 @@ def quat_from_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
 RANDOM_KINDS = ("standing", "trotting", "bounding", "pronking", "galloping", "random", "flight")
 
 
-def random_case(rng: np.random.Generator, *, horizon: int = 10, dt: float = 0.026, kind: str | None = None,
+def random_case(rng: np.random.Generator, *, horizon: int = MIT_HORIZON, dt: float = MIT_DT, kind: str | None = None,
                 discretization: str = "zoh", per_step_feet: bool = False, mit: bool = False) -> Case:
     """A random but plausible Mini Cheetah case.
 

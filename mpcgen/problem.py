@@ -35,6 +35,8 @@ MIT_MU = 0.4
 MIT_F_MAX = 120.0
 MIT_DT = 0.026
 MIT_HORIZON = 10
+#: The robot of a ProblemSpec, ``mpcgen generate`` / ``demo`` and a simulation when none is named.
+DEFAULT_ROBOT = "mini_cheetah"
 
 
 class Discretization(str, enum.Enum):
@@ -208,7 +210,7 @@ class ProblemSpec:
     #: exact solver only; None or AUTO: by horizon (:func:`auto_factorization`), resolved
     #: here, so a built spec holds RICCATI or DENSE. ADMM is always dense.
     factorization: Factorization | None = None
-    robot: str = "mini_cheetah"
+    robot: str = DEFAULT_ROBOT
     dt: float = MIT_DT
     mass: float = MIT_MASS
     inertia: tuple[tuple[float, float, float], ...] = MIT_INERTIA

@@ -27,6 +27,8 @@ import argparse
 import sys
 from typing import Sequence
 
+from mpcgen.problem import DEFAULT_ROBOT, MIT_HORIZON, MIT_MU
+
 __all__ = ["add_sim_arguments", "main", "run_from_args", "scenario_from_args"]
 
 SCENARIO_NAMES = ("stand", "trot", "turn", "lateral", "bound", "pronk", "push")
@@ -36,7 +38,7 @@ GAIT_CHOICES = ("trot", "trotting", "trot_running", "bound", "bounding", "pronk"
 
 def add_sim_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """Add the simulation options to ``parser`` (a sub-command parser)."""
-    parser.add_argument("--robot", choices=("mini_cheetah", "go1"), default="mini_cheetah")
+    parser.add_argument("--robot", choices=("mini_cheetah", "go1"), default=DEFAULT_ROBOT)
     parser.add_argument("--scenario", choices=SCENARIO_NAMES,
                         help="preset (gait, command, duration, push); explicit options override it "
                              "(default: trot, or with --gait alone that gait at its natural speed)")
@@ -57,7 +59,7 @@ def add_sim_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
                         help="ground: a ramp up and down at DEG degrees, a block HEIGHT m high (step up and "
                              "down), random heights +-AMPLITUDE m; all 1 m ahead of the start, walked blind")
     parser.add_argument("--floor-friction", type=float, metavar="MU", help="ground friction (default 0.9)")
-    parser.add_argument("--mu", type=float, help="the MPC's friction coefficient (default 0.4)")
+    parser.add_argument("--mu", type=float, help=f"the MPC's friction coefficient (default {MIT_MU})")
     parser.add_argument("--inscribed-pyramid", action="store_true",
                         help="MPC friction pyramid inscribed in the cone (mu / sqrt 2 to the runtime)")
     parser.add_argument("--motor-model", action="store_true",
@@ -71,7 +73,7 @@ def add_sim_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
     parser.add_argument("--follow-ground", action=argparse.BooleanOptionalAction, default=None,
                         help="MPC reference on the ground plane estimated from the feet (default: on when "
                              "--terrain is not flat)")
-    parser.add_argument("--horizon", type=int, default=10, help="MPC horizon N")
+    parser.add_argument("--horizon", type=int, default=MIT_HORIZON, help="MPC horizon N")
     parser.add_argument("--scalar", choices=("double", "float"), default="double",
                         help="C type of the generated problem (the runtime's API stays double)")
     parser.add_argument("--float", dest="scalar", action="store_const", const="float",

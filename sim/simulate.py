@@ -62,7 +62,7 @@ import mujoco
 import numpy as np
 
 from mpcgen.api import spec_for_robot
-from mpcgen.problem import MIT_ALPHA, MIT_WEIGHTS, ProblemSpec, Scalar
+from mpcgen.problem import DEFAULT_ROBOT, MIT_ALPHA, MIT_DT, MIT_HORIZON, MIT_MU, MIT_WEIGHTS, ProblemSpec, Scalar
 from mpcgen.status import STATUS_CODES
 
 from .controller import Controller, ControllerConfig, LegCommand, default_config
@@ -154,7 +154,7 @@ class Scenario:
     acceleration after the gait starts."""
 
     name: str = "custom"
-    robot: str = "mini_cheetah"
+    robot: str = DEFAULT_ROBOT
     gait: str = "trotting"
     vx: float = 0.0  # m/s
     vy: float = 0.0  # m/s
@@ -163,8 +163,8 @@ class Scenario:
     pushes: tuple[Push, ...] = ()
     noise: float = 0.0  # scale of the measurement noise (1 = NOISE_STD)
     seed: int = 0
-    horizon: int = 10
-    dt_mpc: float = 0.026
+    horizon: int = MIT_HORIZON
+    dt_mpc: float = MIT_DT
     standup_time: float = 1.2  # s
     settle_time: float = 0.5  # s
     accel: float = 1.0  # m/s^2, command ramp
@@ -172,7 +172,7 @@ class Scenario:
     weights: tuple[float, ...] | None = None  # MPC state weights (None: SIM_COST[robot])
     alpha: float | None = None  # MPC force weight (None: SIM_COST[robot])
     f_max: float | None = None
-    mu: float = 0.4
+    mu: float = MIT_MU
     controller: ControllerConfig | None = None
     foot_friction: float = 0.9
     # ground and robot imperfections (all off by default)

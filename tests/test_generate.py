@@ -158,3 +158,26 @@ def test_manifest_is_strict_json(tmp_path):
     man = json.loads((folder / "manifest.json").read_text(), parse_constant=no_constants)
     assert man["defaults"]["dt"] == 0.03
     assert man["status"]["0"] == "solved" and man["options"]["export_full_qp"] is False
+
+
+def test_options_left_out_mean_the_library_defaults():
+    """`generate`, `demo` and `sim` without options ask for ProblemSpec's (and Scenario's)
+    defaults: the CLIs read them from the dataclasses instead of spelling their own."""
+    import dataclasses
+
+    from mpcgen import cli
+    from mpcgen.problem import ProblemSpec
+    from mpcgen.sim.simulate import Scenario
+
+    spec = {f.name: f.default for f in dataclasses.fields(ProblemSpec)}
+    scenario = {f.name: f.default for f in dataclasses.fields(Scenario)}
+    parser = cli.build_parser()
+    gen = parser.parse_args(["generate"])
+    assert (gen.robot, gen.horizon, gen.dt) == (spec["robot"], spec["horizon"], spec["dt"])
+    assert (gen.discretization, gen.feet, gen.solver, gen.scalar) == tuple(
+        spec[k].value for k in ("discretization", "feet", "solver", "scalar"))
+    demo = parser.parse_args(["demo"])
+    assert (demo.robot, demo.horizon, demo.dt) == (spec["robot"], spec["horizon"], spec["dt"])
+    sim = parser.parse_args(["sim"])
+    assert (sim.robot, sim.horizon) == (scenario["robot"], scenario["horizon"]) == (spec["robot"], spec["horizon"])
+    assert (scenario["dt_mpc"], scenario["mu"]) == (spec["dt"], spec["mu"])
