@@ -22,10 +22,13 @@ HERE = Path(__file__).resolve().parent
 HARNESS_C = HERE / "bench_update.c"
 SIZE_MAIN_C = HERE / "size_main.c"
 
-#: Compiler flag sets: the headline build and the tuned one.
+#: Compiler flag sets (also used to link): the headline build, the tuned one, and one under
+#: ASan + UBSan that stops at the first finding (tests/test_pdas.py runs the hard sets on it).
 OPT_FLAGS: dict[str, tuple[str, ...]] = {
     "O2": ("-O2",),
     "O3native": ("-O3", "-march=native"),
+    "sanitize": ("-O1", "-g", "-fno-omit-frame-pointer", "-fsanitize=address,undefined",
+                 "-fno-sanitize-recover=all"),
 }
 STRICT = build.STRICT_CFLAGS  # the one list (mpcgen/cflags.py)
 
@@ -107,10 +110,10 @@ def compile_harness(spec: ProblemSpec, folder: Path, opt: str = "O2") -> Path:
     try:
         objs = _compile_objects(cmd, sources, objdir)
         tmp = out.with_name(out.name + f".tmp{os.getpid()}")
-        if not _link(objs, tmp):
+        if not _link(objs, tmp, OPT_FLAGS[opt]):
             objs += _compile_objects(cmd, optional, objdir)
-            if not _link(objs, tmp):
-                _run([build.compiler(), *map(str, objs), "-o", str(tmp), "-lm"])
+            if not _link(objs, tmp, OPT_FLAGS[opt]):
+                _run([build.compiler(), *map(str, objs), *OPT_FLAGS[opt], "-o", str(tmp), "-lm"])
         os.replace(tmp, out)
     finally:
         shutil.rmtree(objdir, ignore_errors=True)

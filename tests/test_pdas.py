@@ -5,7 +5,8 @@ sets with large active sets, warm), in double and float, at N = 10 and 16 (where
 phases hit their iteration cap and hand their best active set to the dual loop), with the
 restricted problems factored stage-wise, densely (``exact_pdas_dense``) or by size; fewer
 iterations where the active set is large, also where a warm start's rounds grow it (the
-go1 trot at 2.5 m/s); and no workspace when it is off."""
+go1 trot at 2.5 m/s); no workspace when it is off; and the PDAS-heavy sets under ASan +
+UBSan with the -O2 build's bits."""
 from __future__ import annotations
 
 import re
@@ -136,3 +137,29 @@ def test_pdas_takes_large_warm_sets_from_the_rounds(tmp_path):
     assert worst <= 1e-9
     assert it_pdas <= 0.7 * it_dual
     assert all(runs[None][i].iterations <= runs[0][i].iterations for i in large)
+
+
+@pytest.mark.parametrize("set_name,robot,horizon,count", [("random_hard", "mini_cheetah", 10, 60),
+                                                          ("random_hard", "mini_cheetah", 16, 30),
+                                                          ("go1_trot25", "go1", 10, None)])
+def test_pdas_sets_under_sanitizers(set_name, robot, horizon, count):
+    """The bench harness built with ASan + UBSan (the first finding is fatal) on the problems
+    that live in the PDAS phase: random hard cases from scratch (both restricted factors; at
+    N = 16 phases that reach their cap and hand over to the dual loop) and the go1 trot at
+    2.5 m/s warm-started in sequence (warm rounds handing large sets over). Every update
+    runs clean, with the iterations and the forces of the -O2 build bit for bit."""
+    from mpcgen.bench import harness
+    from mpcgen.bench.sets import problem_folder
+
+    spec = hard_sets.spec_for(robot, horizon)
+    if set_name == "random_hard":
+        params, mode = hard_sets.random_hard_params(spec, count, seed=77), "cold"
+    else:
+        params, mode = hard_sets.load_hard(hard_sets.HARD_BY_NAME[set_name], horizon)[0], "seq"
+    runs = {opt: harness.run_harness(harness.compile_harness(spec, problem_folder(spec), opt), params, reps=1,
+                                     mode=mode, nu=12 * horizon) for opt in ("sanitize", "O2")}
+    san, o2 = runs["sanitize"], runs["O2"]
+    assert (san.status == 0).all()
+    assert (san.n_active >= DEFAULT_PDAS_AT).sum() >= 5  # the phase's sizes were reached
+    np.testing.assert_array_equal(san.iterations, o2.iterations)
+    np.testing.assert_array_equal(san.u, o2.u)
