@@ -6,10 +6,11 @@ phases hit their iteration cap and hand their best active set to the dual loop),
 restricted problems factored stage-wise, densely (``exact_pdas_dense``) or by size; fewer
 iterations where the active set is large, also where a warm start's rounds grow it (the
 go1 trot at 2.5 m/s); no workspace when it is off; and the PDAS-heavy sets under ASan +
-UBSan with the -O2 build's bits."""
+UBSan with the -O2 build's bits, and under valgrind."""
 from __future__ import annotations
 
 import re
+import subprocess
 
 import numpy as np
 import pytest
@@ -142,12 +143,13 @@ def test_pdas_takes_large_warm_sets_from_the_rounds(tmp_path):
 @pytest.mark.parametrize("set_name,robot,horizon,count", [("random_hard", "mini_cheetah", 10, 60),
                                                           ("random_hard", "mini_cheetah", 16, 30),
                                                           ("go1_trot25", "go1", 10, None)])
-def test_pdas_sets_under_sanitizers(set_name, robot, horizon, count):
+def test_pdas_sets_under_sanitizers(set_name, robot, horizon, count, tmp_path):
     """The bench harness built with ASan + UBSan (the first finding is fatal) on the problems
     that live in the PDAS phase: random hard cases from scratch (both restricted factors; at
     N = 16 phases that reach their cap and hand over to the dual loop) and the go1 trot at
     2.5 m/s warm-started in sequence (warm rounds handing large sets over). Every update
-    runs clean, with the iterations and the forces of the -O2 build bit for bit."""
+    runs clean, with the iterations and the forces of the -O2 build bit for bit; the -O2 build
+    is clean under valgrind memcheck too."""
     from mpcgen.bench import harness
     from mpcgen.bench.sets import problem_folder
 
@@ -156,10 +158,17 @@ def test_pdas_sets_under_sanitizers(set_name, robot, horizon, count):
         params, mode = hard_sets.random_hard_params(spec, count, seed=77), "cold"
     else:
         params, mode = hard_sets.load_hard(hard_sets.HARD_BY_NAME[set_name], horizon)[0], "seq"
-    runs = {opt: harness.run_harness(harness.compile_harness(spec, problem_folder(spec), opt), params, reps=1,
-                                     mode=mode, nu=12 * horizon) for opt in ("sanitize", "O2")}
+    binaries = {opt: harness.compile_harness(spec, problem_folder(spec), opt) for opt in ("sanitize", "O2")}
+    runs = {opt: harness.run_harness(b, params, reps=1, mode=mode, nu=12 * horizon) for opt, b in binaries.items()}
     san, o2 = runs["sanitize"], runs["O2"]
     assert (san.status == 0).all()
     assert (san.n_active >= DEFAULT_PDAS_AT).sum() >= 5  # the phase's sizes were reached
     np.testing.assert_array_equal(san.iterations, o2.iterations)
     np.testing.assert_array_equal(san.u, o2.u)
+    # and the -O2 build under valgrind memcheck (reads of uninitialised memory, which ASan
+    # does not see), on the first cases
+    pfile = tmp_path / "params.bin"
+    np.ascontiguousarray(params[:40], dtype=np.float64).tofile(pfile)
+    res = subprocess.run(["valgrind", "-q", "--error-exitcode=9", str(binaries["O2"]), str(pfile), "1", mode],
+                         capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
