@@ -49,3 +49,33 @@ def test_fuzz_target_one_minute(fuzzers, target, tmp_path):
     assert runs is not None, log[-2000:]
     print(f"fuzz_{target}: {runs.group(1)} executions in {SECONDS} s")
     assert int(runs.group(1)) > len(list((FUZZ / "corpus" / target).iterdir()))  # it fuzzed, not only replayed
+
+
+def test_committed_inputs_are_what_make_inputs_writes(problem_builder):
+    """corpus/ and repro/ hold make_inputs.py's output byte for byte, and its random hard
+    seeds do what they are there for: on the committed problem each binds more rows than
+    the exact solver's PDAS threshold, so replay and fuzzing start inside that phase."""
+    import importlib.util
+
+    import numpy as np
+
+    from mpcgen.api import spec_for_robot
+    from mpcgen.binding import Solver
+    from mpcgen.problem import DEFAULT_PDAS_AT
+
+    loader = importlib.util.spec_from_file_location("make_inputs", FUZZ / "make_inputs.py")
+    mod = importlib.util.module_from_spec(loader)
+    loader.loader.exec_module(mod)
+    expected = {("corpus", "solve_exact"): mod.solve_inputs(), ("corpus", "solve_admm"): mod.solve_inputs(),
+                ("corpus", "runtime"): mod.runtime_inputs(),
+                **{("repro", target): files for target, files in mod.repro_inputs().items()}}
+    for (kind, target), files in expected.items():
+        committed = {p.name: p.read_bytes() for p in sorted((FUZZ / kind / target).iterdir())}
+        assert committed == files, (kind, target, sorted(set(committed) ^ set(files)))
+    spec = spec_for_robot("mini_cheetah", horizon=10, dt=0.026)
+    _, lib = problem_builder(spec)
+    solver = Solver(lib, spec)
+    for p in mod.random_hard(3):
+        solver.reset()
+        res = solver.solve(np.asarray(p), warm_start=False)
+        assert res.status == "solved" and res.n_active >= DEFAULT_PDAS_AT, res

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mpcgen.bench.hard_sets import random_hard_params, spec_for
 from mpcgen.cases import parse_case
 
 HERE = Path(__file__).resolve().parent
@@ -29,6 +30,14 @@ def mit_params(index: int) -> np.ndarray:
     case = parse_case(cases[index])
     p = case.params(case.spec("mini_cheetah_n10"))
     assert p.size == NP
+    return p
+
+
+def random_hard(count: int) -> np.ndarray:
+    """Random hard cases (the bench's random_hard set, its own seed): each binds 39-69 rows
+    at N = 10, so the exact solver spends it in its PDAS phase."""
+    p = random_hard_params(spec_for("mini_cheetah", 10), count, seed=2026)
+    assert p.shape[1] == NP
     return p
 
 
@@ -79,6 +88,10 @@ def solve_inputs() -> dict[str, bytes]:
     out["trot"] = solve_edits([(4 * i + leg, 3, 0.0) for i in range(0, 10)
                                for leg in ((1, 2) if i % 10 < 5 else (0, 3))] + [(OFF["velocity"], 0, 1.0)])
     out["tight_fmax"] = solve_edits([(OFF["f_max"], 0, 25.0), (OFF["velocity"] + 2, 0, -1.0)])
+    hard = random_hard(3)
+    out.update({f"random_hard{i}": solve_raw(hard[i]) for i in range(2)})
+    out["random_hard2_warm"] = solve_raw(hard[2], solves=3, warm=True)
+    out["random_hard2_budget3"] = solve_raw(hard[2], budget=3)
     return out
 
 
