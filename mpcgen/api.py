@@ -23,7 +23,6 @@ __all__ = ["DEFAULT_ROBOT", "spec_for_robot", "standing_case", "iter_cases_file"
            "iter_solve_cases", "solve_cases", "build_problem", "CaseFileError", "CaseFormat"]
 
 
-
 def _robot_model(robot: str, *, urdf: str | Path | None, srdf: str | Path | None,
                  q_standing: Sequence[float] | None) -> model.RobotModel:
     if urdf:

@@ -124,7 +124,8 @@ def test_generate_never_deletes_user_files(tmp_path):
 def test_generate_rejects_bad_options_clearly(tmp_path):
     out = tmp_path / "x"
     cases = {("--dt", "inf"): "dt", ("--dt", "nan"): "dt", ("--horizon", "-1"): "horizon",
-             ("--horizon", "0"): "horizon", ("--horizon", "501"): "at most 500", ("--name", "mpc"): "reserved", ("--name", "mpc_runtime"): "reserved",
+             ("--horizon", "0"): "horizon", ("--horizon", "501"): "at most 500",
+             ("--name", "mpc"): "reserved", ("--name", "mpc_runtime"): "reserved",
              ("--name", "casadi"): "reserved", ("--name", "casadi_x"): "reserved", ("--name", "a" * 300): "64",
              ("--name", "Bad-Name"): "identifier", ("--mass", "inf"): "mass",
              ("--exact-pdas-dense", "-1"): "exact_pdas_dense", ("--exact-pdas-dense", "121"): "exact_pdas_dense"}
