@@ -27,7 +27,7 @@ import argparse
 import sys
 from typing import Sequence
 
-from mpcgen.problem import DEFAULT_ROBOT, MIT_HORIZON, MIT_MU
+from mpcgen.problem import DEFAULT_ROBOT, MIT_HORIZON, MIT_MU, ProblemSpec, Scalar
 
 __all__ = ["add_sim_arguments", "main", "run_from_args", "scenario_from_args"]
 
@@ -74,7 +74,7 @@ def add_sim_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
                         help="MPC reference on the ground plane estimated from the feet (default: on when "
                              "--terrain is not flat)")
     parser.add_argument("--horizon", type=int, default=MIT_HORIZON, help="MPC horizon N")
-    parser.add_argument("--scalar", choices=("double", "float"), default="double",
+    parser.add_argument("--scalar", choices=[s.value for s in Scalar], default=ProblemSpec.scalar.value,
                         help="C type of the generated problem (the runtime's API stays double)")
     parser.add_argument("--float", dest="scalar", action="store_const", const="float",
                         help="the problem built in float (same as --scalar float)")

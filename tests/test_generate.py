@@ -181,4 +181,5 @@ def test_options_left_out_mean_the_library_defaults():
     assert (demo.robot, demo.horizon, demo.dt) == (spec["robot"], spec["horizon"], spec["dt"])
     sim = parser.parse_args(["sim"])
     assert (sim.robot, sim.horizon) == (scenario["robot"], scenario["horizon"]) == (spec["robot"], spec["horizon"])
+    assert sim.scalar == spec["scalar"].value
     assert (scenario["dt_mpc"], scenario["mu"]) == (spec["dt"], spec["mu"])
