@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import dataclasses
 import json
 import os
 import sys
@@ -21,9 +20,6 @@ from .build import build_problem
 from .problem import (DEFAULT_PDAS_AT, DEFAULT_PDAS_DENSE, DENSE_MAX_HORIZON, Discretization, Factorization, FeetMode,
                       ProblemSpec, SolverKind)
 
-#: ProblemSpec's own defaults: an option left out means what the library means by it
-_SPEC_DEFAULTS = {f.name: f.default for f in dataclasses.fields(ProblemSpec)}
-
 
 def _add_problem_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--robot", default=DEFAULT_ROBOT, help="built-in robot (mini_cheetah, go1, a1, solo12)")
@@ -31,18 +27,18 @@ def _add_problem_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--srdf", help="SRDF with a 'standing' group_state")
     p.add_argument("--q-standing", type=float, nargs="+", metavar="Q",
                    help="explicit standing configuration (Pinocchio order, free-flyer first)")
-    p.add_argument("--horizon", type=int, default=_SPEC_DEFAULTS["horizon"])
-    p.add_argument("--dt", type=float, default=_SPEC_DEFAULTS["dt"])
+    p.add_argument("--horizon", type=int, default=ProblemSpec.horizon)
+    p.add_argument("--dt", type=float, default=ProblemSpec.dt)
     p.add_argument("--discretization", choices=[d.value for d in Discretization],
-                   default=_SPEC_DEFAULTS["discretization"].value)
-    p.add_argument("--feet", choices=[f.value for f in FeetMode], default=_SPEC_DEFAULTS["feet"].value)
-    p.add_argument("--solver", choices=[s.value for s in SolverKind], default=_SPEC_DEFAULTS["solver"].value)
+                   default=ProblemSpec.discretization.value)
+    p.add_argument("--feet", choices=[f.value for f in FeetMode], default=ProblemSpec.feet.value)
+    p.add_argument("--solver", choices=[s.value for s in SolverKind], default=ProblemSpec.solver.value)
     p.add_argument("--factorization", choices=[f.value for f in Factorization], default=None,
                    help="exact solver: how H is factorised (riccati: stage-wise, O(N); dense: Cholesky "
                         "of the condensed H, O(N^3); default auto: dense up to N = "
                         f"{DENSE_MAX_HORIZON}, where it is faster, riccati beyond); ADMM is always dense")
     p.add_argument("--float", dest="scalar", action="store_const", const="float",
-                   default=_SPEC_DEFAULTS["scalar"].value,
+                   default=ProblemSpec.scalar.value,
                    help="solver arithmetic in float")
     p.add_argument("--mass", type=float)
     p.add_argument("--inertia", type=float, nargs=3, metavar=("IXX", "IYY", "IZZ"))
@@ -215,7 +211,7 @@ def _add_solve_parser(sub: argparse._SubParsersAction) -> None:
     sv = sub.add_parser("solve", help="solve MPC cases from a JSON file through the C runtime")
     sv.add_argument("cases", help="JSON file: a case, an array of cases, or {'cases': [...]}; or JSON Lines "
                                   "(.jsonl); '-' = stdin. Read and solved one case at a time")
-    sv.add_argument("--solver", choices=[k.value for k in SolverKind], default=_SPEC_DEFAULTS["solver"].value)
+    sv.add_argument("--solver", choices=[k.value for k in SolverKind], default=ProblemSpec.solver.value)
     sv.add_argument("--out", help="write results here (default: stdout); checked writable before solving")
     sv.add_argument("--input-format", choices=[f.value for f in CaseFormat], default="auto",
                     help="case file layout (auto: JSON Lines for .jsonl / .ndjson names)")
@@ -231,7 +227,7 @@ def _add_check_parser(sub: argparse._SubParsersAction) -> None:
     ck.add_argument("cases", help="case file as for 'solve' (cases may carry 'expected': {'forces', 'U'})")
     ck.add_argument("--reference", choices=[r.value for r in Reference], default=Reference.DAQP.value,
                     help="reference QP solver (default daqp; casadi: qpOASES through CasADi)")
-    ck.add_argument("--solver", choices=[k.value for k in SolverKind], default=_SPEC_DEFAULTS["solver"].value)
+    ck.add_argument("--solver", choices=[k.value for k in SolverKind], default=ProblemSpec.solver.value)
     ck.add_argument("--tol", type=float, default=DEFAULT_TOL,
                     help=f"largest accepted difference, relative to max(1 N, |reference|) (default {DEFAULT_TOL:g})")
     ck.add_argument("--input-format", choices=[f.value for f in CaseFormat], default="auto")
@@ -272,8 +268,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_entry_points(sub)
     d = sub.add_parser("demo", help="generate, build and solve a standing case")
     d.add_argument("--robot", default=DEFAULT_ROBOT)
-    d.add_argument("--horizon", type=int, default=_SPEC_DEFAULTS["horizon"])
-    d.add_argument("--dt", type=float, default=_SPEC_DEFAULTS["dt"])
+    d.add_argument("--horizon", type=int, default=ProblemSpec.horizon)
+    d.add_argument("--dt", type=float, default=ProblemSpec.dt)
     d.add_argument("--duration", type=float, default=4.0, help="seconds of trot in the demo simulation")
     d.add_argument("--no-sim", action="store_true", help="skip the simulation")
     d.set_defaults(func=cmd_demo)
